@@ -1,0 +1,2 @@
+add_executable(hair4d main.cc commands.cc)
+target_link_libraries(hair4d PRIVATE hair4d_io CLI11::CLI11)

@@ -1,0 +1,31 @@
+// hair4d: multi-view hair capture in motion. `hair4d --help` lists the
+// subcommands; every subcommand answers --help.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "apps/command.h"
+#include "apps/commands.h"
+#include "core/util/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"hair4d: multi-view hair capture in motion (depth, orientation, tracked meshes)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "hair4d 0.1.0");
+  hair4d::apps::CommandRun run;
+  hair4d::apps::AddAllCommands(app, &run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return run ? run() : 1;
+  } catch (const hair4d::Error& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: internal: %s\n", e.what());
+    return 3;
+  }
+}

@@ -1,0 +1,4 @@
+hair4d_add_library(
+  NAME hair4d_geometry
+  SRCS camera.cc rig.cc
+  PUBLIC_DEPS hair4d_util Eigen3::Eigen)

@@ -1,0 +1,82 @@
+// OpenEXR float maps: depth maps, orientation fields and ground-truth maps.
+//
+// Channels are float32 (or uint32 for id channels) at full resolution, ZIP
+// compressed. Header attributes describe the map so that a file explains itself:
+//   hair4d.format_version (int)     kExrFormatVersion
+//   hair4d.kind            (string) "depth", "orientation", "groundtruth_depth", ...
+//   hair4d.camera          (string) camera name
+//   hair4d.frame           (int)    frame index
+//   hair4d.units           (string) "metres" for Z
+//   hair4d.K               (m33f)   intrinsics
+//   hair4d.cam_from_world  (m44f)   [R t; 0 1]
+//   hair4d.depth_min_m, hair4d.depth_max_m (float)   label range, NaN if unknown
+//   hair4d.source_views    (string) comma-separated camera names
+// Depth maps: channels "Z" (metres, z along the optical axis, NaN = invalid) and
+// "confidence" in [0,1]. Orientation fields: "orientation.re", "orientation.im"
+// (O = F e^{2i theta}) and "confidence" (F).
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <map>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace hair4d {
+
+constexpr int kExrFormatVersion = 1;
+
+struct ExrHeader {
+  std::string kind;
+  std::string camera;
+  int frame = -1;
+  std::string units;
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  Eigen::Matrix4d cam_from_world = Eigen::Matrix4d::Identity();
+  double depth_min_m = std::numeric_limits<double>::quiet_NaN();
+  double depth_max_m = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::string> source_views;
+  int format_version = kExrFormatVersion;
+};
+
+// One named channel: CV_32F (HALF is not used) or CV_32S (stored as UINT, values >= 0).
+struct ExrChannel {
+  std::string name;
+  cv::Mat values;
+};
+
+struct ExrImage {
+  ExrHeader header;
+  std::vector<ExrChannel> channels;
+  // The channel called `name`; throws FormatError naming `source` if absent.
+  const cv::Mat& Channel(const std::string& name, const std::string& source) const;
+  bool HasChannel(const std::string& name) const;
+};
+
+// Writes all channels (same size) atomically. Throws IoError / FormatError.
+void WriteExr(const std::filesystem::path& path, const ExrImage& image);
+
+// Reads every channel and the hair4d attributes. Throws IoError if missing,
+// FormatError if corrupt, of a newer format version, or not a hair4d file.
+ExrImage ReadExr(const std::filesystem::path& path);
+
+// Depth map of one reference view.
+struct DepthMapFile {
+  ExrHeader header;   // kind "depth"
+  cv::Mat depth_m;    // CV_32F, NaN invalid
+  cv::Mat confidence; // CV_32F in [0,1]
+};
+void WriteDepthMap(const std::filesystem::path& path, const DepthMapFile& map);
+DepthMapFile ReadDepthMap(const std::filesystem::path& path);
+
+// Complex orientation field of one view and pyramid level.
+struct OrientationFile {
+  ExrHeader header;    // kind "orientation"
+  cv::Mat re, im;      // CV_32F, O = F e^{2i theta}
+  cv::Mat confidence;  // CV_32F, F
+};
+void WriteOrientationField(const std::filesystem::path& path, const OrientationFile& field);
+OrientationFile ReadOrientationField(const std::filesystem::path& path);
+
+}  // namespace hair4d

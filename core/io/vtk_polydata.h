@@ -1,0 +1,51 @@
+// VTK XML PolyData (.vtp) and ParaView collection (.pvd) files, written with
+// VTK's own XML writers (binary, zlib-compressed, appended) and read back with
+// VTK's readers. VTK itself stays inside core/io/vtk_*.cc.
+//
+// .vtp: points (float32), triangles and/or polylines, point-data arrays.
+// .pvd: <VTKFile type="Collection"> with one <DataSet timestep="t_s" file="..."/>
+//       per frame; timestep is the frame time in seconds; file paths are
+//       relative to the .pvd.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace hair4d {
+
+// A point-data array: `components` values per point, stored as float32 or int32.
+struct PointArray {
+  enum class Type { kFloat32, kInt32 };
+  std::string name;
+  int components = 1;
+  Type type = Type::kFloat32;
+  std::vector<double> values;  // size = points * components
+};
+
+struct PolyData {
+  std::vector<Eigen::Vector3d> points;            // metres, world frame
+  std::vector<std::array<int, 3>> triangles;      // point indices
+  std::vector<std::vector<int>> lines;            // polylines (strands), point indices
+  std::vector<PointArray> point_arrays;
+  // Field data: named scalars such as frame index, time_s, key_frame flag.
+  std::vector<std::pair<std::string, double>> field_values;
+
+  const PointArray* FindArray(const std::string& name) const;
+};
+
+// Writes atomically. Throws IoError naming `path` (unwritable folder, full disk).
+void WritePolyData(const std::filesystem::path& path, const PolyData& data);
+// Throws IoError (missing) or FormatError (not a readable .vtp).
+PolyData ReadPolyData(const std::filesystem::path& path);
+
+struct PvdEntry {
+  double time_s = 0.0;
+  std::string file;  // relative to the .pvd
+};
+void WritePvd(const std::filesystem::path& path, const std::vector<PvdEntry>& entries);
+std::vector<PvdEntry> ReadPvd(const std::filesystem::path& path);
+
+}  // namespace hair4d

@@ -1,0 +1,1 @@
+# mesh: library target added with its first sources.

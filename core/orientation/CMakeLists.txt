@@ -1,0 +1,1 @@
+# orientation: library target added with its first sources.

@@ -1,0 +1,1 @@
+# stereo: library target added with its first sources.

@@ -1,0 +1,4 @@
+hair4d_add_library(
+  NAME hair4d_util
+  SRCS file_util.cc progress.cc timer.cc
+  PUBLIC_DEPS Threads::Threads)

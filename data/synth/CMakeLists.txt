@@ -1,0 +1,1 @@
+# data/synth: library target added with its first sources.

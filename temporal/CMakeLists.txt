@@ -1,0 +1,1 @@
+# temporal: library target added with its first sources.

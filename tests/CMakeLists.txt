@@ -1,0 +1,12 @@
+add_library(hair4d_test_support STATIC support/temp_dir.cc)
+target_include_directories(hair4d_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hair4d_test_support PUBLIC GTest::gtest)
+
+add_subdirectory(core/util)
+add_subdirectory(core/geometry)
+add_subdirectory(core/io)
+add_subdirectory(data/synth)
+add_subdirectory(apps)
+if(HAIR4D_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,5 +1,5 @@
 hair4d_add_library(
   NAME hair4d_io
-  SRCS rig_json.cc image_io.cc
+  SRCS rig_json.cc image_io.cc exr_map.cc
   PUBLIC_DEPS hair4d_geometry ${OpenCV_LIBS}
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json OpenEXR::OpenEXR)

@@ -14,10 +14,16 @@
 // Depth maps: channels "Z" (metres, z along the optical axis, NaN = invalid) and
 // "confidence" in [0,1]. Orientation fields: "orientation.re", "orientation.im"
 // (O = F e^{2i theta}) and "confidence" (F).
+//
+// Matrix and depth-range attributes are float32 in the file (m33f, m44f, float),
+// so they round-trip to float precision. The file is encoded in memory and
+// published with WriteFileAtomically, so a full disk is always reported.
+// OpenEXR stores channels sorted by name; ReadExr returns them in that order.
 #pragma once
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <opencv2/core.hpp>
 #include <string>
@@ -54,7 +60,10 @@ struct ExrImage {
   bool HasChannel(const std::string& name) const;
 };
 
-// Writes all channels (same size) atomically. Throws IoError / FormatError.
+// Writes all channels (same size) atomically. Throws FormatError naming `path`
+// for channels that cannot be stored (empty, wrong type, different sizes,
+// duplicate names, negative ids) and IoError naming `path` if the file cannot
+// be written. Always writes format version kExrFormatVersion.
 void WriteExr(const std::filesystem::path& path, const ExrImage& image);
 
 // Reads every channel and the hair4d attributes. Throws IoError if missing,
@@ -65,9 +74,12 @@ ExrImage ReadExr(const std::filesystem::path& path);
 struct DepthMapFile {
   ExrHeader header;   // kind "depth"
   cv::Mat depth_m;    // CV_32F, NaN invalid
-  cv::Mat confidence; // CV_32F in [0,1]
+  cv::Mat confidence; // CV_32F in [0,1]; may be empty (e.g. ground truth), then not stored
 };
+// Writes channel "Z" (and "confidence" when present). An empty kind becomes
+// "depth" and empty units "metres". Throws FormatError for wrong types/sizes.
 void WriteDepthMap(const std::filesystem::path& path, const DepthMapFile& map);
+// Requires "Z"; "confidence" is read when present, else left empty.
 DepthMapFile ReadDepthMap(const std::filesystem::path& path);
 
 // Complex orientation field of one view and pyramid level.
@@ -76,6 +88,7 @@ struct OrientationFile {
   cv::Mat re, im;      // CV_32F, O = F e^{2i theta}
   cv::Mat confidence;  // CV_32F, F
 };
+// All three channels are required, CV_32F, same size. Empty kind becomes "orientation".
 void WriteOrientationField(const std::filesystem::path& path, const OrientationFile& field);
 OrientationFile ReadOrientationField(const std::filesystem::path& path);
 

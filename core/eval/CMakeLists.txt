@@ -1,0 +1,4 @@
+hair4d_add_library(
+  NAME hair4d_eval
+  SRCS depth_eval.cc
+  PUBLIC_DEPS hair4d_geometry ${OpenCV_LIBS})

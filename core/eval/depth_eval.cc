@@ -1,0 +1,164 @@
+#include "core/eval/depth_eval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace hair4d {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool ValidDepth(float z) { return std::isfinite(z) && z > 0.0f; }
+
+double ShareBelow(const std::vector<double>& values, double bound) {
+  if (values.empty()) return 0.0;
+  return static_cast<double>(
+             std::count_if(values.begin(), values.end(), [&](double v) { return v <= bound; })) /
+         values.size();
+}
+
+}  // namespace
+
+double Quantile(std::vector<double>& values, double q) {
+  if (values.empty()) return kNaN;
+  const size_t n = values.size();
+  const size_t i = std::min(n - 1, static_cast<size_t>(std::floor(q * (n - 1) + 0.5)));
+  std::nth_element(values.begin(), values.begin() + i, values.end());
+  return values[i];
+}
+
+std::vector<Eigen::Vector3f> ResamplePolylines(const std::vector<Eigen::Vector3d>& points,
+                                               const std::vector<std::vector<int>>& lines,
+                                               double spacing_m) {
+  std::vector<Eigen::Vector3f> out;
+  for (const auto& line : lines) {
+    if (line.empty()) continue;
+    out.push_back(points[line[0]].cast<float>());
+    for (size_t i = 1; i < line.size(); ++i) {
+      const Eigen::Vector3d a = points[line[i - 1]];
+      const Eigen::Vector3d b = points[line[i]];
+      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing_m)));
+      for (int s = 1; s <= steps; ++s) {
+        out.push_back((a + (b - a) * (static_cast<double>(s) / steps)).cast<float>());
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3f> BackProjectDepth(const Camera& camera, const cv::Mat& depth_m,
+                                              const cv::Mat& mask) {
+  std::vector<Eigen::Vector3f> points;
+  for (int y = 0; y < depth_m.rows; ++y) {
+    const float* z = depth_m.ptr<float>(y);
+    const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(y);
+    for (int x = 0; x < depth_m.cols; ++x) {
+      if (!ValidDepth(z[x]) || (m != nullptr && m[x] == 0)) continue;
+      points.push_back(camera.BackProject(Eigen::Vector2d(x, y), z[x]).cast<float>());
+    }
+  }
+  return points;
+}
+
+DepthScores ScoreDepthMap(const Camera& camera, const cv::Mat& depth_m,
+                          const cv::Mat& true_depth_m, const cv::Mat& true_hair,
+                          const NearestNeighbors3d& true_strand_points) {
+  DepthScores scores;
+  // Accuracy: reconstructed points to the nearest true strand.
+  const std::vector<Eigen::Vector3f> recon = BackProjectDepth(camera, depth_m);
+  scores.valid_pixels = static_cast<int>(recon.size());
+  std::vector<double> accuracy_mm;
+  for (const auto& n : true_strand_points.Nearest(recon)) {
+    if (n.index >= 0) accuracy_mm.push_back(n.distance_m * 1e3);
+  }
+  scores.accuracy_within_2mm = ShareBelow(accuracy_mm, 2.0);
+  scores.accuracy_p90_mm = Quantile(accuracy_mm, 0.9);
+  scores.accuracy_median_mm = Quantile(accuracy_mm, 0.5);
+
+  // Completeness: true pixel-centre points to the nearest reconstructed point.
+  const std::vector<Eigen::Vector3f> truth = BackProjectDepth(camera, true_depth_m, true_hair);
+  scores.truth_pixels = static_cast<int>(truth.size());
+  if (!truth.empty()) {
+    std::vector<double> completeness_mm;
+    if (recon.empty()) {
+      completeness_mm.assign(truth.size(), std::numeric_limits<double>::infinity());
+    } else {
+      const NearestNeighbors3d recon_index(recon);
+      for (const auto& n : recon_index.Nearest(truth)) completeness_mm.push_back(n.distance_m * 1e3);
+    }
+    scores.completeness_2mm = ShareBelow(completeness_mm, 2.0);
+    scores.completeness_5mm = ShareBelow(completeness_mm, 5.0);
+  }
+
+  // Per-pixel depth error on hair pixels, for reference.
+  std::vector<double> depth_error_mm;
+  for (int y = 0; y < depth_m.rows; ++y) {
+    for (int x = 0; x < depth_m.cols; ++x) {
+      const float z = depth_m.at<float>(y, x);
+      const float t = true_depth_m.at<float>(y, x);
+      if (true_hair.at<uchar>(y, x) == 0 || !ValidDepth(z) || !ValidDepth(t)) continue;
+      depth_error_mm.push_back(std::abs(z - t) * 1e3);
+    }
+  }
+  scores.depth_error_pixels = static_cast<int>(depth_error_mm.size());
+  scores.depth_error_p90_mm = Quantile(depth_error_mm, 0.9);
+  scores.depth_error_median_mm = Quantile(depth_error_mm, 0.5);
+  return scores;
+}
+
+cv::Mat MedianSmoothedTruth(const cv::Mat& true_depth_m, const cv::Mat& true_hair, int window) {
+  cv::Mat out(true_depth_m.size(), CV_32F, cv::Scalar(kNaN));
+  const int r = window / 2;
+  std::vector<double> values;
+  for (int y = 0; y < out.rows; ++y) {
+    for (int x = 0; x < out.cols; ++x) {
+      if (true_hair.at<uchar>(y, x) == 0) continue;
+      values.clear();
+      for (int v = std::max(0, y - r); v <= std::min(out.rows - 1, y + r); ++v) {
+        for (int u = std::max(0, x - r); u <= std::min(out.cols - 1, x + r); ++u) {
+          const float t = true_depth_m.at<float>(v, u);
+          if (true_hair.at<uchar>(v, u) != 0 && ValidDepth(t)) values.push_back(t);
+        }
+      }
+      if (!values.empty()) out.at<float>(y, x) = static_cast<float>(Quantile(values, 0.5));
+    }
+  }
+  return out;
+}
+
+OrientationScores ScoreOrientation(const cv::Mat& re, const cv::Mat& im,
+                                   const cv::Mat& confidence, const cv::Mat& true_re,
+                                   const cv::Mat& true_im, const cv::Mat& true_hair) {
+  std::vector<double> errors_deg, confidences;
+  for (int y = 0; y < re.rows; ++y) {
+    for (int x = 0; x < re.cols; ++x) {
+      if (true_hair.at<uchar>(y, x) == 0) continue;
+      const double a = re.at<float>(y, x), b = im.at<float>(y, x);
+      if (a == 0.0 && b == 0.0) continue;  // no estimate (outside the mask)
+      const double doubled = std::atan2(b, a) - std::atan2(true_im.at<float>(y, x),
+                                                           true_re.at<float>(y, x));
+      // Doubled-angle difference wrapped to [0, pi], halved: [0, 90] degrees.
+      const double wrapped = std::abs(std::remainder(doubled, 2.0 * M_PI));
+      errors_deg.push_back(wrapped / 2.0 * 180.0 / M_PI);
+      confidences.push_back(confidence.at<float>(y, x));
+    }
+  }
+  OrientationScores scores;
+  scores.pixels = static_cast<int>(errors_deg.size());
+  if (errors_deg.empty()) {
+    scores.median_error_deg = scores.median_error_confident_deg = kNaN;
+    return scores;
+  }
+  std::vector<double> sorted_conf = confidences;
+  const double median_conf = Quantile(sorted_conf, 0.5);
+  std::vector<double> confident;
+  for (size_t i = 0; i < errors_deg.size(); ++i) {
+    if (confidences[i] > median_conf) confident.push_back(errors_deg[i]);
+  }
+  scores.median_error_confident_deg = Quantile(confident, 0.5);
+  scores.median_error_deg = Quantile(errors_deg, 0.5);
+  return scores;
+}
+
+}  // namespace hair4d

@@ -1,0 +1,1 @@
+hair4d_add_test(NAME eval_depth_eval_test SRCS depth_eval_test.cc DEPS hair4d_eval)

@@ -2,7 +2,10 @@
 // VTK's own XML writers (binary, zlib-compressed, appended) and read back with
 // VTK's readers. VTK itself stays inside core/io/vtk_*.cc.
 //
-// .vtp: points (float32), triangles and/or polylines, point-data arrays.
+// .vtp: points (float32), triangles and/or polylines, point-data arrays,
+//       field data (one float64 vtkDoubleArray with one tuple per value).
+//       The XML is encoded in memory by vtkXMLPolyDataWriter and published with
+//       WriteFileAtomically, so short writes (full disk) are always reported.
 // .pvd: <VTKFile type="Collection"> with one <DataSet timestep="t_s" file="..."/>
 //       per frame; timestep is the frame time in seconds; file paths are
 //       relative to the .pvd.
@@ -12,6 +15,7 @@
 #include <array>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hair4d {
@@ -36,16 +40,25 @@ struct PolyData {
   const PointArray* FindArray(const std::string& name) const;
 };
 
-// Writes atomically. Throws IoError naming `path` (unwritable folder, full disk).
+// Writes atomically. Throws FormatError naming `path` for data that cannot be
+// stored (index out of range, array of the wrong length, non-integral int32
+// values, duplicate names, non-finite points, lines of fewer than 2 points) and
+// IoError naming `path` if the file cannot be written (unwritable folder, full disk).
 void WritePolyData(const std::filesystem::path& path, const PolyData& data);
-// Throws IoError (missing) or FormatError (not a readable .vtp).
+// Throws IoError (missing) or FormatError (not a readable .vtp, polygons that
+// are not triangles, strips). Float arrays (float32 or float64) read as
+// kFloat32, integer arrays as kInt32; vertex cells are ignored (all points are kept).
 PolyData ReadPolyData(const std::filesystem::path& path);
 
 struct PvdEntry {
   double time_s = 0.0;
   std::string file;  // relative to the .pvd
 };
+// Writes atomically; times with full double precision. FormatError for a
+// non-finite time or an empty file name, IoError if it cannot be written.
 void WritePvd(const std::filesystem::path& path, const std::vector<PvdEntry>& entries);
+// Entries in file order. IoError if missing, FormatError if not a collection or
+// a <DataSet> lacks a file or a numeric timestep.
 std::vector<PvdEntry> ReadPvd(const std::filesystem::path& path);
 
 }  // namespace hair4d

@@ -1,1 +1,4 @@
-# stereo: library target added with its first sources.
+hair4d_add_library(
+  NAME hair4d_stereo
+  SRCS mrf.cc
+  PUBLIC_DEPS hair4d_geometry ${OpenCV_LIBS})

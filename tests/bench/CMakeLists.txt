@@ -1,1 +1,2 @@
 
+hair4d_add_benchmark(NAME stereo_mrf_bench SRCS mrf_bench.cc DEPS hair4d_stereo)

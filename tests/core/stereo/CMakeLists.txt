@@ -1,0 +1,1 @@
+hair4d_add_test(NAME stereo_mrf_test SRCS mrf_test.cc DEPS hair4d_stereo)

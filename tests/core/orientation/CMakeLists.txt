@@ -1,0 +1,3 @@
+hair4d_add_test(NAME orientation_filter_bank_test SRCS filter_bank_test.cc DEPS hair4d_orientation)
+hair4d_add_test(NAME orientation_field_test SRCS orientation_field_test.cc DEPS hair4d_orientation)
+hair4d_add_test(NAME orientation_preview_test SRCS orientation_preview_test.cc DEPS hair4d_orientation)

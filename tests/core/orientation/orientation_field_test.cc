@@ -1,0 +1,310 @@
+#include "core/orientation/orientation_field.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/util/error.h"
+
+namespace hair4d {
+namespace {
+
+constexpr double kMaxStripeAngleError_deg = 0.5;  // sub-bin accuracy with 1° bins
+constexpr double kMaxMedianStripeAngleError_deg = 0.25;
+constexpr double kMaxCoarseLevelAngleError_deg = 2.0;
+constexpr double kMinStripeToNoiseConfidenceRatio = 2.0;
+constexpr double kMaxSampleError = 1e-5;
+constexpr double kMinConfidenceForAngle = 0.2;
+
+double Deg(double rad) { return rad * 180.0 / M_PI; }
+
+// Distance between two orientations modulo π, radians.
+double OrientationDistance(double a, double b) {
+  double d = std::fmod(std::fabs(a - b), M_PI);
+  return std::min(d, M_PI - d);
+}
+
+// Sinusoidal stripes running along theta (varying across it), period in pixels.
+cv::Mat Stripes(int width, int height, double theta_rad, double period_px) {
+  cv::Mat image(height, width, CV_32F);
+  const double s = std::sin(theta_rad), c = std::cos(theta_rad);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const double across = -(x - width / 2.0) * s + (y - height / 2.0) * c;
+      image.at<float>(y, x) = static_cast<float>(0.5 + 0.5 * std::cos(2 * M_PI * across / period_px));
+    }
+  }
+  return image;
+}
+
+// Largest orientation error over the interior (away from the border by
+// `margin`) at pixels whose confidence is at least `min_confidence`. An even
+// filter has no response where the stripe crosses its mean, so orientation is
+// only defined where the confidence is not tiny.
+double MaxInteriorError_deg(const OrientationField& field, double theta_rad, int margin,
+                            double min_confidence = kMinConfidenceForAngle) {
+  double worst = 0;
+  for (int y = margin; y < field.height() - margin; ++y) {
+    for (int x = margin; x < field.width() - margin; ++x) {
+      if (field.confidence.at<float>(y, x) < min_confidence) continue;
+      worst = std::max(worst, OrientationDistance(field.theta.at<float>(y, x), theta_rad));
+    }
+  }
+  return Deg(worst);
+}
+
+// Median orientation error over the interior, all pixels.
+double MedianInteriorError_deg(const OrientationField& field, double theta_rad, int margin) {
+  std::vector<double> errors;
+  for (int y = margin; y < field.height() - margin; ++y) {
+    for (int x = margin; x < field.width() - margin; ++x) {
+      errors.push_back(OrientationDistance(field.theta.at<float>(y, x), theta_rad));
+    }
+  }
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  return Deg(errors[errors.size() / 2]);
+}
+
+class StripeOrientationTest : public ::testing::TestWithParam<FilterKernel> {};
+
+TEST_P(StripeOrientationTest, RecoversStripeAngleWithinSubBinTolerance) {
+  FilterBankOptions bank_options;
+  bank_options.kernel = GetParam();
+  const FilterBank bank(bank_options);
+  const OrientationFieldOptions options;
+  // 41 angles, most of them between bins (bins are 1° apart).
+  for (int i = 0; i < 41; ++i) {
+    const double theta = i * M_PI / 41 + 0.0123;
+    const OrientationField field =
+        ComputeOrientationField(Stripes(48, 48, theta, 4.0), cv::Mat(), bank, options);
+    EXPECT_LT(MaxInteriorError_deg(field, theta, 10), kMaxStripeAngleError_deg)
+        << "theta = " << Deg(theta) << " deg";
+    EXPECT_LT(MedianInteriorError_deg(field, theta, 10), kMaxMedianStripeAngleError_deg)
+        << "theta = " << Deg(theta) << " deg";
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BothKernels, StripeOrientationTest,
+                         ::testing::Values(FilterKernel::kGabor, FilterKernel::kOrientedDoG));
+
+TEST(OrientationField, ComplexFieldMatchesThetaAndConfidence) {
+  const FilterBank bank(FilterBankOptions{});
+  const OrientationField field =
+      ComputeOrientationField(Stripes(40, 30, 0.7, 4.0), cv::Mat(), bank, OrientationFieldOptions{});
+  for (int y = 0; y < field.height(); ++y) {
+    for (int x = 0; x < field.width(); ++x) {
+      const float f = field.confidence.at<float>(y, x);
+      const float theta = field.theta.at<float>(y, x);
+      ASSERT_GE(f, 0.0f);
+      ASSERT_LE(f, 1.0f);
+      ASSERT_GE(theta, 0.0f);
+      ASSERT_LT(theta, static_cast<float>(M_PI));
+      EXPECT_NEAR(field.re.at<float>(y, x), f * std::cos(2 * theta), 1e-6);
+      EXPECT_NEAR(field.im.at<float>(y, x), f * std::sin(2 * theta), 1e-6);
+    }
+  }
+}
+
+TEST(OrientationField, ConfidenceHigherOnStripesThanOnFlatOrNoise) {
+  const int width = 96, height = 32;
+  // Left third stripes, middle flat grey, right third noise of the same spread.
+  cv::Mat image = Stripes(width, height, 0.4, 4.0);
+  cv::Mat noise(height, width / 3, CV_32F);
+  cv::RNG rng(3);
+  rng.fill(noise, cv::RNG::NORMAL, 0.5, 0.5 / std::sqrt(2.0));
+  image(cv::Rect(width / 3, 0, width / 3, height)).setTo(0.5);
+  noise.copyTo(image(cv::Rect(2 * width / 3, 0, width / 3, height)));
+  const FilterBank bank(FilterBankOptions{});
+  const OrientationField field =
+      ComputeOrientationField(image, cv::Mat(), bank, OrientationFieldOptions{});
+  const int margin = 9;
+  auto mean_in = [&](int x0, int x1) {
+    return cv::mean(field.confidence(cv::Rect(x0, margin, x1 - x0, height - 2 * margin)))[0];
+  };
+  const double stripes = mean_in(margin, width / 3 - margin);
+  const double flat = mean_in(width / 3 + margin, 2 * width / 3 - margin);
+  const double noisy = mean_in(2 * width / 3 + margin, width - margin);
+  EXPECT_GT(stripes, kMinStripeToNoiseConfidenceRatio * noisy);
+  EXPECT_LT(flat, 1e-3);
+  EXPECT_GT(stripes, 0.5);
+}
+
+TEST(OrientationField, MaskZeroesFieldOutsideAndNormalisesInside) {
+  const int width = 48, height = 40;
+  cv::Mat mask = cv::Mat::zeros(height, width, CV_8U);
+  mask(cv::Rect(8, 6, 30, 26)).setTo(200);
+  const FilterBank bank(FilterBankOptions{});
+  cv::Mat image = Stripes(width, height, 1.2, 4.0);
+  cv::Mat noise(height, width, CV_32F);
+  cv::RNG rng(5);
+  rng.fill(noise, cv::RNG::UNIFORM, -0.2, 0.2);
+  image += noise;
+  const OrientationField field =
+      ComputeOrientationField(image, mask, bank, OrientationFieldOptions{});
+  std::vector<float> inside;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      if (mask.at<uchar>(y, x)) {
+        EXPECT_EQ(field.mask.at<uchar>(y, x), 255);
+        inside.push_back(field.confidence.at<float>(y, x));
+      } else {
+        EXPECT_EQ(field.mask.at<uchar>(y, x), 0);
+        EXPECT_EQ(field.re.at<float>(y, x), 0.0f);
+        EXPECT_EQ(field.im.at<float>(y, x), 0.0f);
+        EXPECT_EQ(field.confidence.at<float>(y, x), 0.0f);
+      }
+    }
+  }
+  // About 5% of the mask pixels sit at the clamp value 1.
+  const double at_one = std::count(inside.begin(), inside.end(), 1.0f) / double(inside.size());
+  EXPECT_GT(at_one, 0.03);
+  EXPECT_LT(at_one, 0.08);
+}
+
+TEST(OrientationPyramid, LevelSizesHalveLikePyrDown) {
+  const FilterBank bank(FilterBankOptions{});
+  OrientationFieldOptions options;
+  options.num_levels = 3;
+  const OrientationPyramid pyramid =
+      ComputeOrientationPyramid(Stripes(101, 75, 0.3, 4.0), cv::Mat(), bank, options);
+  ASSERT_EQ(pyramid.num_levels(), 3);
+  EXPECT_EQ(pyramid.levels[0].width(), 101);
+  EXPECT_EQ(pyramid.levels[0].height(), 75);
+  EXPECT_EQ(pyramid.levels[1].width(), 51);
+  EXPECT_EQ(pyramid.levels[1].height(), 38);
+  EXPECT_EQ(pyramid.levels[2].width(), 26);
+  EXPECT_EQ(pyramid.levels[2].height(), 19);
+  for (const OrientationField& level : pyramid.levels) {
+    EXPECT_EQ(level.mask.size(), level.re.size());
+    EXPECT_EQ(level.theta.size(), level.re.size());
+  }
+}
+
+TEST(OrientationPyramid, OrientationConsistentAcrossLevels) {
+  const FilterBank bank(FilterBankOptions{});
+  OrientationFieldOptions options;
+  options.num_levels = 3;
+  for (double theta : {0.25, 1.1, 2.3}) {
+    // Period 12 px: 12, 6 and 3 px at levels 0, 1, 2.
+    const OrientationPyramid pyramid =
+        ComputeOrientationPyramid(Stripes(160, 128, theta, 12.0), cv::Mat(), bank, options);
+    for (int l = 0; l < pyramid.num_levels(); ++l) {
+      EXPECT_LT(MaxInteriorError_deg(pyramid.levels[l], theta, 10), kMaxCoarseLevelAngleError_deg)
+          << "level " << l << " theta " << theta;
+    }
+  }
+}
+
+TEST(OrientationPyramid, MaskShrinksWithTheLevels) {
+  const FilterBank bank(FilterBankOptions{});
+  cv::Mat mask = cv::Mat::zeros(64, 64, CV_8U);
+  mask(cv::Rect(16, 16, 32, 32)).setTo(1);
+  const OrientationPyramid pyramid =
+      ComputeOrientationPyramid(Stripes(64, 64, 0.5, 4.0), mask, bank, OrientationFieldOptions{});
+  EXPECT_EQ(cv::countNonZero(pyramid.levels[0].mask), 32 * 32);
+  EXPECT_NEAR(cv::countNonZero(pyramid.levels[1].mask), 16 * 16, 2 * 16 + 1);
+  EXPECT_NEAR(cv::countNonZero(pyramid.levels[2].mask), 8 * 8, 2 * 8 + 1);
+}
+
+TEST(OrientationField, BilinearSampleEqualsNaiveInterpolation) {
+  OrientationField field;
+  field.re.create(9, 13, CV_32F);
+  field.im.create(9, 13, CV_32F);
+  cv::RNG rng(17);
+  rng.fill(field.re, cv::RNG::UNIFORM, -1.0, 1.0);
+  rng.fill(field.im, cv::RNG::UNIFORM, -1.0, 1.0);
+  for (int i = 0; i < 500; ++i) {
+    const double x = rng.uniform(0.0, 12.0), y = rng.uniform(0.0, 8.0);
+    const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+    const double ax = x - x0, ay = y - y0;
+    auto at = [&](const cv::Mat& m, int yy, int xx) {
+      return static_cast<double>(m.at<float>(std::min(yy, 8), std::min(xx, 12)));
+    };
+    auto naive = [&](const cv::Mat& m) {
+      return (1 - ax) * (1 - ay) * at(m, y0, x0) + ax * (1 - ay) * at(m, y0, x0 + 1) +
+             (1 - ax) * ay * at(m, y0 + 1, x0) + ax * ay * at(m, y0 + 1, x0 + 1);
+    };
+    float re = 0, im = 0;
+    ASSERT_TRUE(field.Sample(x, y, &re, &im));
+    EXPECT_NEAR(re, naive(field.re), kMaxSampleError);
+    EXPECT_NEAR(im, naive(field.im), kMaxSampleError);
+  }
+  // Corners and edges are inside; anything beyond them is not.
+  float re = 0, im = 0;
+  EXPECT_TRUE(field.Sample(12.0, 8.0, &re, &im));
+  EXPECT_FLOAT_EQ(re, field.re.at<float>(8, 12));
+  EXPECT_TRUE(field.Sample(0.0, 0.0, &re, &im));
+  EXPECT_FLOAT_EQ(im, field.im.at<float>(0, 0));
+  EXPECT_FALSE(field.Sample(-0.01, 3.0, &re, &im));
+  EXPECT_FALSE(field.Sample(3.0, 8.01, &re, &im));
+}
+
+TEST(OrientationField, SamplingTheComplexFieldAveragesOrientationsCorrectly) {
+  // θ = 1° and θ = 179° are 2° apart; their bilinear midpoint must be 0° (not 90°).
+  OrientationField field;
+  field.re.create(1, 2, CV_32F);
+  field.im.create(1, 2, CV_32F);
+  const double a = 1.0 * M_PI / 180, b = 179.0 * M_PI / 180;
+  field.re.at<float>(0, 0) = std::cos(2 * a);
+  field.im.at<float>(0, 0) = std::sin(2 * a);
+  field.re.at<float>(0, 1) = std::cos(2 * b);
+  field.im.at<float>(0, 1) = std::sin(2 * b);
+  float re = 0, im = 0;
+  ASSERT_TRUE(field.Sample(0.5, 0.0, &re, &im));
+  EXPECT_GT(re, 0.99f);
+  EXPECT_NEAR(im, 0.0f, 1e-6);
+}
+
+TEST(OrientationField, RejectsBadImageAndMask) {
+  const FilterBank bank(FilterBankOptions{});
+  const OrientationFieldOptions options;
+  try {
+    ComputeOrientationField(cv::Mat(8, 8, CV_64F, cv::Scalar(0)), cv::Mat(), bank, options);
+    FAIL() << "expected MismatchError";
+  } catch (const MismatchError& e) {
+    EXPECT_NE(std::string(e.what()).find("orientation image"), std::string::npos) << e.what();
+  }
+  try {
+    ComputeOrientationField(cv::Mat(8, 8, CV_8U, cv::Scalar(0)), cv::Mat(8, 9, CV_8U), bank,
+                            options);
+    FAIL() << "expected MismatchError";
+  } catch (const MismatchError& e) {
+    EXPECT_NE(std::string(e.what()).find("orientation mask"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("9x8"), std::string::npos) << e.what();
+  }
+}
+
+TEST(OrientationFieldOptions, ValidateNamesFieldValueAndRule) {
+  OrientationFieldOptions options;
+  EXPECT_NO_THROW(options.Validate());
+  options.num_levels = 0;
+  try {
+    options.Validate();
+    FAIL();
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("num_levels"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("value 0"), std::string::npos);
+  }
+  options = {};
+  options.confidence_percentile = 1.5;
+  try {
+    options.Validate();
+    FAIL();
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("confidence_percentile"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("1.5"), std::string::npos);
+  }
+}
+
+TEST(GreyImage, ConvertsEightBitColourToUnitRange) {
+  cv::Mat colour(2, 2, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Mat grey = GreyImage(colour);
+  ASSERT_EQ(grey.type(), CV_32FC1);
+  EXPECT_NEAR(grey.at<float>(1, 1), 1.0f, 1e-6);
+}
+
+}  // namespace
+}  // namespace hair4d

@@ -1,0 +1,25 @@
+// Depth map of one reference view, the result of core/stereo. Depth is z along
+// the camera's optical axis, in metres (DESIGN.md conventions); NaN marks pixels
+// without a depth. Pixel (x, y) is the centre of column x, row y.
+#pragma once
+
+#include <cmath>
+#include <opencv2/core.hpp>
+
+#include "core/geometry/camera.h"
+#include "core/stereo/depth_labels.h"
+
+namespace hair4d {
+
+struct DepthMap {
+  cv::Mat depth_m;     // CV_32F, camera.height × camera.width, NaN = invalid
+  cv::Mat confidence;  // CV_32F in [0, 1], 0 where depth is invalid
+  DepthLabels labels;  // the label set the depth was estimated on
+  Camera camera;       // the reference view
+
+  int width() const { return depth_m.cols; }
+  int height() const { return depth_m.rows; }
+  bool Valid(int x, int y) const { return !std::isnan(depth_m.at<float>(y, x)); }
+};
+
+}  // namespace hair4d

@@ -1,1 +1,5 @@
-# temporal: library target added with its first sources.
+hair4d_add_library(
+  NAME hair4d_temporal
+  SRCS deformation_graph.cc nonrigid_fit.cc
+  PUBLIC_DEPS hair4d_geometry
+  PRIVATE_DEPS Ceres::ceres)

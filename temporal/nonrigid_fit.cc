@@ -1,0 +1,197 @@
+#include "temporal/nonrigid_fit.h"
+
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "core/geometry/nearest_neighbors.h"
+#include "core/util/error.h"
+
+namespace hair4d {
+
+void NonRigidFitOptions::Validate() const {
+  graph.Validate();
+  auto fail = [](const std::string& field, const std::string& value, const std::string& rule) {
+    throw OptionsError("NonRigidFitOptions." + field, value + " " + rule);
+  };
+  if (rigid_weights.empty() || rigid_weights.size() != smooth_weights.size()) {
+    fail("rigid_weights", std::to_string(rigid_weights.size()) + " stages",
+         "must be non-empty and as many as smooth_weights (" +
+             std::to_string(smooth_weights.size()) + ")");
+  }
+  for (double w : rigid_weights) {
+    if (!(w >= 0)) fail("rigid_weights", std::to_string(w), "must be >= 0");
+  }
+  for (double w : smooth_weights) {
+    if (!(w >= 0)) fail("smooth_weights", std::to_string(w), "must be >= 0");
+  }
+  if (!(point_weight >= 0)) fail("point_weight", std::to_string(point_weight), "must be >= 0");
+  if (!(plane_weight >= 0)) fail("plane_weight", std::to_string(plane_weight), "must be >= 0");
+  if (icp_iterations < 1 || icp_iterations > 50) {
+    fail("icp_iterations", std::to_string(icp_iterations), "must be in [1, 50]");
+  }
+  if (max_solver_iterations < 1 || max_solver_iterations > 200) {
+    fail("max_solver_iterations", std::to_string(max_solver_iterations), "must be in [1, 200]");
+  }
+  if (!(max_distance_m > 0)) fail("max_distance_m", std::to_string(max_distance_m), "must be > 0");
+  if (!(max_normal_angle_deg > 0 && max_normal_angle_deg <= 180)) {
+    fail("max_normal_angle_deg", std::to_string(max_normal_angle_deg), "must be in (0, 180]");
+  }
+  if (!(max_detail_m >= 0)) fail("max_detail_m", std::to_string(max_detail_m), "must be >= 0");
+  if (num_threads < 1 || num_threads > 64) {
+    fail("num_threads", std::to_string(num_threads), "must be in [1, 64]");
+  }
+}
+
+std::vector<Eigen::Vector3d> VertexNormals(const std::vector<Eigen::Vector3d>& vertices,
+                                           const std::vector<std::array<int, 3>>& triangles) {
+  std::vector<Eigen::Vector3d> normals(vertices.size(), Eigen::Vector3d::Zero());
+  for (const auto& t : triangles) {
+    const Eigen::Vector3d n =
+        (vertices[t[1]] - vertices[t[0]]).cross(vertices[t[2]] - vertices[t[0]]);
+    for (int i : t) normals[i] += n;  // |n| = 2·area: area weighting
+  }
+  for (auto& n : normals) {
+    const double len = n.norm();
+    n = len > 0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d::Zero();
+  }
+  return normals;
+}
+
+namespace {
+
+struct Correspondence {
+  int vertex;
+  int target;
+};
+
+std::vector<Correspondence> FindCorrespondences(const std::vector<Eigen::Vector3d>& vertices,
+                                                const std::vector<Eigen::Vector3d>& normals,
+                                                const SurfaceSamples& target,
+                                                const NearestNeighbors3d& index,
+                                                const NonRigidFitOptions& options) {
+  std::vector<Eigen::Vector3f> queries;
+  queries.reserve(vertices.size());
+  for (const auto& v : vertices) queries.push_back(v.cast<float>());
+  const auto nearest = index.Nearest(queries);
+  const double min_cos = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
+  std::vector<Correspondence> out;
+  for (size_t v = 0; v < vertices.size(); ++v) {
+    const auto& n = nearest[v];
+    if (n.index < 0 || n.distance_m > options.max_distance_m) continue;
+    if (normals[v].squaredNorm() > 0 && target.normals[n.index].squaredNorm() > 0 &&
+        normals[v].dot(target.normals[n.index]) < min_cos) {
+      continue;
+    }
+    out.push_back({static_cast<int>(v), n.index});
+  }
+  return out;
+}
+
+}  // namespace
+
+NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
+                              const std::vector<std::array<int, 3>>& triangles,
+                              const SurfaceSamples& target, const NonRigidFitOptions& options) {
+  options.Validate();
+  const auto start = std::chrono::steady_clock::now();
+  NonRigidFitResult result;
+  result.vertices = vertices;
+  if (vertices.empty() || target.points.empty()) {
+    result.summary.unmatched_share = vertices.empty() ? 0.0 : 1.0;
+    return result;
+  }
+  std::vector<Eigen::Vector3f> target_points;
+  target_points.reserve(target.points.size());
+  for (const auto& p : target.points) target_points.push_back(p.cast<float>());
+  const NearestNeighbors3d index(target_points);
+
+  const DeformationGraph graph(vertices, options.graph);
+  std::vector<NodeParameters> params = graph.IdentityParameters();
+  result.summary.num_nodes = graph.num_nodes();
+
+  for (size_t stage = 0; stage < options.rigid_weights.size(); ++stage) {
+    for (int iteration = 0; iteration < options.icp_iterations; ++iteration) {
+      const std::vector<Eigen::Vector3d> current = graph.DeformAll(params);
+      const auto correspondences = FindCorrespondences(
+          current, VertexNormals(current, triangles), target, index, options);
+      if (correspondences.empty()) break;
+
+      ceres::Problem problem;
+      for (auto& p : params) problem.AddParameterBlock(p.data(), 12);
+      for (const Correspondence& c : correspondences) {
+        auto* functor = new internal::FitResidual;
+        functor->rest = vertices[c.vertex];
+        functor->point = target.points[c.target];
+        functor->normal = target.normals[c.target];
+        functor->sqrt_point_weight = std::sqrt(options.point_weight);
+        functor->sqrt_plane_weight = std::sqrt(options.plane_weight);
+        std::vector<double*> blocks;
+        for (size_t i = 0; i < graph.VertexNodes(c.vertex).size(); ++i) {
+          const int j = graph.VertexNodes(c.vertex)[i];
+          functor->nodes.push_back(graph.nodes()[j]);
+          functor->weights.push_back(graph.VertexWeights(c.vertex)[i]);
+          blocks.push_back(params[j].data());
+        }
+        auto* cost = new ceres::DynamicAutoDiffCostFunction<internal::FitResidual, 4>(functor);
+        for (size_t i = 0; i < blocks.size(); ++i) cost->AddParameterBlock(12);
+        cost->SetNumResiduals(4);
+        problem.AddResidualBlock(cost, nullptr, blocks);
+      }
+      const double rigid_scale =
+          std::sqrt(options.rigid_weights[stage]) * options.graph.node_spacing_m;
+      for (auto& p : params) {
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<internal::RigidResidual, 6, 12>(
+                new internal::RigidResidual{rigid_scale}),
+            nullptr, p.data());
+      }
+      const double smooth_scale = std::sqrt(options.smooth_weights[stage]);
+      for (const auto& [j, k] : graph.edges()) {
+        for (const auto& [a, b] : {std::pair<int, int>{j, k}, std::pair<int, int>{k, j}}) {
+          problem.AddResidualBlock(
+              new ceres::AutoDiffCostFunction<internal::SmoothResidual, 3, 12, 12>(
+                  new internal::SmoothResidual{graph.nodes()[a], graph.nodes()[b], smooth_scale}),
+              nullptr, params[a].data(), params[b].data());
+        }
+      }
+      ceres::Solver::Options solver;
+      solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+      solver.max_num_iterations = options.max_solver_iterations;
+      solver.num_threads = options.num_threads;
+      solver.logging_type = ceres::SILENT;
+      ceres::Solver::Summary summary;
+      ceres::Solve(solver, &problem, &summary);
+      result.summary.solver_iterations += static_cast<int>(summary.iterations.size());
+    }
+  }
+
+  result.vertices = graph.DeformAll(params);
+  const std::vector<Eigen::Vector3d> normals = VertexNormals(result.vertices, triangles);
+  const auto correspondences =
+      FindCorrespondences(result.vertices, normals, target, index, options);
+  double residual_sum = 0;
+  for (const Correspondence& c : correspondences) {
+    const Eigen::Vector3d& n = target.normals[c.target];
+    const double along = n.dot(target.points[c.target] - result.vertices[c.vertex]);
+    if (options.detail_step && normals[c.vertex].squaredNorm() > 0) {
+      // Move along the vertex normal to the target's tangent plane, bounded.
+      const double denom = n.dot(normals[c.vertex]);
+      if (std::abs(denom) > 0.3) {
+        const double step = std::clamp(along / denom, -options.max_detail_m, options.max_detail_m);
+        result.vertices[c.vertex] += step * normals[c.vertex];
+      }
+    }
+    residual_sum += std::abs(n.dot(target.points[c.target] - result.vertices[c.vertex]));
+  }
+  result.summary.unmatched_share =
+      1.0 - static_cast<double>(correspondences.size()) / vertices.size();
+  result.summary.mean_residual_m =
+      correspondences.empty() ? 0.0 : residual_sum / correspondences.size();
+  result.summary.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace hair4d

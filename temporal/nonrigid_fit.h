@@ -1,0 +1,127 @@
+// Non-rigid fitting of a template surface to a target point set (ALGORITHM.md
+// §7 and §8.2), after Li et al. 2009 and Sumner et al. 2007: an embedded
+// deformation graph solved with Ceres, correspondences from a kd-tree
+// (point-to-point plus point-to-plane), pairs rejected when far apart or when
+// normals disagree, stiffness relaxed from stiff to soft within the fit, then a
+// per-vertex detail step along the normals. Topology never changes: the output
+// has one position per input vertex. Metres throughout; compute only.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "temporal/deformation_graph.h"
+
+namespace hair4d {
+
+// Target samples: points with unit normals (e.g. back-projected depth pixels).
+struct SurfaceSamples {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d> normals;
+};
+
+struct NonRigidFitOptions {
+  DeformationGraphOptions graph;
+  // Stiffness schedule, relaxed within the fit: one stage per entry. E_rigid
+  // weight (unitless, per node, residual scaled by node spacing); >= 0.
+  std::vector<double> rigid_weights = {1000.0, 100.0, 10.0};
+  // E_smooth weight per graph edge (residual in metres), one per stage; >= 0.
+  std::vector<double> smooth_weights = {100.0, 10.0, 2.0};
+  double point_weight = 0.1;   // point-to-point weight per vertex; >= 0
+  double plane_weight = 1.0;   // point-to-plane weight per vertex; >= 0
+  int icp_iterations = 2;      // correspondence updates per stage; [1, 50]
+  int max_solver_iterations = 10;  // Ceres iterations per correspondence set; [1, 200]
+  double max_distance_m = 0.01;    // reject pairs farther apart, metres; > 0
+  double max_normal_angle_deg = 60.0;  // reject pairs whose normals differ more; (0, 180]
+  bool detail_step = true;             // per-vertex step along the normal at the end
+  double max_detail_m = 0.002;         // bound of that step, metres; >= 0
+  int num_threads = 2;                 // Ceres threads; [1, 64]
+
+  // Throws OptionsError naming the field, value and rule.
+  void Validate() const;
+};
+
+struct NonRigidFitSummary {
+  double mean_residual_m = 0.0;   // mean point-to-plane distance of matched vertices
+  double unmatched_share = 0.0;   // vertices without an accepted correspondence, [0,1]
+  int num_nodes = 0;
+  int solver_iterations = 0;      // Ceres iterations, summed
+  double seconds = 0.0;
+};
+
+struct NonRigidFitResult {
+  std::vector<Eigen::Vector3d> vertices;
+  NonRigidFitSummary summary;
+};
+
+// Per-vertex unit normals of a triangle mesh (area-weighted face normals).
+std::vector<Eigen::Vector3d> VertexNormals(const std::vector<Eigen::Vector3d>& vertices,
+                                           const std::vector<std::array<int, 3>>& triangles);
+
+// Fits the mesh (`vertices`, `triangles`) to `target`, starting at `vertices`.
+NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
+                              const std::vector<std::array<int, 3>>& triangles,
+                              const SurfaceSamples& target, const NonRigidFitOptions& options);
+
+// Ceres cost functors, exposed for the gradient check in tests.
+namespace internal {
+
+// Residuals of one vertex against its correspondence: sqrt(w_point)·(v' − p) (3)
+// and sqrt(w_plane)·n·(v' − p) (1), v' blended from `num_nodes` node blocks.
+struct FitResidual {
+  Eigen::Vector3d rest, point, normal;
+  std::vector<Eigen::Vector3d> nodes;
+  std::vector<double> weights;
+  double sqrt_point_weight, sqrt_plane_weight;
+
+  template <typename T>
+  bool operator()(T const* const* params, T* residuals) const {
+    T moved[3] = {T(0), T(0), T(0)};
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      T one[3];
+      ApplyNode(params[i], rest.data(), nodes[i].data(), one);
+      for (int r = 0; r < 3; ++r) moved[r] += T(weights[i]) * one[r];
+    }
+    T diff[3];
+    for (int r = 0; r < 3; ++r) diff[r] = moved[r] - T(point[r]);
+    for (int r = 0; r < 3; ++r) residuals[r] = T(sqrt_point_weight) * diff[r];
+    residuals[3] = T(sqrt_plane_weight) *
+                   (T(normal[0]) * diff[0] + T(normal[1]) * diff[1] + T(normal[2]) * diff[2]);
+    return true;
+  }
+};
+
+// E_rigid of one node: columns of A orthonormal (6 residuals), scaled.
+struct RigidResidual {
+  double scale;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    const T c[3][3] = {{p[0], p[3], p[6]}, {p[1], p[4], p[7]}, {p[2], p[5], p[8]}};
+    auto dot = [&](int a, int b) { return c[a][0] * c[b][0] + c[a][1] * c[b][1] + c[a][2] * c[b][2]; };
+    r[0] = T(scale) * dot(0, 1);
+    r[1] = T(scale) * dot(0, 2);
+    r[2] = T(scale) * dot(1, 2);
+    r[3] = T(scale) * (T(1) - dot(0, 0));
+    r[4] = T(scale) * (T(1) - dot(1, 1));
+    r[5] = T(scale) * (T(1) - dot(2, 2));
+    return true;
+  }
+};
+
+// E_smooth of an edge (j, k): node j's transform applied to g_k should land
+// where node k moves g_k (3 residuals), scaled.
+struct SmoothResidual {
+  Eigen::Vector3d node_j, node_k;
+  double scale;
+  template <typename T>
+  bool operator()(const T* pj, const T* pk, T* r) const {
+    T by_j[3];
+    ApplyNode(pj, node_k.data(), node_j.data(), by_j);
+    for (int i = 0; i < 3; ++i) r[i] = T(scale) * (by_j[i] - (T(node_k[i]) + pk[9 + i]));
+    return true;
+  }
+};
+
+}  // namespace internal
+}  // namespace hair4d

@@ -1,0 +1,1 @@
+hair4d_add_test(NAME temporal_nonrigid_fit_test SRCS nonrigid_fit_test.cc DEPS hair4d_temporal Ceres::ceres)

@@ -1,0 +1,211 @@
+#include "temporal/nonrigid_fit.h"
+
+#include <ceres/ceres.h>
+#include <ceres/gradient_checker.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "core/util/error.h"
+
+namespace hair4d {
+namespace {
+
+constexpr double kGridSpacing_m = 0.002;  // template edges, as the issue asks
+constexpr int kGridSide = 41;             // 8 cm × 8 cm patch
+constexpr double kBumpAmplitude_m = 0.006;
+constexpr double kBumpWavelength_m = 0.04;
+
+// A wavy patch z = 0.8 + a sin(2πx/λ) sin(2πy/λ): curved in both directions, so
+// correspondences are defined (a plane would let the fit slide along itself).
+Eigen::Vector3d Surface(double x, double y) {
+  const double k = 2 * M_PI / kBumpWavelength_m;
+  return {x, y, 0.8 + kBumpAmplitude_m * std::sin(k * x) * std::sin(k * y)};
+}
+
+struct Patch {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 3>> triangles;
+};
+
+Patch MakePatch() {
+  Patch patch;
+  const double half = 0.5 * (kGridSide - 1) * kGridSpacing_m;
+  for (int r = 0; r < kGridSide; ++r) {
+    for (int c = 0; c < kGridSide; ++c) {
+      patch.vertices.push_back(Surface(c * kGridSpacing_m - half, r * kGridSpacing_m - half));
+    }
+  }
+  for (int r = 0; r + 1 < kGridSide; ++r) {
+    for (int c = 0; c + 1 < kGridSide; ++c) {
+      const int i = r * kGridSide + c;
+      patch.triangles.push_back({i, i + 1, i + kGridSide});
+      patch.triangles.push_back({i + 1, i + kGridSide + 1, i + kGridSide});
+    }
+  }
+  return patch;
+}
+
+// Dense target samples of the moved surface (0.5 mm), normals from the mesh.
+SurfaceSamples DenseTarget(const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& motion) {
+  Patch dense;
+  const int side = 4 * kGridSide;
+  const double step = kGridSpacing_m / 4;
+  const double half = 0.5 * (side - 1) * step;
+  for (int r = 0; r < side; ++r) {
+    for (int c = 0; c < side; ++c) dense.vertices.push_back(motion(Surface(c * step - half, r * step - half)));
+  }
+  for (int r = 0; r + 1 < side; ++r) {
+    for (int c = 0; c + 1 < side; ++c) {
+      const int i = r * side + c;
+      dense.triangles.push_back({i, i + 1, i + side});
+      dense.triangles.push_back({i + 1, i + side + 1, i + side});
+    }
+  }
+  SurfaceSamples target;
+  target.points = dense.vertices;
+  target.normals = VertexNormals(dense.vertices, dense.triangles);
+  return target;
+}
+
+// Median vertex error over the inner part of the patch (the border has no
+// target beyond it to pull against).
+double MedianInnerError(const std::vector<Eigen::Vector3d>& fitted,
+                        const std::vector<Eigen::Vector3d>& truth) {
+  std::vector<double> errors;
+  for (int r = 5; r < kGridSide - 5; ++r) {
+    for (int c = 5; c < kGridSide - 5; ++c) {
+      const int i = r * kGridSide + c;
+      errors.push_back((fitted[i] - truth[i]).norm());
+    }
+  }
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  return errors[errors.size() / 2];
+}
+
+TEST(FitNonRigid, TracksARigidMotionOfACurvedPatch) {
+  constexpr double kMaxMedianError_m = 0.5e-3;
+  const Patch patch = MakePatch();
+  const Eigen::Vector3d centre(0, 0, 0.8);
+  const Eigen::Matrix3d rotation =
+      Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d(0.3, 1, 0.2).normalized())
+          .toRotationMatrix();
+  const Eigen::Vector3d shift(0.003, -0.002, 0.002);
+  auto motion = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    return rotation * (p - centre) + centre + shift;
+  };
+  std::vector<Eigen::Vector3d> truth;
+  for (const auto& v : patch.vertices) truth.push_back(motion(v));
+
+  const NonRigidFitResult fit =
+      FitNonRigid(patch.vertices, patch.triangles, DenseTarget(motion), NonRigidFitOptions{});
+  const double before = MedianInnerError(patch.vertices, truth);
+  const double after = MedianInnerError(fit.vertices, truth);
+  EXPECT_GT(before, 3e-3);
+  EXPECT_LT(after, kMaxMedianError_m) << "before " << before;
+  EXPECT_LT(fit.summary.unmatched_share, 0.05);
+  EXPECT_LT(fit.summary.mean_residual_m, 0.2e-3);
+}
+
+TEST(FitNonRigid, TracksASmoothBend) {
+  constexpr double kMaxMedianError_m = 0.7e-3;
+  const Patch patch = MakePatch();
+  // Bend: z shifts with x² (up to 4 mm at the edges), plus a 2 mm slide in y.
+  auto motion = [](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+    return {p.x(), p.y() + 0.002, p.z() + 0.004 * (p.x() / 0.04) * (p.x() / 0.04)};
+  };
+  std::vector<Eigen::Vector3d> truth;
+  for (const auto& v : patch.vertices) truth.push_back(motion(v));
+  const NonRigidFitResult fit =
+      FitNonRigid(patch.vertices, patch.triangles, DenseTarget(motion), NonRigidFitOptions{});
+  EXPECT_LT(MedianInnerError(fit.vertices, truth), kMaxMedianError_m)
+      << "before " << MedianInnerError(patch.vertices, truth);
+  EXPECT_EQ(fit.vertices.size(), patch.vertices.size());
+}
+
+TEST(FitNonRigid, NoTargetLeavesTheTemplateAndReportsAllUnmatched) {
+  const Patch patch = MakePatch();
+  const NonRigidFitResult fit =
+      FitNonRigid(patch.vertices, patch.triangles, SurfaceSamples{}, NonRigidFitOptions{});
+  EXPECT_EQ(fit.vertices, patch.vertices);
+  EXPECT_DOUBLE_EQ(fit.summary.unmatched_share, 1.0);
+}
+
+TEST(NonRigidFitOptions, ValidateNamesTheField) {
+  NonRigidFitOptions options;
+  options.max_distance_m = -1;
+  try {
+    options.Validate();
+    FAIL() << "expected OptionsError";
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_distance_m"), std::string::npos) << e.what();
+  }
+  options = NonRigidFitOptions{};
+  options.smooth_weights = {1.0};
+  EXPECT_THROW(options.Validate(), OptionsError);
+}
+
+TEST(DeformationGraph, NodesAreSpacedAndWeightsSumToOne) {
+  const Patch patch = MakePatch();
+  DeformationGraphOptions options;
+  const DeformationGraph graph(patch.vertices, options);
+  ASSERT_GT(graph.num_nodes(), 20);
+  for (int a = 0; a < graph.num_nodes(); ++a) {
+    for (int b = a + 1; b < graph.num_nodes(); ++b) {
+      EXPECT_GE((graph.nodes()[a] - graph.nodes()[b]).norm(), options.node_spacing_m);
+    }
+  }
+  for (size_t v = 0; v < patch.vertices.size(); ++v) {
+    double sum = 0;
+    for (double w : graph.VertexWeights(static_cast<int>(v))) sum += w;
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+  }
+  // Identity parameters leave every vertex in place.
+  const auto moved = graph.DeformAll(graph.IdentityParameters());
+  for (size_t v = 0; v < moved.size(); ++v) EXPECT_LT((moved[v] - patch.vertices[v]).norm(), 1e-12);
+}
+
+// Ceres gradient checks of the three cost functors at random parameters.
+TEST(CostFunctors, PassGradientCheck) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  std::vector<std::array<double, 12>> params(2);
+  for (auto& p : params) {
+    for (int i = 0; i < 12; ++i) p[i] = (i % 4 == 0 && i < 9 ? 1.0 : 0.0) + noise(rng);
+  }
+  ceres::NumericDiffOptions numeric;
+
+  auto* fit = new internal::FitResidual;
+  fit->rest = {0.01, 0.02, 0.8};
+  fit->point = {0.012, 0.018, 0.81};
+  fit->normal = Eigen::Vector3d(0.1, 0.2, 1).normalized();
+  fit->nodes = {{0.0, 0.0, 0.8}, {0.02, 0.01, 0.79}};
+  fit->weights = {0.6, 0.4};
+  fit->sqrt_point_weight = std::sqrt(0.1);
+  fit->sqrt_plane_weight = 1.0;
+  ceres::DynamicAutoDiffCostFunction<internal::FitResidual, 4> fit_cost(fit);
+  fit_cost.AddParameterBlock(12);
+  fit_cost.AddParameterBlock(12);
+  fit_cost.SetNumResiduals(4);
+  std::vector<double*> blocks = {params[0].data(), params[1].data()};
+  const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+  ceres::GradientChecker fit_checker(&fit_cost, no_manifolds, numeric);
+  ceres::GradientChecker::ProbeResults results;
+  EXPECT_TRUE(fit_checker.Probe(blocks.data(), 1e-6, &results)) << results.error_log;
+
+  ceres::AutoDiffCostFunction<internal::RigidResidual, 6, 12> rigid_cost(
+      new internal::RigidResidual{0.5});
+  ceres::GradientChecker rigid_checker(&rigid_cost, no_manifolds, numeric);
+  EXPECT_TRUE(rigid_checker.Probe(blocks.data(), 1e-6, &results)) << results.error_log;
+
+  ceres::AutoDiffCostFunction<internal::SmoothResidual, 3, 12, 12> smooth_cost(
+      new internal::SmoothResidual{{0, 0, 0.8}, {0.01, 0.0, 0.8}, 3.0});
+  ceres::GradientChecker smooth_checker(&smooth_cost, no_manifolds, numeric);
+  EXPECT_TRUE(smooth_checker.Probe(blocks.data(), 1e-6, &results)) << results.error_log;
+}
+
+}  // namespace
+}  // namespace hair4d

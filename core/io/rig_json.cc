@@ -148,6 +148,12 @@ Rig ParseRigJson(const std::string& text, const std::string& source) {
   } catch (const json::parse_error& e) {
     // e.byte is the position of the error.
     throw FormatError(source, "malformed JSON at byte " + std::to_string(e.byte));
+  } catch (const json::exception& e) {
+    // Numbers such as 1e999 overflow a double (out_of_range.406).
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    throw FormatError(source, "malformed JSON: " + what);
   }
   if (!root.is_object()) throw FormatError(source, "top level must be a JSON object");
   CheckKeys(root, {"frame_rate_hz", "cameras"}, source);

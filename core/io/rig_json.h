@@ -35,7 +35,8 @@ void ValidateRig(const Rig& rig, const std::string& source);
 // Serialises a rig (full double precision, round-trips exactly).
 std::string RigToJson(const Rig& rig);
 
-// Validates, then writes atomically. Throws OptionsError / IoError.
+// Validates (FormatError naming `path`, as ValidateRig), then writes atomically
+// (IoError).
 void WriteRigJson(const Rig& rig, const std::filesystem::path& path);
 
 }  // namespace hair4d

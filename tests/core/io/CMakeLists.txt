@@ -1,3 +1,5 @@
+hair4d_add_test(NAME io_rig_json_test SRCS rig_json_test.cc
+                DEPS hair4d_io nlohmann_json::nlohmann_json)
 hair4d_add_test(NAME io_exr_map_test SRCS exr_map_test.cc DEPS hair4d_io)
 # The test reads and writes with VTK directly to check the files independently.
 hair4d_add_test(NAME io_vtk_polydata_test SRCS vtk_polydata_test.cc

@@ -9,6 +9,7 @@
 
 #include "core/util/error.h"
 #include "core/util/file_util.h"
+#include "tests/core/util/full_disk.h"
 #include "tests/support/temp_dir.h"
 
 namespace hair4d {
@@ -291,6 +292,27 @@ TEST(ExrMap, WriteIntoFileAsFolderIsIoErrorAndLeavesNoTemporary) {
   map.depth_m = RandomFloats(4, 4, 1);
   EXPECT_THROW(WriteDepthMap(dir / "file" / "d.exr", map), IoError);
   EXPECT_EQ(RemoveTemporaryLeftovers(dir.path()), 0);
+}
+
+TEST(ExrMap, FullDiskIsIoErrorNamingFileAndKeepsOldFile) {
+  TempDir dir;
+  testing::FullDisk disk(dir / "disk", 64 * 1024);
+  if (!disk.mounted()) GTEST_SKIP() << disk.reason();
+  const fs::path path = disk.path() / "000000.exr";
+  DepthMapFile map;
+  map.depth_m = RandomFloats(8, 8, 1);
+  WriteDepthMap(path, map);
+  const std::string before = ReadFile(path);
+  // Random floats hardly compress: about 500 kB, more than the disk holds.
+  map.depth_m = RandomFloats(300, 400, 2);
+  try {
+    WriteDepthMap(path, map);
+    FAIL() << "expected IoError";
+  } catch (const IoError& e) {
+    EXPECT_EQ(e.subject(), path.string());
+  }
+  EXPECT_EQ(ReadFile(path), before);
+  EXPECT_EQ(RemoveTemporaryLeftovers(disk.path()), 0);
 }
 
 TEST(ExrMap, OverwriteReplacesAndLeavesNoTemporary) {

@@ -1,1 +1,1 @@
-
+hair4d_add_test(NAME util_file_util_test SRCS file_util_test.cc DEPS hair4d_util)

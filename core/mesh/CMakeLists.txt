@@ -1,1 +1,4 @@
-# mesh: library target added with its first sources.
+hair4d_add_library(
+  NAME hair4d_mesh
+  SRCS depth_mesh.cc
+  PUBLIC_DEPS hair4d_stereo hair4d_io)

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "core/geometry/nearest_neighbors.h"
 #include "core/util/error.h"
@@ -98,6 +99,7 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
   const auto start = std::chrono::steady_clock::now();
   NonRigidFitResult result;
   result.vertices = vertices;
+  result.vertex_residual_m.assign(vertices.size(), std::numeric_limits<double>::quiet_NaN());
   if (vertices.empty() || target.points.empty()) {
     result.summary.unmatched_share = vertices.empty() ? 0.0 : 1.0;
     return result;
@@ -183,7 +185,9 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
         result.vertices[c.vertex] += step * normals[c.vertex];
       }
     }
-    residual_sum += std::abs(n.dot(target.points[c.target] - result.vertices[c.vertex]));
+    const double residual = std::abs(n.dot(target.points[c.target] - result.vertices[c.vertex]));
+    result.vertex_residual_m[c.vertex] = residual;
+    residual_sum += residual;
   }
   result.summary.unmatched_share =
       1.0 - static_cast<double>(correspondences.size()) / vertices.size();

@@ -52,6 +52,9 @@ struct NonRigidFitSummary {
 
 struct NonRigidFitResult {
   std::vector<Eigen::Vector3d> vertices;
+  // Point-to-plane distance of each vertex to its correspondence after the fit,
+  // metres; NaN where no correspondence was accepted.
+  std::vector<double> vertex_residual_m;
   NonRigidFitSummary summary;
 };
 

@@ -1,0 +1,144 @@
+#include "temporal/sequence_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/geometry/nearest_neighbors.h"
+#include "core/util/error.h"
+
+namespace hair4d {
+
+void SequenceTrackerOptions::Validate() const {
+  template_options.Validate();
+  fit.Validate();
+  auto fail = [](const std::string& field, double value, const std::string& rule) {
+    throw OptionsError("SequenceTrackerOptions." + field, std::to_string(value) + " " + rule);
+  };
+  if (!(keyframe_max_residual_m > 0)) fail("keyframe_max_residual_m", keyframe_max_residual_m, "must be > 0");
+  if (!(keyframe_max_unmatched > 0 && keyframe_max_unmatched <= 1)) {
+    fail("keyframe_max_unmatched", keyframe_max_unmatched, "must be in (0, 1]");
+  }
+  if (!(keyframe_max_edge_stretch > 1)) fail("keyframe_max_edge_stretch", keyframe_max_edge_stretch, "must be > 1");
+  if (!(id_transfer_distance_m > 0)) fail("id_transfer_distance_m", id_transfer_distance_m, "must be > 0");
+}
+
+SequenceTracker::SequenceTracker(const SequenceTrackerOptions& options) : options_(options) {
+  options_.Validate();
+}
+
+namespace {
+
+double EdgeStretchP95(const std::vector<double>& rest, const std::vector<double>& now) {
+  std::vector<double> ratio;
+  ratio.reserve(rest.size());
+  for (size_t i = 0; i < rest.size() && i < now.size(); ++i) {
+    if (rest[i] > 0) ratio.push_back(std::max(now[i] / rest[i], rest[i] / std::max(now[i], 1e-12)));
+  }
+  if (ratio.empty()) return 1.0;
+  const size_t k = static_cast<size_t>(0.95 * (ratio.size() - 1));
+  std::nth_element(ratio.begin(), ratio.begin() + k, ratio.end());
+  return ratio[k];
+}
+
+std::vector<Eigen::Vector3f> ToFloat(const std::vector<Eigen::Vector3d>& points) {
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(points.size());
+  for (const auto& p : points) out.push_back(p.cast<float>());
+  return out;
+}
+
+}  // namespace
+
+TrackedFrame SequenceTracker::StartTemplate(int frame,
+                                            const std::vector<Eigen::Vector3d>& surface_vertices,
+                                            const std::vector<std::array<int, 3>>& surface_triangles,
+                                            const std::string& reason) {
+  TemplateMesh fresh = BuildTemplate(surface_vertices, surface_triangles, options_.template_options);
+  if (fresh.vertices.empty()) return TrackedFrame{};
+
+  // Carry ids over from the vertices tracked so far (one-to-one, nearest first).
+  std::vector<int> ids(fresh.vertices.size(), -1);
+  if (!previous_.empty()) {
+    const NearestNeighbors3d old_index(ToFloat(previous_));
+    const auto nearest = old_index.Nearest(ToFloat(fresh.vertices));
+    std::vector<int> order(fresh.vertices.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return nearest[a].distance_m < nearest[b].distance_m; });
+    std::vector<char> taken(previous_.size(), 0);
+    for (int i : order) {
+      const auto& n = nearest[i];
+      if (n.index < 0 || n.distance_m > options_.id_transfer_distance_m || taken[n.index]) continue;
+      taken[n.index] = 1;
+      ids[i] = template_.vertex_ids[n.index];
+    }
+  }
+  for (int& id : ids) {
+    if (id < 0) id = next_id_++;
+  }
+  fresh.vertex_ids = ids;
+  template_ = std::move(fresh);
+  template_edges_m_ = EdgeLengths(template_.vertices, template_.triangles);
+  ++key_frames_;
+  ++segment_;
+
+  TrackedFrame out;
+  out.frame = frame;
+  out.triangles = template_.triangles;
+  out.vertex_ids = template_.vertex_ids;
+  out.vertices = template_.vertices;
+  out.vertex_residual_m.assign(out.vertices.size(), 0.0);
+  out.key_frame = true;
+  out.key_frame_reason = reason;
+  out.segment = segment_;
+  previous_ = out.vertices;
+  before_previous_.clear();
+  return out;
+}
+
+TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
+                                    const std::vector<std::array<int, 3>>& surface_triangles,
+                                    const SurfaceSamples& target) {
+  if (surface_triangles.empty() || target.points.empty()) return TrackedFrame{};
+  if (template_.vertices.empty()) {
+    return StartTemplate(frame, surface_vertices, surface_triangles, "first frame");
+  }
+  std::vector<Eigen::Vector3d> start = previous_;
+  if (options_.constant_velocity && before_previous_.size() == previous_.size()) {
+    for (size_t i = 0; i < start.size(); ++i) start[i] += previous_[i] - before_previous_[i];
+  }
+  const NonRigidFitResult fit = FitNonRigid(start, template_.triangles, target, options_.fit);
+  const double stretch =
+      EdgeStretchP95(template_edges_m_, EdgeLengths(fit.vertices, template_.triangles));
+
+  std::string reason;
+  if (fit.summary.mean_residual_m > options_.keyframe_max_residual_m) {
+    reason = "fit residual " + std::to_string(fit.summary.mean_residual_m * 1e3) + " mm";
+  } else if (fit.summary.unmatched_share > options_.keyframe_max_unmatched) {
+    reason = "unmatched share " + std::to_string(fit.summary.unmatched_share);
+  } else if (stretch > options_.keyframe_max_edge_stretch) {
+    reason = "edge stretch " + std::to_string(stretch);
+  }
+  if (!reason.empty()) {
+    previous_ = fit.vertices;  // ids carry over from where the template got to
+    TrackedFrame out = StartTemplate(frame, surface_vertices, surface_triangles, reason);
+    out.fit = fit.summary;
+    return out;
+  }
+
+  TrackedFrame out;
+  out.frame = frame;
+  out.vertices = fit.vertices;
+  out.triangles = template_.triangles;
+  out.vertex_ids = template_.vertex_ids;
+  out.vertex_residual_m = fit.vertex_residual_m;
+  out.segment = segment_;
+  out.fit = fit.summary;
+  out.edge_stretch_p95 = stretch;
+  before_previous_ = previous_;
+  previous_ = fit.vertices;
+  return out;
+}
+
+}  // namespace hair4d

@@ -1,0 +1,78 @@
+// Frame-to-frame tracking of one template through a sequence (ALGORITHM.md
+// §8.2–8.3). The first frame's surface becomes the template; every later frame
+// starts from a constant-velocity prediction of the previous two and is fitted
+// to the frame's depth samples (temporal/nonrigid_fit.h). Topology never
+// changes while the template lives, so vertex i is the same piece of hair.
+//
+// Drift control: when the fit residual, the share of vertices without a
+// correspondence, or the mesh quality (edge stretch against the template's own
+// edges) crosses its bound, the frame becomes a key-frame: a new template is
+// built from its surface and each new vertex takes the id of the nearest
+// tracked vertex within `id_transfer_distance_m` (one-to-one), new ids
+// otherwise. Key-frames are marked in the output. Metres; compute only.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "temporal/nonrigid_fit.h"
+#include "temporal/template_mesh.h"
+
+namespace hair4d {
+
+struct SequenceTrackerOptions {
+  TemplateOptions template_options;
+  NonRigidFitOptions fit;
+  double keyframe_max_residual_m = 0.002;   // mean fit residual bound, metres; > 0
+  double keyframe_max_unmatched = 0.35;     // share of unmatched vertices bound; (0, 1]
+  double keyframe_max_edge_stretch = 2.0;   // p95 of edge length / template edge length; > 1
+  double id_transfer_distance_m = 0.003;    // id carry-over radius at a key-frame, metres; > 0
+  bool constant_velocity = true;            // predict from the last two frames
+
+  // Throws OptionsError naming the field, value and rule.
+  void Validate() const;
+};
+
+struct TrackedFrame {
+  int frame = 0;
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<int> vertex_ids;
+  std::vector<double> vertex_residual_m;  // NaN where unmatched
+  bool key_frame = false;   // a template was (re)built at this frame
+  int segment = 0;          // number of the template: topology is constant within a segment
+  std::string key_frame_reason;  // empty, "first frame", or the bound that was crossed
+  NonRigidFitSummary fit;
+  double edge_stretch_p95 = 1.0;
+};
+
+class SequenceTracker {
+ public:
+  explicit SequenceTracker(const SequenceTrackerOptions& options);
+
+  // Processes the next frame: `surface_*` is its per-frame mesh (templates are
+  // built from it), `target` its oriented samples. A frame with no surface
+  // returns an empty TrackedFrame and leaves the state unchanged.
+  TrackedFrame Track(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
+                     const std::vector<std::array<int, 3>>& surface_triangles,
+                     const SurfaceSamples& target);
+
+  int key_frames() const { return key_frames_; }
+
+ private:
+  TrackedFrame StartTemplate(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
+                             const std::vector<std::array<int, 3>>& surface_triangles,
+                             const std::string& reason);
+
+  SequenceTrackerOptions options_;
+  TemplateMesh template_;
+  std::vector<double> template_edges_m_;  // rest edge lengths, EdgeLengths order
+  std::vector<Eigen::Vector3d> previous_, before_previous_;
+  int next_id_ = 0;
+  int key_frames_ = 0;
+  int segment_ = -1;
+};
+
+}  // namespace hair4d

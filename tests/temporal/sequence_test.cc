@@ -1,0 +1,176 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "temporal/sequence_tracker.h"
+#include "temporal/trajectory_filter.h"
+
+namespace hair4d {
+namespace {
+
+constexpr double kStep_m = 0.0005;  // dense surface spacing (the per-frame "depth mesh")
+constexpr int kSide = 121;          // 6 cm × 6 cm
+
+Eigen::Vector3d Sheet(double x, double y) {
+  return {x, y, 0.8 + 0.006 * std::sin(x * 160) * std::sin(y * 150)};
+}
+
+struct Surface {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 3>> triangles;
+  SurfaceSamples samples;
+};
+
+// The sheet moved by `motion`, as a dense mesh plus oriented samples.
+Surface MovedSheet(const Eigen::Isometry3d& motion) {
+  Surface s;
+  const double half = 0.5 * (kSide - 1) * kStep_m;
+  for (int r = 0; r < kSide; ++r) {
+    for (int c = 0; c < kSide; ++c) s.vertices.push_back(motion * Sheet(c * kStep_m - half, r * kStep_m - half));
+  }
+  for (int r = 0; r + 1 < kSide; ++r) {
+    for (int c = 0; c + 1 < kSide; ++c) {
+      const int i = r * kSide + c;
+      s.triangles.push_back({i, i + 1, i + kSide});
+      s.triangles.push_back({i + 1, i + kSide + 1, i + kSide});
+    }
+  }
+  s.samples.points = s.vertices;
+  s.samples.normals = VertexNormals(s.vertices, s.triangles);
+  return s;
+}
+
+Eigen::Isometry3d MotionAt(int frame) {
+  Eigen::Isometry3d m = Eigen::Isometry3d::Identity();
+  m.translate(Eigen::Vector3d(0.0006 * frame, 0.0003 * frame, 0.0002 * frame));
+  m.translate(Eigen::Vector3d(0, 0, 0.8));
+  m.rotate(Eigen::AngleAxisd(0.004 * frame, Eigen::Vector3d::UnitY()));
+  m.translate(Eigen::Vector3d(0, 0, -0.8));
+  return m;
+}
+
+TEST(SequenceTracker, FollowsARigidMotionWithConstantTopologyAndLittleDrift) {
+  constexpr int kFrames = 12;
+  constexpr double kMaxMedianDrift_m = 0.6e-3;
+  SequenceTracker tracker{SequenceTrackerOptions{}};
+  TrackedFrame first, last;
+  for (int f = 0; f < kFrames; ++f) {
+    const Surface s = MovedSheet(MotionAt(f));
+    TrackedFrame t = tracker.Track(f, s.vertices, s.triangles, s.samples);
+    ASSERT_FALSE(t.vertices.empty());
+    if (f == 0) {
+      EXPECT_TRUE(t.key_frame);
+      first = t;
+    } else {
+      EXPECT_FALSE(t.key_frame) << "frame " << f << ": " << t.key_frame_reason;
+      EXPECT_EQ(t.triangles, first.triangles);
+      EXPECT_EQ(t.vertex_ids, first.vertex_ids);
+    }
+    last = t;
+  }
+  // Where should each template vertex be? Move its first-frame position by the motion.
+  const Eigen::Isometry3d total = MotionAt(kFrames - 1) * MotionAt(0).inverse();
+  std::vector<double> errors;
+  for (size_t v = 0; v < first.vertices.size(); ++v) {
+    const Eigen::Vector3d expected = total * first.vertices[v];
+    if (std::abs(expected.x()) > 0.02 || std::abs(expected.y()) > 0.02) continue;  // inner part
+    errors.push_back((last.vertices[v] - expected).norm());
+  }
+  ASSERT_GT(errors.size(), 100u);
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  EXPECT_LT(errors[errors.size() / 2], kMaxMedianDrift_m);
+  EXPECT_EQ(tracker.key_frames(), 1);
+}
+
+TEST(SequenceTracker, AJumpStartsAKeyFrameAndIdsCarryOverWhereSurfacesMeet) {
+  SequenceTracker tracker{SequenceTrackerOptions{}};
+  const Surface a = MovedSheet(Eigen::Isometry3d::Identity());
+  const TrackedFrame t0 = tracker.Track(0, a.vertices, a.triangles, a.samples);
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translate(Eigen::Vector3d(0.03, 0, 0));  // half the sheet width: cannot be tracked
+  const Surface b = MovedSheet(far);
+  const TrackedFrame t1 = tracker.Track(1, b.vertices, b.triangles, b.samples);
+  EXPECT_TRUE(t1.key_frame);
+  EXPECT_FALSE(t1.key_frame_reason.empty());
+  EXPECT_EQ(t1.segment, t0.segment + 1);
+  // Some ids are carried over (the sheets overlap), others are new.
+  int carried = 0, fresh = 0;
+  const int max_old_id = *std::max_element(t0.vertex_ids.begin(), t0.vertex_ids.end());
+  for (int id : t1.vertex_ids) (id <= max_old_id ? carried : fresh)++;
+  EXPECT_GT(carried, 0);
+  EXPECT_GT(fresh, 0);
+  std::vector<int> sorted = t1.vertex_ids;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "ids must be unique";
+}
+
+TEST(SequenceTracker, FrameWithoutSurfaceIsEmptyAndKeepsTheState) {
+  SequenceTracker tracker{SequenceTrackerOptions{}};
+  EXPECT_TRUE(tracker.Track(0, {}, {}, SurfaceSamples{}).vertices.empty());
+  const Surface a = MovedSheet(Eigen::Isometry3d::Identity());
+  EXPECT_TRUE(tracker.Track(1, a.vertices, a.triangles, a.samples).key_frame);
+}
+
+// A one-vertex "mesh" for filter tests.
+TrackedFrame PointFrame(int frame, const Eigen::Vector3d& p, int segment = 0) {
+  TrackedFrame t;
+  t.frame = frame;
+  t.vertices = {p};
+  t.vertex_ids = {0};
+  t.segment = segment;
+  return t;
+}
+
+std::vector<TrackedFrame> RunFilter(const std::vector<TrackedFrame>& input) {
+  TrajectoryFilter filter{TrajectoryFilterOptions{}};
+  std::vector<TrackedFrame> out;
+  for (const auto& f : input) {
+    for (auto& r : filter.Push(f)) out.push_back(std::move(r));
+  }
+  for (auto& r : filter.Flush()) out.push_back(std::move(r));
+  return out;
+}
+
+TEST(TrajectoryFilter, LinearMotionPassesUnchangedAndEveryFrameComesOutInOrder) {
+  std::vector<TrackedFrame> input;
+  for (int f = 0; f < 10; ++f) input.push_back(PointFrame(f, Eigen::Vector3d(0.003 * f, 0, 0.8)));
+  const auto out = RunFilter(input);
+  ASSERT_EQ(out.size(), input.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].frame, static_cast<int>(i));
+    EXPECT_LT((out[i].vertices[0] - input[i].vertices[0]).norm(), 1e-12);
+  }
+}
+
+TEST(TrajectoryFilter, ReducesJitterOfANoisyPath) {
+  constexpr double kNoise_m = 0.0003;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, kNoise_m);
+  std::vector<TrackedFrame> input;
+  std::vector<Eigen::Vector3d> truth;
+  for (int f = 0; f < 60; ++f) {
+    truth.emplace_back(0.002 * f, 0.01 * std::sin(f * 0.1), 0.8);
+    input.push_back(PointFrame(f, truth.back() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng))));
+  }
+  const auto out = RunFilter(input);
+  double raw = 0, filtered = 0;
+  for (int f = 2; f < 58; ++f) {
+    raw += (input[f].vertices[0] - truth[f]).norm();
+    filtered += (out[f].vertices[0] - truth[f]).norm();
+  }
+  EXPECT_LT(filtered, 0.7 * raw);
+}
+
+TEST(TrajectoryFilter, DoesNotMixSegments) {
+  std::vector<TrackedFrame> input;
+  for (int f = 0; f < 6; ++f) input.push_back(PointFrame(f, Eigen::Vector3d(0, 0, 0.8), 0));
+  for (int f = 6; f < 12; ++f) input.push_back(PointFrame(f, Eigen::Vector3d(0.05, 0, 0.8), 1));
+  const auto out = RunFilter(input);
+  EXPECT_DOUBLE_EQ(out[5].vertices[0].x(), 0.0);
+  EXPECT_DOUBLE_EQ(out[6].vertices[0].x(), 0.05);
+}
+
+}  // namespace
+}  // namespace hair4d

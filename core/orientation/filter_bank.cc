@@ -34,11 +34,69 @@ void RunThreads(int num_threads, Fn fn) {
   for (auto& thread : threads) thread.join();
 }
 
-// Per-thread state of the streaming argmax over a contiguous orientation range.
-struct ArgmaxState {
-  cv::Mat best, left, right, prev;  // CV_32F, image size
-  cv::Mat best_index;               // CV_32S
-};
+// DFT length for n samples: a multiple of 16 with small factors. OpenCV's
+// transforms are markedly faster on such lengths than on cv::getOptimalDFTSize's
+// (e.g. 720 vs 675 for 640 + 16 columns: 7.9 vs 12 ms per inverse real DFT).
+int DftLength(int n) {
+  if (n <= 64) return cv::getOptimalDFTSize(n);
+  return 16 * cv::getOptimalDFTSize((n + 15) / 16);
+}
+
+// Orientations evaluated together by SteeredMagnitudes (register blocking:
+// each basis sample is loaded once for kOrientationBlock accumulators).
+constexpr int kOrientationBlock = 6;
+
+// out[k * width + x] = |Σ_b c[k * num_basis + b] · rows[b][x]| for k < kOrientationBlock:
+// the hot loop of MaxResponse. Built for AVX2 and for the baseline ISA; the
+// loader picks the best the CPU runs.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void SteeredMagnitudes(const float* c, const float* const* rows, int num_basis, int width,
+                       float* __restrict out) {
+  constexpr int kChunk = 64;
+  float acc[kOrientationBlock][kChunk];
+  for (int x0 = 0; x0 < width; x0 += kChunk) {
+    const int count = std::min(kChunk, width - x0);
+    for (int k = 0; k < kOrientationBlock; ++k) {
+      for (int x = 0; x < kChunk; ++x) acc[k][x] = 0.0f;
+    }
+    for (int b = 0; b < num_basis; ++b) {
+      const float* __restrict r = rows[b] + x0;
+      float cb[kOrientationBlock];
+      for (int k = 0; k < kOrientationBlock; ++k) cb[k] = c[k * num_basis + b];
+      if (count == kChunk) {
+        for (int x = 0; x < kChunk; ++x) {
+          const float v = r[x];
+          for (int k = 0; k < kOrientationBlock; ++k) acc[k][x] += cb[k] * v;
+        }
+      } else {
+        for (int x = 0; x < count; ++x) {
+          const float v = r[x];
+          for (int k = 0; k < kOrientationBlock; ++k) acc[k][x] += cb[k] * v;
+        }
+      }
+    }
+    for (int k = 0; k < kOrientationBlock; ++k) {
+      for (int x = 0; x < count; ++x) out[k * width + x0 + x] = std::fabs(acc[k][x]);
+    }
+  }
+}
+
+// Running argmax over orientations: `magnitude` = |R_n| of one row. Branch-free
+// so that it vectorises; ties keep the lower n.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void UpdateArgmax(int n, const float* __restrict magnitude, int width, float* __restrict best,
+                  int* __restrict index) {
+  for (int x = 0; x < width; ++x) {
+    const float m = magnitude[x];
+    const bool better = m > best[x];
+    best[x] = better ? m : best[x];
+    index[x] = better ? n : index[x];
+  }
+}
 
 }  // namespace
 
@@ -55,6 +113,8 @@ void FilterBankOptions::Validate() const {
           dog_sigma_across_px, "must be in (0, 32]");
   Require(kernel_size_px >= 3 && kernel_size_px <= 65 && kernel_size_px % 2 == 1,
           "kernel_size_px", kernel_size_px, "must be odd and in [3, 65]");
+  Require(steering_tolerance >= 0 && steering_tolerance <= 0.01, "steering_tolerance",
+          steering_tolerance, "must be in [0, 0.01]");
   Require(num_threads >= 1 && num_threads <= 64, "num_threads", num_threads,
           "must be in [1, 64]");
 }
@@ -89,13 +149,86 @@ cv::Mat MakeOrientedKernel(const FilterBankOptions& options, double theta_rad) {
 
 FilterBank::FilterBank(const FilterBankOptions& options) : options_(options) {
   options_.Validate();
-  kernels_.reserve(options_.num_orientations);
-  for (int n = 0; n < options_.num_orientations; ++n) {
-    kernels_.push_back(MakeOrientedKernel(options_, Orientation(n)));
+  const int num = options_.num_orientations;
+  kernels_.reserve(num);
+  for (int n = 0; n < num; ++n) kernels_.push_back(MakeOrientedKernel(options_, Orientation(n)));
+
+  // Angular Fourier series of the bank over φ_n = 2θ_n = 2πn/N:
+  // A_m = (1/N) Σ_n K_n e^{-i m φ_n}, for m = 0..N/2 (A_{N-m} = conj(A_m)).
+  const int size = options_.kernel_size_px;
+  const int max_order = num / 2;
+  std::vector<cv::Mat> re(max_order + 1), im(max_order + 1);
+  std::vector<double> energy(max_order + 1);  // share of Σ_n |K_n|² carried by ±m
+  double total = 0;
+  for (int n = 0; n < num; ++n) total += cv::norm(kernels_[n], cv::NORM_L2SQR);
+  for (int m = 0; m <= max_order; ++m) {
+    re[m] = cv::Mat::zeros(size, size, CV_64F);
+    im[m] = cv::Mat::zeros(size, size, CV_64F);
+    for (int n = 0; n < num; ++n) {
+      const double phi = 2 * M_PI * m * n / num;
+      cv::Mat k64;
+      kernels_[n].convertTo(k64, CV_64F);
+      re[m] += k64 * (std::cos(phi) / num);
+      im[m] -= k64 * (std::sin(phi) / num);
+    }
+    // Parseval: Σ_n |K_n|² = N Σ_m |A_m|²; ±m pairs count twice.
+    const bool paired = m > 0 && 2 * m != num;
+    energy[m] = num * (paired ? 2.0 : 1.0) *
+                (cv::norm(re[m], cv::NORM_L2SQR) + cv::norm(im[m], cv::NORM_L2SQR)) / total;
   }
+  double kept = 0;
+  steering_order_ = max_order;
+  for (int m = 0; m <= max_order; ++m) {
+    kept += energy[m];
+    if (options_.steering_tolerance > 0 && 1.0 - kept <= options_.steering_tolerance) {
+      steering_order_ = m;
+      break;
+    }
+  }
+  // Real basis: K̂_n = A_0 + Σ_{0<m<N/2} (2 Re A_m cos mφ_n - 2 Im A_m sin mφ_n)
+  //                   [+ A_{N/2} (-1)^n when M = N/2, N even].
+  struct Term {
+    cv::Mat kernel;
+    int m;
+    bool sine;
+  };
+  std::vector<Term> terms;
+  for (int m = 0; m <= steering_order_; ++m) {
+    const bool paired = m > 0 && 2 * m != num;
+    terms.push_back({paired ? cv::Mat(2 * re[m]) : re[m], m, false});
+    if (paired) terms.push_back({cv::Mat(-2 * im[m]), m, true});
+  }
+  const int num_basis = static_cast<int>(terms.size());
+  basis_.resize(num_basis);
+  steering_coefficients_.resize(static_cast<size_t>(num) * num_basis);
+  for (int b = 0; b < num_basis; ++b) {
+    terms[b].kernel.convertTo(basis_[b], CV_32F);
+    for (int n = 0; n < num; ++n) {
+      const double phi = 2 * M_PI * terms[b].m * n / num;
+      steering_coefficients_[static_cast<size_t>(n) * num_basis + b] =
+          static_cast<float>(terms[b].sine ? std::sin(phi) : std::cos(phi));
+    }
+  }
+  steering_residual_ = std::max(0.0, 1.0 - kept);
 }
 
 double FilterBank::Orientation(int n) const { return n * M_PI / options_.num_orientations; }
+
+cv::Mat FilterBank::KernelSpectrum(const cv::Mat& kernel, int dft_width, int dft_height) const {
+  const int r = kernel.rows / 2;
+  cv::Mat padded = cv::Mat::zeros(dft_height, dft_width, CV_32F);
+  // h(t) = K(-t) on the torus, so circular convolution is correlation.
+  for (int i = -r; i <= r; ++i) {
+    const int row = (-i + dft_height) % dft_height;
+    for (int j = -r; j <= r; ++j) {
+      const int col = (-j + dft_width) % dft_width;
+      padded.at<float>(row, col) = kernel.at<float>(i + r, j + r);
+    }
+  }
+  cv::Mat spectrum;
+  cv::dft(padded, spectrum, 0);
+  return spectrum;
+}
 
 std::shared_ptr<const FilterBank::Spectra> FilterBank::SpectraFor(int width, int height) const {
   std::lock_guard<std::mutex> lock(cache_mutex_);
@@ -104,25 +237,14 @@ std::shared_ptr<const FilterBank::Spectra> FilterBank::SpectraFor(int width, int
 
   const int r = options_.kernel_size_px / 2;
   auto spectra = std::make_shared<Spectra>();
-  spectra->dft_width = cv::getOptimalDFTSize(width + 2 * r);
-  spectra->dft_height = cv::getOptimalDFTSize(height + 2 * r);
-  const int num = options_.num_orientations;
-  spectra->kernels.resize(num);
-  const int num_threads = std::min(options_.num_threads, num);
+  spectra->dft_width = DftLength(width + 2 * r);
+  spectra->dft_height = DftLength(height + 2 * r);
+  const int num_basis = num_basis_kernels();
+  spectra->kernels.resize(num_basis);
+  const int num_threads = std::min(options_.num_threads, num_basis);
   RunThreads(num_threads, [&](int t) {
-    cv::Mat padded(spectra->dft_height, spectra->dft_width, CV_32F);
-    for (int n = t; n < num; n += num_threads) {
-      padded.setTo(0);
-      // h(t) = K(-t) on the torus, so circular convolution is correlation.
-      const cv::Mat& kernel = kernels_[n];
-      for (int i = -r; i <= r; ++i) {
-        const int row = (-i + spectra->dft_height) % spectra->dft_height;
-        for (int j = -r; j <= r; ++j) {
-          const int col = (-j + spectra->dft_width) % spectra->dft_width;
-          padded.at<float>(row, col) = kernel.at<float>(i + r, j + r);
-        }
-      }
-      cv::dft(padded, spectra->kernels[n], 0);
+    for (int b = t; b < num_basis; b += num_threads) {
+      spectra->kernels[b] = KernelSpectrum(basis_[b], spectra->dft_width, spectra->dft_height);
     }
   });
   cache_[{width, height}] = spectra;
@@ -142,8 +264,8 @@ cv::Mat FilterBank::ImageSpectrum(const cv::Mat& image, const Spectra& spectra) 
     const int row = (y + spectra.dft_height) % spectra.dft_height;
     const float* src = extended.ptr<float>(ey);
     float* dst = padded.ptr<float>(row);
-    std::copy(src + r, src + w + 2 * r, dst);                // x in [0, W + r)
-    std::copy(src, src + r, dst + spectra.dft_width - r);    // x in [-r, 0)
+    std::copy(src + r, src + w + 2 * r, dst);              // x in [0, W + r)
+    std::copy(src, src + r, dst + spectra.dft_width - r);  // x in [-r, 0)
   }
   cv::Mat spectrum;
   cv::dft(padded, spectrum, 0);
@@ -152,10 +274,15 @@ cv::Mat FilterBank::ImageSpectrum(const cv::Mat& image, const Spectra& spectra) 
 
 cv::Mat FilterBank::Apply(const cv::Mat& image, int n) const {
   assert(n >= 0 && n < num_orientations());
-  const auto spectra = SpectraFor(image.cols, image.rows);
-  const cv::Mat spectrum = ImageSpectrum(image, *spectra);
+  assert(image.type() == CV_32FC1);
+  const int r = options_.kernel_size_px / 2;
+  Spectra spectra;
+  spectra.dft_width = DftLength(image.cols + 2 * r);
+  spectra.dft_height = DftLength(image.rows + 2 * r);
+  const cv::Mat spectrum = ImageSpectrum(image, spectra);
   cv::Mat product, response;
-  cv::mulSpectrums(spectrum, spectra->kernels[n], product, 0);
+  cv::mulSpectrums(spectrum, KernelSpectrum(kernels_[n], spectra.dft_width, spectra.dft_height),
+                   product, 0);
   cv::dft(product, response, cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, image.rows);
   return response(cv::Rect(0, 0, image.cols, image.rows)).clone();
 }
@@ -164,75 +291,61 @@ BankMaxResponse FilterBank::MaxResponse(const cv::Mat& image) const {
   assert(image.type() == CV_32FC1);
   const int w = image.cols, h = image.rows;
   const int num = num_orientations();
+  const int num_basis = num_basis_kernels();
   const auto spectra = SpectraFor(w, h);
   const cv::Mat spectrum = ImageSpectrum(image, *spectra);
 
-  const int num_threads = std::min(options_.num_threads, num);
-  std::vector<ArgmaxState> states(num_threads);
-  RunThreads(num_threads, [&](int t) {
-    // Candidates [begin, end); slices begin-1 and end are computed for the
-    // neighbours of the chunk's ends (wrapping).
-    const int begin = static_cast<int>(static_cast<long>(num) * t / num_threads);
-    const int end = static_cast<int>(static_cast<long>(num) * (t + 1) / num_threads);
-    ArgmaxState& state = states[t];
-    state.best = cv::Mat(h, w, CV_32F, cv::Scalar(-1.0f));
-    state.left = cv::Mat::zeros(h, w, CV_32F);
-    state.right = cv::Mat::zeros(h, w, CV_32F);
-    state.prev = cv::Mat(h, w, CV_32F);
-    state.best_index = cv::Mat(h, w, CV_32S, cv::Scalar(-1));
-    cv::Mat product(spectra->dft_height, spectra->dft_width, CV_32F);
-    cv::Mat response(spectra->dft_height, spectra->dft_width, CV_32F);
-    for (int step = begin - 1; step <= end; ++step) {
-      const int n = (step + num) % num;
-      cv::mulSpectrums(spectrum, spectra->kernels[n], product, 0);
-      cv::dft(product, response, cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, h);
-      const bool candidate = step >= begin && step < end;
-      for (int y = 0; y < h; ++y) {
-        const float* res = response.ptr<float>(y);
-        float* prev = state.prev.ptr<float>(y);
-        float* best = state.best.ptr<float>(y);
-        float* left = state.left.ptr<float>(y);
-        float* right = state.right.ptr<float>(y);
-        int* index = state.best_index.ptr<int>(y);
-        for (int x = 0; x < w; ++x) {
-          const float mag = std::fabs(res[x]);
-          if (index[x] == step - 1 && step - 1 >= begin) right[x] = mag;
-          if (candidate && mag > best[x]) {
-            best[x] = mag;
-            index[x] = step;
-            left[x] = prev[x];
-          }
-          prev[x] = mag;
-        }
+  // 1. The image filtered with each basis kernel (rows [0, h), columns [0, w) valid).
+  std::vector<cv::Mat> basis_response(num_basis);
+  {
+    const int num_threads = std::min(options_.num_threads, num_basis);
+    RunThreads(num_threads, [&](int t) {
+      cv::Mat product;
+      for (int b = t; b < num_basis; b += num_threads) {
+        cv::mulSpectrums(spectrum, spectra->kernels[b], product, 0);
+        cv::dft(product, basis_response[b],
+                cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, h);
       }
-    }
-  });
+    });
+  }
 
+  // 2. Per row: the N steered |responses|, their argmax and the neighbours
+  // n*-1 and n*+1 (wrapping).
   BankMaxResponse result;
-  result.best = states[0].best;
-  result.left = states[0].left;
-  result.right = states[0].right;
-  result.best_index = states[0].best_index;
-  for (int t = 1; t < num_threads; ++t) {
-    for (int y = 0; y < h; ++y) {
+  result.best.create(h, w, CV_32F);
+  result.left.create(h, w, CV_32F);
+  result.right.create(h, w, CV_32F);
+  result.best_index.create(h, w, CV_32S);
+  const int num_threads = std::min(options_.num_threads, h);
+  // Coefficients padded with zero rows to a whole number of blocks.
+  const int num_padded = (num + kOrientationBlock - 1) / kOrientationBlock * kOrientationBlock;
+  std::vector<float> coefficients(static_cast<size_t>(num_padded) * num_basis, 0.0f);
+  std::copy(steering_coefficients_.begin(), steering_coefficients_.end(), coefficients.begin());
+  RunThreads(num_threads, [&](int t) {
+    std::vector<float> magnitudes(static_cast<size_t>(num_padded) * w);  // [n * w + x], one row
+    std::vector<const float*> rows(num_basis);
+    for (int y = t; y < h; y += num_threads) {
+      for (int b = 0; b < num_basis; ++b) rows[b] = basis_response[b].ptr<float>(y);
+      for (int n = 0; n < num; n += kOrientationBlock) {
+        SteeredMagnitudes(&coefficients[static_cast<size_t>(n) * num_basis], rows.data(),
+                          num_basis, w, &magnitudes[static_cast<size_t>(n) * w]);
+      }
       float* best = result.best.ptr<float>(y);
       float* left = result.left.ptr<float>(y);
       float* right = result.right.ptr<float>(y);
       int* index = result.best_index.ptr<int>(y);
-      const float* t_best = states[t].best.ptr<float>(y);
-      const float* t_left = states[t].left.ptr<float>(y);
-      const float* t_right = states[t].right.ptr<float>(y);
-      const int* t_index = states[t].best_index.ptr<int>(y);
+      std::fill(best, best + w, -1.0f);
+      std::fill(index, index + w, 0);
+      for (int n = 0; n < num; ++n) {
+        UpdateArgmax(n, &magnitudes[static_cast<size_t>(n) * w], w, best, index);
+      }
       for (int x = 0; x < w; ++x) {
-        if (t_best[x] > best[x]) {
-          best[x] = t_best[x];
-          left[x] = t_left[x];
-          right[x] = t_right[x];
-          index[x] = t_index[x];
-        }
+        const int n = index[x];
+        left[x] = magnitudes[static_cast<size_t>((n + num - 1) % num) * w + x];
+        right[x] = magnitudes[static_cast<size_t>((n + 1) % num) * w + x];
       }
     }
-  }
+  });
   return result;
 }
 

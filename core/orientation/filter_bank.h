@@ -12,10 +12,16 @@
 // kernel shapes give comparable |response|.
 //
 // Filtering is correlation with border reflect-101, exactly what cv::filter2D
-// computes; it is done in the Fourier domain (the image spectrum once, then one
-// spectrum product and one inverse real DFT per orientation), with the
-// orientations split over worker threads. Kernel spectra are cached per DFT
-// size inside the bank (180 orientations at 640×480: about 250 MB); a bank is
+// computes, done in the Fourier domain. MaxResponse does not filter with all N
+// kernels: the sampled bank K_n is steerable through its angular Fourier
+// series (Freeman & Adelson 1991, "The design and use of steerable filters"),
+//   A_m = (1/N) Σ_n K_n e^{-i m 2θ_n},   K_n = Σ_{|m|≤M} A_m e^{i m 2θ_n},
+// so the image is filtered with the 2M+1 real basis kernels (Re A_m, Im A_m)
+// only (the image spectrum once, one spectrum product and one inverse DFT per
+// basis kernel), and the N responses are their per-pixel linear combinations.
+// M is the smallest order whose left-out kernel energy is at most
+// steering_tolerance (the 17×17 Gabor needs M ≈ 10: 21 basis kernels instead
+// of 180). Basis spectra are cached per image size inside the bank; a bank is
 // safe to share between threads.
 #pragma once
 
@@ -44,7 +50,9 @@ struct FilterBankOptions {
   double wavelength_px = 4.0;          // λ, Gabor carrier wavelength, pixels; [2, 64]
   double dog_sigma_across_px = 1.0;    // σ_d, oriented-DoG width across the strand, pixels; (0, 32]
   int kernel_size_px = 17;             // kernel side, pixels; odd, [3, 65]
-  int num_threads = 2;                 // worker threads over orientations; [1, 64]
+  double steering_tolerance = 1e-5;    // kernel energy share left out of the steerable
+                                       // basis; [0, 0.01], 0 keeps every harmonic (exact)
+  int num_threads = 2;                 // worker threads (basis filters, then rows); [1, 64]
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;
@@ -70,21 +78,29 @@ class FilterBank {
   double Orientation(int n) const;
   // Kernel n, CV_32F, kernel_size_px × kernel_size_px, centre at (r, r).
   const cv::Mat& Kernel(int n) const { return kernels_[n]; }
+  // Highest angular harmonic M kept in the steerable basis, and the basis size 2M+1
+  // (2M when M = N/2, whose sine part vanishes).
+  int steering_order() const { return steering_order_; }
+  int num_basis_kernels() const { return static_cast<int>(basis_.size()); }
+  // Share of the bank's energy the steerable basis leaves out, Σ_n |K_n - K̂_n|² / Σ_n |K_n|².
+  double steering_residual() const { return steering_residual_; }
 
-  // Response of kernel n on `image` (CV_32FC1): correlation, reflect-101
-  // border, same size as the image. Computed through the DFT.
+  // Response of the exact kernel n on `image` (CV_32FC1): correlation,
+  // reflect-101 border, same size as the image. Computed through the DFT.
   cv::Mat Apply(const cv::Mat& image, int n) const;
 
-  // argmax over all N orientations of |response| per pixel, threaded over
-  // orientations; no per-pixel allocation. `image` is CV_32FC1.
+  // argmax over all N orientations of |steered response| per pixel, threaded
+  // over basis kernels and then rows; no per-pixel allocation. `image` is CV_32FC1.
   BankMaxResponse MaxResponse(const cv::Mat& image) const;
 
  private:
   struct Spectra {
     int dft_width = 0;
     int dft_height = 0;
-    std::vector<cv::Mat> kernels;  // CCS-packed spectra of the padded kernels
+    std::vector<cv::Mat> kernels;  // CCS-packed spectra of the padded basis kernels
   };
+  // CCS spectrum of `kernel` placed for correlation on a dft_height × dft_width torus.
+  cv::Mat KernelSpectrum(const cv::Mat& kernel, int dft_width, int dft_height) const;
   // Spectra for the DFT size of an image of this size (built on first use).
   std::shared_ptr<const Spectra> SpectraFor(int width, int height) const;
   // Image padded by reflect-101 and wrapped so that the circular correlation's
@@ -93,6 +109,10 @@ class FilterBank {
 
   FilterBankOptions options_;
   std::vector<cv::Mat> kernels_;
+  std::vector<cv::Mat> basis_;               // steerable basis kernels, CV_32F
+  std::vector<float> steering_coefficients_;  // [n * basis + b]: K̂_n = Σ_b c_nb basis_b
+  int steering_order_ = 0;
+  double steering_residual_ = 0.0;
   mutable std::mutex cache_mutex_;
   mutable std::map<std::pair<int, int>, std::shared_ptr<const Spectra>> cache_;
 };

@@ -13,6 +13,12 @@ namespace {
 
 constexpr double kMaxFilterDifference = 1e-4;  // FFT vs direct, absolute, unit-norm kernels
 constexpr double kMaxKernelMean = 1e-6;
+constexpr int kMaxDefaultBasisKernels = 40;       // vs 180 kernels
+constexpr double kMaxSteeredMagnitudeError = 1e-2;  // relative to the exact maximum
+// Image in [0, 1], unit-norm kernels: |response| up to about 5; the basis keeps
+// 1 - 1e-5 of the kernel energy.
+constexpr double kMaxSteeredAbsoluteError = 5e-3;
+constexpr double kMinSteeredArgmaxShare = 0.99;     // pixels whose steered argmax is near-optimal
 
 cv::Mat RandomImage(int width, int height, uint64_t seed) {
   cv::Mat image(height, width, CV_32F);
@@ -60,6 +66,7 @@ TEST_P(FilterBankKernelTest, MaxResponseMatchesExhaustiveSearch) {
     FilterBankOptions options;
     options.kernel = GetParam();
     options.num_orientations = 16;
+    options.steering_tolerance = 0;  // every harmonic: the steered bank is the exact bank
     options.num_threads = threads;
     const FilterBank bank(options);
     const cv::Mat image = RandomImage(23, 19, 11);
@@ -73,14 +80,46 @@ TEST_P(FilterBankKernelTest, MaxResponseMatchesExhaustiveSearch) {
         for (int n = 1; n < num; ++n) {
           if (magnitudes[n].at<float>(y, x) > magnitudes[best].at<float>(y, x)) best = n;
         }
-        ASSERT_EQ(max.best_index.at<int>(y, x), best) << "threads " << threads;
+        // Exact ties (mirror-symmetric borders) may go either way.
+        const int chosen = max.best_index.at<int>(y, x);
+        ASSERT_GE(chosen, 0);
+        ASSERT_LT(chosen, num);
+        ASSERT_NEAR(magnitudes[chosen].at<float>(y, x), magnitudes[best].at<float>(y, x), 1e-6)
+            << "threads " << threads;
         EXPECT_NEAR(max.best.at<float>(y, x), magnitudes[best].at<float>(y, x), 1e-6);
-        EXPECT_NEAR(max.left.at<float>(y, x), magnitudes[(best + num - 1) % num].at<float>(y, x),
+        EXPECT_NEAR(max.left.at<float>(y, x),
+                    magnitudes[(chosen + num - 1) % num].at<float>(y, x), 1e-6);
+        EXPECT_NEAR(max.right.at<float>(y, x), magnitudes[(chosen + 1) % num].at<float>(y, x),
                     1e-6);
-        EXPECT_NEAR(max.right.at<float>(y, x), magnitudes[(best + 1) % num].at<float>(y, x), 1e-6);
       }
     }
   }
+}
+
+TEST_P(FilterBankKernelTest, DefaultSteerableBasisIsSmallAndMatchesTheExactBank) {
+  FilterBankOptions options;
+  options.kernel = GetParam();
+  const FilterBank bank(options);
+  EXPECT_LE(bank.steering_residual(), options.steering_tolerance);
+  EXPECT_LT(bank.num_basis_kernels(), kMaxDefaultBasisKernels);
+  const cv::Mat image = RandomImage(41, 33, 13);
+  const BankMaxResponse steered = bank.MaxResponse(image);
+  std::vector<cv::Mat> magnitudes;
+  for (int n = 0; n < bank.num_orientations(); ++n) {
+    magnitudes.push_back(cv::abs(bank.Apply(image, n)));
+  }
+  // The steered argmax is (nearly) the exact argmax of the 180 exact kernels.
+  int near_optimal = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      float best = 0;
+      for (const cv::Mat& m : magnitudes) best = std::max(best, m.at<float>(y, x));
+      const float chosen = magnitudes[steered.best_index.at<int>(y, x)].at<float>(y, x);
+      if (chosen >= (1 - kMaxSteeredMagnitudeError) * best) ++near_optimal;
+      EXPECT_NEAR(steered.best.at<float>(y, x), best, kMaxSteeredAbsoluteError);
+    }
+  }
+  EXPECT_GE(near_optimal, kMinSteeredArgmaxShare * image.total());
 }
 
 INSTANTIATE_TEST_SUITE_P(BothKernels, FilterBankKernelTest,
@@ -130,6 +169,9 @@ TEST(FilterBankOptions, ValidateNamesFieldValueAndRule) {
   o = {};
   o.kernel_size_px = 16;
   ExpectOptionsError(o, "kernel_size_px", "16");
+  o = {};
+  o.steering_tolerance = 0.5;
+  ExpectOptionsError(o, "steering_tolerance", "0.5");
   o = {};
   o.num_threads = 0;
   ExpectOptionsError(o, "num_threads", "0");

@@ -4,3 +4,4 @@ hair4d_add_test(NAME io_exr_map_test SRCS exr_map_test.cc DEPS hair4d_io)
 # The test reads and writes with VTK directly to check the files independently.
 hair4d_add_test(NAME io_vtk_polydata_test SRCS vtk_polydata_test.cc
                 DEPS hair4d_io VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+hair4d_add_test(NAME io_capture_reader_test SRCS capture_reader_test.cc DEPS hair4d_io)

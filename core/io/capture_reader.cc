@@ -1,0 +1,389 @@
+#include "core/io/capture_reader.h"
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+#include <opencv2/videoio.hpp>
+#include <set>
+#include <sstream>
+
+#include "core/io/image_io.h"
+#include "core/io/rig_json.h"
+#include "core/util/error.h"
+#include "core/util/file_util.h"
+
+namespace hair4d {
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::vector<std::string> kImageExtensions = {".png", ".jpg"};
+const std::vector<std::string> kMaskExtensions = {".png"};
+const std::vector<std::string> kVideoExtensions = {".mp4", ".avi", ".mkv", ".mov"};
+// Reading forward by decoding is cheaper than seeking for a few frames.
+constexpr int kMaxForwardDecode = 8;
+
+std::string SizeText(int width, int height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
+
+std::string CameraText(const std::string& camera) { return "camera '" + camera + "'"; }
+
+// The frame files of one folder: their extension and how many there are.
+struct FrameFolder {
+  std::string extension;
+  int frame_count = 0;
+};
+
+bool AllDigits(const std::string& s) {
+  return !s.empty() &&
+         std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
+}
+
+// Lists <folder>/%06d<ext> frames; requires one extension and frames 0..n-1.
+FrameFolder ScanFrameFolder(const fs::path& folder, const std::string& camera,
+                            const std::vector<std::string>& extensions) {
+  std::map<std::string, std::set<int>> frames_by_extension;
+  std::error_code ec;
+  for (fs::directory_iterator it(folder, ec), end; it != end; it.increment(ec)) {
+    if (ec) break;
+    if (!it->is_regular_file(ec)) continue;
+    const fs::path& file = it->path();
+    const std::string extension = file.extension().string();
+    if (std::find(extensions.begin(), extensions.end(), extension) == extensions.end()) continue;
+    const std::string stem = file.stem().string();
+    if (!AllDigits(stem)) continue;  // other images (previews, notes) are not frames
+    if (stem.size() > 9) throw FormatError(file.string(), "frame number too large");
+    const int frame = std::stoi(stem);
+    if (FrameFileName(frame, extension) != file.filename().string()) {
+      throw FormatError(file.string(), "frame file names must be %06d" + extension + " (" +
+                                           FrameFileName(frame, extension) + ")");
+    }
+    frames_by_extension[extension].insert(frame);
+  }
+  if (ec) throw IoError(folder.string(), "cannot list folder: " + ec.message());
+  if (frames_by_extension.empty()) {
+    std::string names;
+    for (const std::string& e : extensions) names += (names.empty() ? "" : " or ") + e;
+    throw IoError(folder.string(), "no frames for " + CameraText(camera) +
+                                       " (expected 000000" + names + ", 000001...)");
+  }
+  if (frames_by_extension.size() > 1) {
+    throw FormatError(folder.string(), "mixes " + frames_by_extension.begin()->first + " and " +
+                                           frames_by_extension.rbegin()->first +
+                                           " frames; use one format per camera");
+  }
+  const auto& [extension, frames] = *frames_by_extension.begin();
+  const int last = *frames.rbegin();
+  int expected = 0;
+  for (int frame : frames) {
+    if (frame != expected) break;
+    ++expected;
+  }
+  if (expected != last + 1) {
+    throw IoError((folder / FrameFileName(expected, extension)).string(),
+                  "frame " + std::to_string(expected) + " is missing (" + CameraText(camera) +
+                      " has frames up to " + FrameFileName(last, extension) + ")");
+  }
+  return {extension, last + 1};
+}
+
+void CheckSize(const cv::Mat& image, const Camera& camera, const std::string& subject) {
+  if (image.cols != camera.width || image.rows != camera.height) {
+    throw MismatchError(subject, "image is " + SizeText(image.cols, image.rows) + ", expected " +
+                                     SizeText(camera.width, camera.height) +
+                                     " (rig.json, " + CameraText(camera.name) + ")");
+  }
+}
+
+std::unique_ptr<cv::VideoCapture> OpenVideo(const fs::path& path, const std::string& camera) {
+  auto video = std::make_unique<cv::VideoCapture>();
+  try {
+    video->open(path.string(), cv::CAP_FFMPEG);
+  } catch (const cv::Exception&) {
+    video->release();
+  }
+  if (!video->isOpened()) {
+    throw FormatError(path.string(), "cannot open video of " + CameraText(camera) +
+                                         " (not a video FFmpeg can decode, or truncated)");
+  }
+  return video;
+}
+
+std::string FrameDecodeError(int frame) {
+  return "frame " + std::to_string(frame) + ": cannot decode";
+}
+
+}  // namespace
+
+struct CaptureReader::Impl {
+  struct Stream {
+    StreamKind kind = StreamKind::kImageFolder;
+    fs::path path;          // folder or video file
+    std::string extension;  // of folder frames
+    int frame_count = 0;
+    double video_fps = 0.0;
+    std::unique_ptr<cv::VideoCapture> video;
+    int next_frame = 0;  // frame the next video read returns
+    fs::path mask_folder;
+  };
+
+  fs::path capture_dir;
+  Rig rig;
+  int frame_count = 0;
+  bool has_masks = false;
+  std::vector<Stream> streams;
+
+  // Counts the frames of a video by decoding all of them; checks the first
+  // frame's size; leaves the video open at frame 0.
+  void CountVideoFrames(Stream& stream, const Camera& camera) {
+    stream.video = OpenVideo(stream.path, camera.name);
+    const double announced = stream.video->get(cv::CAP_PROP_FRAME_COUNT);
+    stream.video_fps = stream.video->get(cv::CAP_PROP_FPS);
+    cv::Mat first;
+    bool ok = false;
+    try {
+      ok = stream.video->read(first);
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+    if (!ok || first.empty()) {
+      throw FormatError(stream.path.string(),
+                        FrameDecodeError(0) + " (" + CameraText(camera.name) + ")");
+    }
+    CheckSize(first, camera, stream.path.string() + ": frame 0");
+    int decoded = 1;
+    try {
+      while (stream.video->grab()) ++decoded;
+    } catch (const cv::Exception&) {
+      // A decoder failure ends the count like the end of the file; compared below.
+    }
+    if (announced > 0 && decoded < static_cast<int>(announced)) {
+      throw FormatError(stream.path.string(),
+                        FrameDecodeError(decoded) + " (" + CameraText(camera.name) +
+                            ": the file announces " + std::to_string(static_cast<int>(announced)) +
+                            " frames; truncated or corrupt?)");
+    }
+    stream.frame_count = decoded;
+    stream.video = OpenVideo(stream.path, camera.name);
+    stream.next_frame = 0;
+  }
+
+  cv::Mat ReadVideoFrame(Stream& stream, int frame, const Camera& camera) {
+    const std::string subject = stream.path.string();
+    if (frame < stream.next_frame || frame > stream.next_frame + kMaxForwardDecode) {
+      bool sought = false;
+      try {
+        sought = stream.video->set(cv::CAP_PROP_POS_FRAMES, frame) &&
+                 static_cast<int>(stream.video->get(cv::CAP_PROP_POS_FRAMES)) == frame;
+      } catch (const cv::Exception&) {
+        sought = false;
+      }
+      if (sought) {
+        stream.next_frame = frame;
+      } else if (frame < stream.next_frame) {
+        // No reliable seek: start again and decode forward.
+        stream.video = OpenVideo(stream.path, camera.name);
+        stream.next_frame = 0;
+      }
+    }
+    cv::Mat image;
+    bool ok = true;
+    try {
+      while (ok && stream.next_frame < frame) {
+        ok = stream.video->grab();
+        if (ok) ++stream.next_frame;
+      }
+      ok = ok && stream.video->read(image) && !image.empty();
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+    if (!ok) {
+      const int failed_frame = stream.next_frame;
+      // The decoder state is unknown now; start again on the next read.
+      stream.video = OpenVideo(stream.path, camera.name);
+      stream.next_frame = 0;
+      throw FormatError(subject,
+                        FrameDecodeError(failed_frame) + " (" + CameraText(camera.name) + ")");
+    }
+    ++stream.next_frame;
+    if (image.type() != CV_8UC3) {
+      throw FormatError(subject, "frame " + std::to_string(frame) +
+                                     ": decoded image is not 8-bit BGR");
+    }
+    CheckSize(image, camera, subject + ": frame " + std::to_string(frame));
+    return image;
+  }
+};
+
+CaptureReader::CaptureReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+CaptureReader::CaptureReader(CaptureReader&&) noexcept = default;
+CaptureReader& CaptureReader::operator=(CaptureReader&&) noexcept = default;
+CaptureReader::~CaptureReader() = default;
+
+CaptureReader CaptureReader::Open(const fs::path& capture_dir) {
+  std::error_code ec;
+  if (!fs::is_directory(capture_dir, ec)) {
+    throw IoError(capture_dir.string(), fs::exists(capture_dir, ec)
+                                            ? "not a folder"
+                                            : "capture folder does not exist");
+  }
+  auto impl = std::make_unique<Impl>();
+  impl->capture_dir = capture_dir;
+  const fs::path rig_path = capture_dir / "rig.json";
+  impl->rig = ReadRigJson(rig_path);
+  const Rig& rig = impl->rig;
+
+  for (const Camera& camera : rig.cameras) {
+    if (camera.name == "." || camera.name == ".." || camera.name == "masks" ||
+        camera.name.find('/') != std::string::npos) {
+      throw FormatError(rig_path.string() + ": " + CameraText(camera.name),
+                        "camera name must be a plain folder name (not 'masks', '.', '..', "
+                        "or containing '/') to find its stream");
+    }
+    Impl::Stream stream;
+    const fs::path folder = capture_dir / camera.name;
+    std::vector<fs::path> videos;
+    for (const std::string& extension : kVideoExtensions) {
+      const fs::path video = capture_dir / (camera.name + extension);
+      if (fs::is_regular_file(video, ec)) videos.push_back(video);
+    }
+    const bool has_folder = fs::is_directory(folder, ec);
+    if (!has_folder && videos.empty()) {
+      throw IoError(folder.string(),
+                    "no stream for " + CameraText(camera.name) + ": expected folder " +
+                        folder.string() + "/ with 000000.png, 000001.png, ... or a video " +
+                        (capture_dir / camera.name).string() + ".{mp4,avi,mkv,mov}");
+    }
+    if ((has_folder ? 1 : 0) + videos.size() > 1) {
+      std::string found = has_folder ? folder.string() + "/" : "";
+      for (const fs::path& v : videos) found += (found.empty() ? "" : ", ") + v.string();
+      throw FormatError(capture_dir.string(), CameraText(camera.name) +
+                                                  " has more than one stream (" + found +
+                                                  "); keep one");
+    }
+    if (has_folder) {
+      stream.kind = StreamKind::kImageFolder;
+      stream.path = folder;
+      const FrameFolder frames = ScanFrameFolder(folder, camera.name, kImageExtensions);
+      stream.extension = frames.extension;
+      stream.frame_count = frames.frame_count;
+      const fs::path first = folder / FrameFileName(0, stream.extension);
+      CheckSize(ReadColorImage(first), camera, first.string());
+    } else {
+      stream.kind = StreamKind::kVideo;
+      stream.path = videos.front();
+      impl->CountVideoFrames(stream, camera);
+    }
+    impl->streams.push_back(std::move(stream));
+  }
+
+  impl->frame_count = impl->streams.front().frame_count;
+  bool synchronized = true;
+  for (const Impl::Stream& stream : impl->streams) {
+    synchronized = synchronized && stream.frame_count == impl->frame_count;
+  }
+  if (!synchronized) {
+    std::string counts;
+    for (size_t c = 0; c < impl->streams.size(); ++c) {
+      const Impl::Stream& stream = impl->streams[c];
+      counts += (c > 0 ? ", " : "") + rig.cameras[c].name + ": " +
+                std::to_string(stream.frame_count) + " frames in " +
+                stream.path.filename().string() +
+                (stream.kind == StreamKind::kImageFolder ? "/" : "");
+    }
+    throw MismatchError(capture_dir.string(),
+                        "unsynchronized streams: frame counts differ (" + counts + ")");
+  }
+
+  const fs::path masks_dir = capture_dir / "masks";
+  impl->has_masks = fs::is_directory(masks_dir, ec);
+  if (impl->has_masks) {
+    for (size_t c = 0; c < rig.cameras.size(); ++c) {
+      const Camera& camera = rig.cameras[c];
+      const fs::path folder = masks_dir / camera.name;
+      if (!fs::is_directory(folder, ec)) {
+        throw IoError(folder.string(), "no masks for " + CameraText(camera.name) +
+                                           " (masks/ exists, so every camera needs masks)");
+      }
+      const FrameFolder frames = ScanFrameFolder(folder, camera.name, kMaskExtensions);
+      if (frames.frame_count != impl->frame_count) {
+        throw MismatchError(folder.string(), std::to_string(frames.frame_count) +
+                                                 " mask frames, but " + CameraText(camera.name) +
+                                                 " has " + std::to_string(impl->frame_count) +
+                                                 " frames");
+      }
+      const fs::path first = folder / FrameFileName(0, ".png");
+      CheckSize(ReadGrayImage(first), camera, first.string());
+      impl->streams[c].mask_folder = folder;
+    }
+  }
+  return CaptureReader(std::move(impl));
+}
+
+const Rig& CaptureReader::rig() const { return impl_->rig; }
+int CaptureReader::frame_count() const { return impl_->frame_count; }
+bool CaptureReader::has_masks() const { return impl_->has_masks; }
+const fs::path& CaptureReader::capture_dir() const { return impl_->capture_dir; }
+StreamKind CaptureReader::stream_kind(int camera_index) const {
+  return impl_->streams.at(static_cast<size_t>(camera_index)).kind;
+}
+const fs::path& CaptureReader::stream_path(int camera_index) const {
+  return impl_->streams.at(static_cast<size_t>(camera_index)).path;
+}
+
+FrameSet CaptureReader::Read(int frame) {
+  if (frame < 0 || frame >= impl_->frame_count) {
+    throw OptionsError(impl_->capture_dir.string(),
+                       "frame " + std::to_string(frame) + " is out of range (the capture has " +
+                           std::to_string(impl_->frame_count) + " frames, 0.." +
+                           std::to_string(impl_->frame_count - 1) + ")");
+  }
+  FrameSet set;
+  set.frame = frame;
+  for (size_t c = 0; c < impl_->streams.size(); ++c) {
+    Impl::Stream& stream = impl_->streams[c];
+    const Camera& camera = impl_->rig.cameras[c];
+    if (stream.kind == StreamKind::kImageFolder) {
+      const fs::path file = stream.path / FrameFileName(frame, stream.extension);
+      cv::Mat image = ReadColorImage(file);
+      CheckSize(image, camera, file.string());
+      set.images.push_back(image);
+    } else {
+      set.images.push_back(impl_->ReadVideoFrame(stream, frame, camera));
+    }
+    if (impl_->has_masks) {
+      const fs::path file = stream.mask_folder / FrameFileName(frame, ".png");
+      const cv::Mat mask = ReadGrayImage(file);
+      CheckSize(mask, camera, file.string());
+      set.masks.push_back(mask != 0);
+    }
+    set.time_s.push_back(impl_->rig.FrameTime(static_cast<int>(c), frame));
+  }
+  return set;
+}
+
+std::string CaptureReader::Describe() const {
+  std::ostringstream out;
+  out << "capture " << impl_->capture_dir.string() << ": " << impl_->rig.cameras.size()
+      << (impl_->rig.cameras.size() == 1 ? " camera, " : " cameras, ") << impl_->frame_count
+      << (impl_->frame_count == 1 ? " frame" : " frames") << " at " << impl_->rig.frame_rate_hz
+      << " fps (" << impl_->frame_count / impl_->rig.frame_rate_hz << " s), masks: "
+      << (impl_->has_masks ? "yes" : "no") << "\n";
+  for (size_t c = 0; c < impl_->streams.size(); ++c) {
+    const Impl::Stream& stream = impl_->streams[c];
+    const Camera& camera = impl_->rig.cameras[c];
+    out << "  " << camera.name << ": " << SizeText(camera.width, camera.height) << ", ";
+    if (stream.kind == StreamKind::kImageFolder) {
+      out << "image folder " << stream.path.filename().string() << "/ ("
+          << stream.extension.substr(1) << ")";
+    } else {
+      out << "video " << stream.path.filename().string() << " (" << stream.video_fps
+          << " fps in file)";
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace hair4d

@@ -1,0 +1,74 @@
+// Reads a capture folder frame by frame: rig.json, one stream per camera and
+// optional hair masks (DESIGN.md, "Folders"):
+//
+//   <capture>/rig.json
+//   <capture>/<camera>/<frame:06d>.png   (or .jpg), frames numbered from 0, or
+//   <capture>/<camera>.{mp4,avi,mkv,mov}  one video per camera (OpenCV + FFmpeg)
+//   <capture>/masks/<camera>/<frame:06d>.png   optional; non-zero = hair
+//
+// Open() checks the whole capture before any frame is processed: every camera
+// has exactly one stream, frame numbering has no gaps, every stream has the
+// same number of frames (the streams are synchronised by frame index), and the
+// first frame of each stream has the rig's image size. Videos are decoded once
+// on open to count their frames (the container's frame count is not trusted, so a
+// truncated video is reported, naming the camera and frame). Read() then checks
+// every image it decodes. Memory holds one FrameSet at a time.
+//
+// Errors: IoError (missing rig, stream or frame file), FormatError (undecodable
+// image or video, ambiguous streams), MismatchError (frame counts or image
+// sizes that disagree with each other or with rig.json), OptionsError (frame
+// index out of range). Messages name the file or camera.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "core/geometry/rig.h"
+
+namespace hair4d {
+
+// The images of all cameras at one frame index, in rig order.
+struct FrameSet {
+  int frame = 0;
+  std::vector<cv::Mat> images;  // CV_8UC3, BGR, rig width x height, one per camera
+  std::vector<cv::Mat> masks;   // CV_8U, 255 = hair, 0 = not; empty when there are no masks
+  std::vector<double> time_s;   // frame time per camera: frame / frame_rate_hz + offset
+};
+
+enum class StreamKind { kImageFolder, kVideo };
+
+class CaptureReader {
+ public:
+  // Reads <capture_dir>/rig.json, finds and checks every camera's stream.
+  static CaptureReader Open(const std::filesystem::path& capture_dir);
+
+  CaptureReader(CaptureReader&&) noexcept;
+  CaptureReader& operator=(CaptureReader&&) noexcept;
+  ~CaptureReader();
+
+  const Rig& rig() const;
+  int frame_count() const;
+  bool has_masks() const;
+  const std::filesystem::path& capture_dir() const;
+  // Kind and path (folder or video file) of camera `camera_index`'s stream.
+  StreamKind stream_kind(int camera_index) const;
+  const std::filesystem::path& stream_path(int camera_index) const;
+
+  // All cameras' images (and masks) of `frame`, 0 <= frame < frame_count().
+  // Sequential reads of videos decode forward; other orders seek.
+  FrameSet Read(int frame);
+
+  // Several lines: capture folder, camera count, frame count, frame rate, masks,
+  // then one line per camera with its size and source.
+  std::string Describe() const;
+
+ private:
+  struct Impl;
+  explicit CaptureReader(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hair4d

@@ -1,0 +1,377 @@
+#include "core/io/capture_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "core/io/rig_json.h"
+#include "core/util/error.h"
+#include "core/util/file_util.h"
+#include "tests/support/temp_dir.h"
+
+namespace hair4d {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+
+constexpr int kWidth = 64;
+constexpr int kHeight = 48;
+// Mean absolute difference per channel between a written and a decoded video
+// frame; lossy codecs on flat frames stay well below this, while consecutive
+// test frames differ by 25 levels.
+constexpr double kMaxVideoError = 8.0;
+
+Rig MakeRig(int cameras) {
+  Rig rig;
+  rig.frame_rate_hz = 50.0;
+  for (int c = 0; c < cameras; ++c) {
+    Camera cam = LookAtCamera("cam" + std::to_string(c), kWidth, kHeight, 60.0,
+                              Eigen::Vector3d(0.3 * c, 0, -1), Eigen::Vector3d(0, 0, 0),
+                              Eigen::Vector3d(0, -1, 0));
+    cam.time_offset_s = 0.001 * c;
+    rig.cameras.push_back(cam);
+  }
+  return rig;
+}
+
+// Frame `frame` of camera `camera`: flat colour, distinct per frame and camera,
+// with a small square so that PNG content is not trivially uniform.
+cv::Mat TestImage(int camera, int frame, cv::Size size = {kWidth, kHeight}) {
+  const int v = 30 + 25 * frame + 10 * camera;
+  cv::Mat image(size, CV_8UC3, cv::Scalar(v % 256, (v / 2) % 256, 255 - v % 256));
+  cv::rectangle(image, cv::Rect(4 + frame, 4, 8, 8), cv::Scalar(255, 255, 255), cv::FILLED);
+  return image;
+}
+
+cv::Mat TestMask(int frame) {
+  cv::Mat mask(kHeight, kWidth, CV_8U, cv::Scalar(0));
+  cv::rectangle(mask, cv::Rect(10, 10 + frame, 20, 10), cv::Scalar(7), cv::FILLED);
+  return mask;
+}
+
+class Capture {
+ public:
+  explicit Capture(int cameras) : rig_(MakeRig(cameras)) {
+    WriteRigJson(rig_, dir_ / "rig.json");
+  }
+  const fs::path& path() const { return dir_.path(); }
+  fs::path operator/(const std::string& name) const { return dir_ / name; }
+  const Rig& rig() const { return rig_; }
+
+  void WriteFolder(int camera, int frames, const std::string& extension = ".png") {
+    const fs::path folder = dir_ / rig_.cameras[camera].name;
+    fs::create_directories(folder);
+    for (int k = 0; k < frames; ++k) {
+      ASSERT_TRUE(cv::imwrite((folder / FrameFileName(k, extension)).string(),
+                              TestImage(camera, k)));
+    }
+  }
+  void WriteMasks(int camera, int frames) {
+    const fs::path folder = dir_ / "masks" / rig_.cameras[camera].name;
+    fs::create_directories(folder);
+    for (int k = 0; k < frames; ++k) {
+      ASSERT_TRUE(cv::imwrite((folder / FrameFileName(k, ".png")).string(), TestMask(k)));
+    }
+  }
+  fs::path WriteVideo(int camera, int frames, const std::string& extension, const char* fourcc) {
+    const fs::path file = dir_ / (rig_.cameras[camera].name + extension);
+    cv::VideoWriter writer(file.string(),
+                           cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]),
+                           rig_.frame_rate_hz, cv::Size(kWidth, kHeight));
+    EXPECT_TRUE(writer.isOpened()) << file;
+    for (int k = 0; k < frames; ++k) writer.write(TestImage(camera, k));
+    writer.release();
+    return file;
+  }
+
+ private:
+  TempDir dir_;
+  Rig rig_;
+};
+
+template <typename E>
+std::string Thrown(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("(other exception) ") + e.what();
+  }
+  return "(no exception)";
+}
+
+double MeanAbsDifference(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat difference;
+  cv::absdiff(a, b, difference);
+  const cv::Scalar m = cv::mean(difference);
+  return (m[0] + m[1] + m[2]) / 3.0;
+}
+
+bool SameImage(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0;
+}
+
+TEST(CaptureReader, ImageFoldersWithMasksRoundTrip) {
+  Capture capture(2);
+  capture.WriteFolder(0, 5);
+  capture.WriteFolder(1, 5);
+  capture.WriteMasks(0, 5);
+  capture.WriteMasks(1, 5);
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  EXPECT_EQ(reader.frame_count(), 5);
+  EXPECT_TRUE(reader.has_masks());
+  EXPECT_EQ(reader.rig().cameras.size(), 2u);
+  EXPECT_EQ(reader.stream_kind(1), StreamKind::kImageFolder);
+  EXPECT_EQ(reader.stream_path(1), capture / "cam1");
+  for (const int k : {0, 3, 1, 4, 2}) {
+    const FrameSet set = reader.Read(k);
+    EXPECT_EQ(set.frame, k);
+    ASSERT_EQ(set.images.size(), 2u);
+    ASSERT_EQ(set.masks.size(), 2u);
+    ASSERT_EQ(set.time_s.size(), 2u);
+    for (int c = 0; c < 2; ++c) {
+      EXPECT_TRUE(SameImage(set.images[c], TestImage(c, k))) << "camera " << c << " frame " << k;
+      ASSERT_EQ(set.masks[c].type(), CV_8U);
+      EXPECT_TRUE(SameImage(set.masks[c], TestMask(k) != 0));
+      EXPECT_DOUBLE_EQ(set.time_s[c], k / 50.0 + 0.001 * c);
+    }
+  }
+  const std::string description = reader.Describe();
+  EXPECT_NE(description.find("2 cameras, 5 frames at 50 fps"), std::string::npos) << description;
+  EXPECT_NE(description.find("masks: yes"), std::string::npos) << description;
+  EXPECT_NE(description.find("cam1: 64x48, image folder cam1/ (png)"), std::string::npos)
+      << description;
+}
+
+TEST(CaptureReader, JpegFramesWithoutMasks) {
+  Capture capture(1);
+  capture.WriteFolder(0, 3, ".jpg");
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  EXPECT_EQ(reader.frame_count(), 3);
+  EXPECT_FALSE(reader.has_masks());
+  const FrameSet set = reader.Read(2);
+  EXPECT_TRUE(set.masks.empty());
+  EXPECT_LT(MeanAbsDifference(set.images[0], TestImage(0, 2)), kMaxVideoError);
+}
+
+TEST(CaptureReader, MissingRigIsIoError) {
+  TempDir dir;
+  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(dir.path()); }),
+            (dir / "rig.json").string() + ": file does not exist");
+  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(dir / "nowhere"); }),
+            (dir / "nowhere").string() + ": capture folder does not exist");
+}
+
+TEST(CaptureReader, MissingCameraStreamNamesFolderAndCamera) {
+  Capture capture(2);
+  capture.WriteFolder(0, 3);
+  const std::string message = Thrown<IoError>([&] { CaptureReader::Open(capture.path()); });
+  EXPECT_EQ(message.rfind((capture / "cam1").string() + ": no stream for camera 'cam1'", 0), 0u)
+      << message;
+  EXPECT_NE(message.find("cam1.{mp4,avi,mkv,mov}"), std::string::npos) << message;
+}
+
+TEST(CaptureReader, MissingFrameInTheMiddleNamesTheFile) {
+  Capture capture(1);
+  capture.WriteFolder(0, 6);
+  fs::remove(capture / "cam0" / "000002.png");
+  fs::remove(capture / "cam0" / "000004.png");
+  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
+            (capture / "cam0" / "000002.png").string() +
+                ": frame 2 is missing (camera 'cam0' has frames up to 000005.png)");
+}
+
+TEST(CaptureReader, MissingFirstFrameNamesTheFile) {
+  Capture capture(1);
+  capture.WriteFolder(0, 3);
+  fs::remove(capture / "cam0" / "000000.png");
+  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); })
+                .rfind((capture / "cam0" / "000000.png").string() + ": frame 0 is missing", 0),
+            0u);
+}
+
+TEST(CaptureReader, EmptyCameraFolderIsAnError) {
+  Capture capture(1);
+  fs::create_directories(capture / "cam0");
+  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
+            (capture / "cam0").string() +
+                ": no frames for camera 'cam0' (expected 000000.png or .jpg, 000001...)");
+}
+
+TEST(CaptureReader, BadlyNumberedFrameFileIsAnError) {
+  Capture capture(1);
+  capture.WriteFolder(0, 2);
+  cv::imwrite((capture / "cam0" / "02.png").string(), TestImage(0, 2));
+  EXPECT_EQ(Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); }),
+            (capture / "cam0" / "02.png").string() +
+                ": frame file names must be %06d.png (000002.png)");
+}
+
+TEST(CaptureReader, MixedPngAndJpgIsAnError) {
+  Capture capture(1);
+  capture.WriteFolder(0, 2);
+  cv::imwrite((capture / "cam0" / "000002.jpg").string(), TestImage(0, 2));
+  EXPECT_EQ(Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); }),
+            (capture / "cam0").string() +
+                ": mixes .jpg and .png frames; use one format per camera");
+}
+
+TEST(CaptureReader, CorruptPngNamesTheFile) {
+  Capture capture(2);
+  capture.WriteFolder(0, 4);
+  capture.WriteFolder(1, 4);
+  const fs::path bad = capture / "cam1" / "000002.png";
+  const std::string bytes = ReadFile(bad);
+  WriteFileAtomically(bad, bytes.substr(0, bytes.size() / 2));
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  reader.Read(1);
+  EXPECT_EQ(Thrown<FormatError>([&] { reader.Read(2); }),
+            bad.string() + ": cannot decode image (corrupt or truncated)");
+  reader.Read(3);  // the reader stays usable
+
+  // A corrupt first frame is found on open.
+  const fs::path first = capture / "cam0" / "000000.png";
+  WriteFileAtomically(first, "not a png");
+  EXPECT_EQ(Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); }),
+            first.string() + ": cannot decode image (corrupt or truncated)");
+}
+
+TEST(CaptureReader, WrongFrameSizeNamesFileAndSizes) {
+  Capture capture(1);
+  capture.WriteFolder(0, 3);
+  const fs::path middle = capture / "cam0" / "000001.png";
+  cv::imwrite(middle.string(), TestImage(0, 1, cv::Size(32, 24)));
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  EXPECT_EQ(Thrown<MismatchError>([&] { reader.Read(1); }),
+            middle.string() + ": image is 32x24, expected 64x48 (rig.json, camera 'cam0')");
+
+  const fs::path first = capture / "cam0" / "000000.png";
+  cv::imwrite(first.string(), TestImage(0, 0, cv::Size(66, 48)));
+  EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
+            first.string() + ": image is 66x48, expected 64x48 (rig.json, camera 'cam0')");
+}
+
+TEST(CaptureReader, DifferentLengthsAreUnsynchronizedStreams) {
+  Capture capture(3);
+  capture.WriteFolder(0, 5);
+  capture.WriteFolder(1, 4);
+  capture.WriteVideo(2, 5, ".avi", "MJPG");
+  EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
+            capture.path().string() +
+                ": unsynchronized streams: frame counts differ (cam0: 5 frames in cam0/, cam1: "
+                "4 frames in cam1/, cam2: 5 frames in cam2.avi)");
+}
+
+TEST(CaptureReader, MasksMustCoverEveryCameraAndFrame) {
+  Capture capture(2);
+  capture.WriteFolder(0, 3);
+  capture.WriteFolder(1, 3);
+  capture.WriteMasks(0, 3);
+  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
+            (capture / "masks" / "cam1").string() +
+                ": no masks for camera 'cam1' (masks/ exists, so every camera needs masks)");
+  capture.WriteMasks(1, 2);
+  EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
+            (capture / "masks" / "cam1").string() +
+                ": 2 mask frames, but camera 'cam1' has 3 frames");
+}
+
+TEST(CaptureReader, FolderAndVideoForOneCameraIsAmbiguous) {
+  Capture capture(1);
+  capture.WriteFolder(0, 2);
+  capture.WriteVideo(0, 2, ".avi", "MJPG");
+  const std::string message = Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); });
+  EXPECT_NE(message.find("camera 'cam0' has more than one stream"), std::string::npos) << message;
+}
+
+TEST(CaptureReader, FrameOutOfRangeIsOptionsError) {
+  Capture capture(1);
+  capture.WriteFolder(0, 2);
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  EXPECT_EQ(Thrown<OptionsError>([&] { reader.Read(2); }),
+            capture.path().string() +
+                ": frame 2 is out of range (the capture has 2 frames, 0..1)");
+  EXPECT_THROW(reader.Read(-1), OptionsError);
+}
+
+struct VideoCase {
+  const char* extension;
+  const char* fourcc;
+};
+
+class CaptureReaderVideo : public ::testing::TestWithParam<VideoCase> {};
+
+TEST_P(CaptureReaderVideo, FrameCountAndContentSequentialAndSeeking) {
+  constexpr int kFrames = 8;
+  Capture capture(2);
+  capture.WriteVideo(0, kFrames, GetParam().extension, GetParam().fourcc);
+  capture.WriteFolder(1, kFrames);
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  EXPECT_EQ(reader.frame_count(), kFrames);
+  EXPECT_EQ(reader.stream_kind(0), StreamKind::kVideo);
+  EXPECT_EQ(reader.stream_path(0), capture / (std::string("cam0") + GetParam().extension));
+  // Sequential, then backwards and forwards jumps.
+  for (const int k : {0, 1, 2, 3, 4, 5, 6, 7, 2, 6, 0, 7, 1}) {
+    const FrameSet set = reader.Read(k);
+    ASSERT_EQ(set.images[0].type(), CV_8UC3);
+    ASSERT_EQ(set.images[0].size(), cv::Size(kWidth, kHeight));
+    EXPECT_LT(MeanAbsDifference(set.images[0], TestImage(0, k)), kMaxVideoError) << "frame " << k;
+    EXPECT_TRUE(SameImage(set.images[1], TestImage(1, k)));
+  }
+  const std::string description = reader.Describe();
+  EXPECT_NE(description.find(std::string("cam0: 64x48, video cam0") + GetParam().extension),
+            std::string::npos)
+      << description;
+}
+
+INSTANTIATE_TEST_SUITE_P(Codecs, CaptureReaderVideo,
+                         ::testing::Values(VideoCase{".avi", "MJPG"}, VideoCase{".mp4", "mp4v"}),
+                         [](const ::testing::TestParamInfo<VideoCase>& info) {
+                           return std::string(info.param.extension + 1);
+                         });
+
+TEST(CaptureReader, TruncatedVideoNamesCameraAndFrame) {
+  constexpr int kFrames = 20;
+  Capture capture(1);
+  const fs::path video = capture.WriteVideo(0, kFrames, ".avi", "MJPG");
+  const std::string bytes = ReadFile(video);
+  // Cut in the frame data: the header still announces 20 frames, decoding stops early.
+  WriteFileAtomically(video, bytes.substr(0, bytes.size() * 9 / 10));
+  const std::string message = Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); });
+  EXPECT_EQ(message.rfind(video.string() + ": frame ", 0), 0u) << message;
+  EXPECT_NE(message.find(": cannot decode (camera 'cam0': the file announces 20 frames"),
+            std::string::npos)
+      << message;
+  // Cut so deep that the container cannot be opened: still names file and camera.
+  WriteFileAtomically(video, bytes.substr(0, 300));
+  EXPECT_EQ(Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); }),
+            video.string() + ": cannot open video of camera 'cam0' (not a video FFmpeg can "
+                             "decode, or truncated)");
+}
+
+TEST(CaptureReader, VideoOfWrongSizeNamesVideo) {
+  Capture capture(1);
+  const fs::path file = capture / "cam0.avi";
+  cv::VideoWriter writer(file.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 50,
+                         cv::Size(32, 24));
+  ASSERT_TRUE(writer.isOpened());
+  for (int k = 0; k < 3; ++k) writer.write(TestImage(0, k, cv::Size(32, 24)));
+  writer.release();
+  EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
+            file.string() + ": frame 0: image is 32x24, expected 64x48 (rig.json, camera 'cam0')");
+}
+
+TEST(CaptureReader, GarbageVideoIsFormatError) {
+  Capture capture(1);
+  WriteFileAtomically(capture / "cam0.mp4", std::string(5000, 'z'));
+  const std::string message = Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); });
+  EXPECT_EQ(message.rfind((capture / "cam0.mp4").string() + ": ", 0), 0u) << message;
+}
+
+}  // namespace
+}  // namespace hair4d

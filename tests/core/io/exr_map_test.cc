@@ -178,6 +178,17 @@ TEST(ExrMap, MissingChannelIsFormatErrorNamingFileAndChannel) {
   }
 }
 
+TEST(ExrMap, WrongChannelTypeOnReadIsFormatError) {
+  TempDir dir;
+  ExrImage image;
+  image.header.kind = "depth";
+  image.channels.push_back({"Z", cv::Mat(4, 4, CV_32S, cv::Scalar(3))});
+  const fs::path path = dir / "ids_as_depth.exr";
+  WriteExr(path, image);
+  EXPECT_EQ(ThrownMessage([&] { ReadDepthMap(path); }),
+            path.string() + ": channel 'Z' must be float32 (CV_32F)");
+}
+
 TEST(ExrMap, MissingFileIsIoError) {
   TempDir dir;
   const fs::path path = dir / "nothing.exr";

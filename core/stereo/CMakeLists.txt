@@ -1,4 +1,11 @@
+# One source per line, alphabetical, so that both stereo authors can edit the list.
 hair4d_add_library(
   NAME hair4d_stereo
-  SRCS mrf.cc refinement.cc
+  SRCS
+    aggregation.cc
+    label_range.cc
+    mrf.cc
+    ncc_cost.cc
+    orientation_cost.cc
+    refinement.cc
   PUBLIC_DEPS hair4d_geometry hair4d_orientation ${OpenCV_LIBS})

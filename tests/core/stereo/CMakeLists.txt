@@ -1,2 +1,6 @@
 hair4d_add_test(NAME stereo_mrf_test SRCS mrf_test.cc DEPS hair4d_stereo)
 hair4d_add_test(NAME stereo_refinement_test SRCS refinement_test.cc DEPS hair4d_stereo)
+hair4d_add_test(NAME stereo_label_range_test SRCS label_range_test.cc DEPS hair4d_stereo)
+hair4d_add_test(NAME stereo_orientation_cost_test SRCS orientation_cost_test.cc DEPS hair4d_stereo)
+hair4d_add_test(NAME stereo_ncc_cost_test SRCS ncc_cost_test.cc DEPS hair4d_stereo)
+hair4d_add_test(NAME stereo_aggregation_test SRCS aggregation_test.cc DEPS hair4d_stereo)

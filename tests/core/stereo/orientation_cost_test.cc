@@ -1,0 +1,235 @@
+#include "core/stereo/orientation_cost.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/orientation/filter_bank.h"
+#include "core/orientation/orientation_field.h"
+#include "core/stereo/aggregation.h"
+#include "core/stereo/label_range.h"
+#include "core/util/error.h"
+#include "tests/core/stereo/plane_scene.h"
+
+namespace hair4d {
+namespace {
+
+using testing::PlaneRig;
+using testing::RenderPlane;
+using testing::RolledCamera;
+using testing::ShareAtLabel;
+using testing::StrandTexture;
+
+constexpr int kWidth = 200;
+constexpr int kHeight = 150;
+constexpr double kFocal_px = 320;
+constexpr double kBaseline_m = 0.15;
+constexpr int kTrueLabel = 18;
+constexpr int kLabelTolerance = 1;
+// Shares of reference pixels whose cost minimum is at the true label ±1
+// (measured: raw ~0.8, guided ~0.97 on this scene).
+constexpr double kMinShareRaw = 0.7;
+constexpr double kMinShareAggregated = 0.9;
+constexpr double kMaxRollError_rad = 1e-6;
+
+struct Scene {
+  std::vector<Camera> cameras;
+  DepthLabels labels;
+  double depth_m = 0;
+  std::vector<OrientationPyramid> pyramids;
+};
+
+const FilterBank& Bank() {
+  static const FilterBank bank(FilterBankOptions{});
+  return bank;
+}
+
+// Strand plane at the depth of label kTrueLabel of [0.45, 0.8] m.
+Scene MakeScene(double roll_of_camera_1_rad = 0) {
+  Scene scene;
+  scene.labels.depth_min_m = 0.45;
+  scene.labels.depth_max_m = 0.8;
+  scene.labels.count = 40;
+  scene.depth_m = scene.labels.Depth(kTrueLabel);
+  scene.cameras = PlaneRig(kWidth, kHeight, kFocal_px, scene.depth_m, kBaseline_m);
+  if (roll_of_camera_1_rad != 0) {
+    scene.cameras[1] = RolledCamera(scene.cameras[1], roll_of_camera_1_rad);
+  }
+  static const cv::Mat texture = StrandTexture(21);
+  for (const Camera& camera : scene.cameras) {
+    scene.pyramids.push_back(ComputeOrientationPyramid(RenderPlane(camera, texture, scene.depth_m),
+                                                       cv::Mat(), Bank(),
+                                                       OrientationFieldOptions{}));
+  }
+  return scene;
+}
+
+TEST(OrientationCost, MinimumAtTrueDepthOnStrandPlane) {
+  const Scene scene = MakeScene();
+  const MatchingCost cost =
+      ComputeOrientationCost(scene.cameras, scene.pyramids, 0, scene.labels, {});
+  ASSERT_EQ(cost.volume.num_labels(), scene.labels.count);
+  ASSERT_EQ(cost.volume.width(), kWidth);
+  ASSERT_EQ(cost.valid.size(), cv::Size(kWidth, kHeight));
+  const double raw = ShareAtLabel(cost.volume, cost.valid, kTrueLabel, kLabelTolerance);
+  EXPECT_GT(raw, kMinShareRaw);
+
+  MatchingCost aggregated = cost;
+  AggregateCost(scene.pyramids[0].levels[0].re, scene.pyramids[0].levels[0].im, cost.valid, {},
+                &aggregated.volume);
+  const double guided = ShareAtLabel(aggregated.volume, cost.valid, kTrueLabel, kLabelTolerance);
+  EXPECT_GT(guided, kMinShareAggregated);
+  RecordProperty("share_raw", std::to_string(raw));
+  RecordProperty("share_guided", std::to_string(guided));
+  std::cout << "share at true label +-1: raw " << raw << ", guided " << guided << "\n";
+}
+
+TEST(OrientationCost, CostsLieInZeroToTruncation) {
+  const Scene scene = MakeScene();
+  OrientationCostOptions options;
+  options.truncation = 0.7;
+  const MatchingCost cost =
+      ComputeOrientationCost(scene.cameras, scene.pyramids, 0, scene.labels, options);
+  for (size_t i = 0; i < cost.volume.slice_size() * cost.volume.num_labels(); ++i) {
+    ASSERT_GE(cost.volume.data()[i], 0.0f);
+    ASSERT_LE(cost.volume.data()[i], 0.7f + 1e-6f);
+  }
+}
+
+TEST(OrientationCost, RollCompensationKeepsMinimumWhenCameraTurnsAboutItsAxis) {
+  const Scene upright = MakeScene();
+  const Scene rolled = MakeScene(0.5);  // camera 1 turned by ~29°
+  OrientationCostOptions options;
+  options.adjacent_views = {1, 2};  // the rolled view must count
+  options.views_kept = 2;
+  const MatchingCost a = ComputeOrientationCost(upright.cameras, upright.pyramids, 0,
+                                                upright.labels, options);
+  const MatchingCost b = ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0,
+                                                rolled.labels, options);
+  const double share_upright = ShareAtLabel(a.volume, a.valid, kTrueLabel, kLabelTolerance);
+  const double share_rolled = ShareAtLabel(b.volume, b.valid, kTrueLabel, kLabelTolerance);
+  EXPECT_GT(share_rolled, kMinShareRaw);
+  EXPECT_NEAR(share_rolled, share_upright, 0.1);
+  // Without compensation the rolled pair no longer matches.
+  options.roll_compensation = false;
+  const MatchingCost c = ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0,
+                                                rolled.labels, options);
+  EXPECT_LT(ShareAtLabel(c.volume, c.valid, kTrueLabel, kLabelTolerance), share_rolled - 0.2);
+}
+
+TEST(CameraRoll, TurningAboutTheOpticalAxisAddsTheAngle) {
+  const std::vector<Camera> rig = PlaneRig(kWidth, kHeight, kFocal_px, 0.6, kBaseline_m);
+  for (int j = 1; j < 4; ++j) {
+    const double base = CameraRoll(rig[0], rig[j], 0.6);
+    for (double angle : {-1.2, -0.4, 0.3, 0.9}) {
+      double diff = CameraRoll(rig[0], RolledCamera(rig[j], angle), 0.6) - base - angle;
+      diff = std::remainder(diff, M_PI);
+      EXPECT_NEAR(diff, 0.0, kMaxRollError_rad) << "camera " << j << " angle " << angle;
+    }
+  }
+  EXPECT_NEAR(CameraRoll(rig[0], rig[0], 0.6), 0.0, kMaxRollError_rad);
+}
+
+TEST(OpticalAxisAngle, IsTheAngleBetweenViewingDirections) {
+  const std::vector<Camera> rig = PlaneRig(kWidth, kHeight, kFocal_px, 0.6, kBaseline_m);
+  EXPECT_NEAR(OpticalAxisAngle(rig[0], rig[1]), std::atan2(kBaseline_m, 0.6), 1e-9);
+  EXPECT_NEAR(OpticalAxisAngle(rig[0], rig[0]), 0.0, 1e-9);
+}
+
+TEST(OrientationCost, PixelsOutsideTheReferenceMaskAreInvalidWithZeroCost) {
+  Scene scene = MakeScene();
+  // Mask the reference: only the central rectangle is hair.
+  cv::Mat mask = cv::Mat::zeros(kHeight, kWidth, CV_8U);
+  mask(cv::Rect(50, 40, 100, 70)).setTo(255);
+  const cv::Mat texture = StrandTexture(21);
+  scene.pyramids[0] = ComputeOrientationPyramid(RenderPlane(scene.cameras[0], texture, scene.depth_m),
+                                                mask, Bank(), OrientationFieldOptions{});
+  const MatchingCost cost =
+      ComputeOrientationCost(scene.cameras, scene.pyramids, 0, scene.labels, {});
+  EXPECT_EQ(cv::countNonZero(cost.valid), 100 * 70);
+  for (int k = 0; k < cost.volume.num_labels(); k += 7) {
+    EXPECT_EQ(cost.volume.at(k, 5, 5), 0.0f);
+    EXPECT_EQ(cost.volume.at(k, 140, 190), 0.0f);
+  }
+  EXPECT_GT(ShareAtLabel(cost.volume, cost.valid, kTrueLabel, kLabelTolerance), kMinShareRaw);
+}
+
+TEST(OrientationCost, SamplesOutsideAdjacentMasksCostTheTruncation) {
+  Scene scene = MakeScene();
+  // Empty masks in every adjacent view: every sample is outside a mask.
+  for (int j = 1; j < 4; ++j) {
+    for (OrientationField& level : scene.pyramids[j].levels) level.mask.setTo(0);
+  }
+  OrientationCostOptions options;
+  options.truncation = 0.8;
+  const MatchingCost cost =
+      ComputeOrientationCost(scene.cameras, scene.pyramids, 0, scene.labels, options);
+  for (int k = 0; k < cost.volume.num_labels(); k += 5) {
+    EXPECT_FLOAT_EQ(cost.volume.at(k, kHeight / 2, kWidth / 2), 0.8f);
+  }
+}
+
+TEST(OrientationCost, RejectsMismatchedInputs) {
+  const Scene scene = MakeScene();
+  std::vector<OrientationPyramid> too_few(scene.pyramids.begin(), scene.pyramids.begin() + 3);
+  EXPECT_THROW(ComputeOrientationCost(scene.cameras, too_few, 0, scene.labels, {}), MismatchError);
+  OrientationCostOptions options;
+  options.level_weights = {1, 1, 1, 1};  // the pyramids have 3 levels
+  try {
+    ComputeOrientationCost(scene.cameras, scene.pyramids, 0, scene.labels, options);
+    FAIL();
+  } catch (const MismatchError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs 4 levels"), std::string::npos) << e.what();
+  }
+  options = {};
+  options.adjacent_views = {0};
+  EXPECT_THROW(ComputeOrientationCost(scene.cameras, scene.pyramids, 0, scene.labels, options),
+               MismatchError);
+  EXPECT_THROW(ComputeOrientationCost(scene.cameras, scene.pyramids, 7, scene.labels, {}),
+               MismatchError);
+}
+
+void ExpectOptionsError(const OrientationCostOptions& options, const std::string& field,
+                        const std::string& value) {
+  try {
+    options.Validate();
+    FAIL() << "expected OptionsError for " << field;
+  } catch (const OptionsError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(field), std::string::npos) << message;
+    EXPECT_NE(message.find(value), std::string::npos) << message;
+  }
+}
+
+TEST(OrientationCostOptions, ValidateNamesFieldValueAndRule) {
+  OrientationCostOptions o;
+  EXPECT_NO_THROW(o.Validate());
+  o.level_weights = {};
+  ExpectOptionsError(o, "level_weights", "0");
+  o = {};
+  o.level_weights = {1, -1};
+  ExpectOptionsError(o, "level_weights[1]", "-1");
+  o = {};
+  o.level_weights = {0, 0};
+  ExpectOptionsError(o, "level_weights", "must sum");
+  o = {};
+  o.truncation = 3;
+  ExpectOptionsError(o, "truncation", "3");
+  o = {};
+  o.axis_angle_sigma_rad = 0;
+  ExpectOptionsError(o, "axis_angle_sigma_rad", "0");
+  o = {};
+  o.epipolar_eta = -0.5;
+  ExpectOptionsError(o, "epipolar_eta", "-0.5");
+  o = {};
+  o.views_kept = 0;
+  ExpectOptionsError(o, "views_kept", "0");
+  o = {};
+  o.num_threads = 100;
+  ExpectOptionsError(o, "num_threads", "100");
+}
+
+}  // namespace
+}  // namespace hair4d

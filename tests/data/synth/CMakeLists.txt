@@ -1,1 +1,5 @@
-
+hair4d_add_test(NAME synth_hair_model_test SRCS hair_model_test.cc DEPS hair4d_synth)
+hair4d_add_test(NAME synth_motion_test SRCS motion_test.cc DEPS hair4d_synth)
+hair4d_add_test(NAME synth_rig_presets_test SRCS rig_presets_test.cc DEPS hair4d_synth)
+hair4d_add_test(NAME synth_renderer_test SRCS renderer_test.cc DEPS hair4d_synth)
+hair4d_add_test(NAME synth_capture_writer_test SRCS capture_writer_test.cc DEPS hair4d_synth hair4d_io)

@@ -1,10 +1,11 @@
 #include "apps/commands.h"
 
+#include "apps/calibrate_command.h"
+
 namespace hair4d::apps {
 
 void AddAllCommands(CLI::App& root, CommandRun* run) {
-  (void)root;
-  (void)run;
+  AddCalibrateCommand(root, run);
 }
 
 }  // namespace hair4d::apps

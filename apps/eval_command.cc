@@ -1,0 +1,224 @@
+#include "apps/eval_command.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "apps/frame_range.h"
+#include "core/eval/depth_eval.h"
+#include "core/io/exr_map.h"
+#include "core/io/rig_json.h"
+#include "core/io/vtk_polydata.h"
+#include "core/util/error.h"
+#include "core/util/file_util.h"
+#include "core/util/progress.h"
+
+namespace hair4d::apps {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct EvalArgs {
+  std::string capture;
+  std::string out;
+  std::string reference;
+  std::string frames;
+  std::string json_path;
+  bool quiet = false;
+};
+
+// A hair mask from a ground-truth channel stored as 0/1 float or integer.
+cv::Mat HairMask(const cv::Mat& channel) {
+  cv::Mat as_float, mask;
+  channel.convertTo(as_float, CV_32F);
+  cv::compare(as_float, 0.5, mask, cv::CMP_GT);
+  return mask;
+}
+
+json ScoresJson(const DepthScores& s) {
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"valid_pixels", s.valid_pixels},
+          {"accuracy_median_mm", num(s.accuracy_median_mm)},
+          {"accuracy_p90_mm", num(s.accuracy_p90_mm)},
+          {"accuracy_within_2mm", num(s.accuracy_within_2mm)},
+          {"truth_pixels", s.truth_pixels},
+          {"completeness_2mm", num(s.completeness_2mm)},
+          {"completeness_5mm", num(s.completeness_5mm)},
+          {"depth_error_median_mm", num(s.depth_error_median_mm)},
+          {"depth_error_p90_mm", num(s.depth_error_p90_mm)}};
+}
+
+// Running mean of each figure over frames (frames with no valid value are skipped).
+struct MeanOf {
+  std::map<std::string, std::pair<double, int>> sums;
+  void Add(const json& row) {
+    for (auto it = row.begin(); it != row.end(); ++it) {
+      if (it->is_number()) {
+        auto& s = sums[it.key()];
+        s.first += it->get<double>();
+        s.second += 1;
+      }
+    }
+  }
+  json Mean() const {
+    json out;
+    for (const auto& [key, s] : sums) out[key] = s.second > 0 ? s.first / s.second : 0.0;
+    return out;
+  }
+};
+
+double Get(const json& j, const std::string& key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
+}
+
+void PrintRow(const std::string& name, const json& m) {
+  std::printf("%-22s %9.3f %9.3f %8.1f%% %8.1f%% %8.1f%% %9.3f %9.3f\n", name.c_str(),
+              Get(m, "accuracy_median_mm"), Get(m, "accuracy_p90_mm"),
+              100 * Get(m, "accuracy_within_2mm"), 100 * Get(m, "completeness_2mm"),
+              100 * Get(m, "completeness_5mm"), Get(m, "depth_error_median_mm"),
+              Get(m, "depth_error_p90_mm"));
+}
+
+int RunEval(const EvalArgs& args) {
+  const fs::path capture(args.capture), out(args.out);
+  const Rig rig = ReadRigJson(capture / "rig.json");
+  const fs::path truth_dir = capture / "groundtruth";
+  if (!fs::is_directory(truth_dir)) {
+    throw IoError(truth_dir.string(), "no ground truth here: eval needs a synthetic capture");
+  }
+  std::vector<std::string> references;
+  if (!args.reference.empty()) {
+    if (!rig.FindCamera(args.reference)) {
+      throw OptionsError("--reference", "camera '" + args.reference + "' is not in " +
+                                            (capture / "rig.json").string());
+    }
+    references.push_back(args.reference);
+  } else {
+    for (const Camera& cam : rig.cameras) {
+      if (fs::is_directory(out / "depth" / cam.name)) references.push_back(cam.name);
+    }
+    if (references.empty()) {
+      throw IoError((out / "depth").string(), "no depth maps of any rig camera to evaluate");
+    }
+  }
+
+  // Frame count from the ground-truth strands.
+  int frame_count = 0;
+  while (fs::exists(truth_dir / "strands" / FrameFileName(frame_count, ".vtp"))) ++frame_count;
+  if (frame_count == 0) {
+    throw IoError((truth_dir / "strands").string(), "no ground-truth strand files");
+  }
+  const FrameRange range = ParseFrameRange(args.frames, frame_count);
+
+  json report;
+  report["capture"] = fs::absolute(capture).string();
+  report["reconstruction"] = fs::absolute(out).string();
+  report["strand_spacing_m"] = kStrandSpacing_m;
+  Progress progress("eval", range.size() * static_cast<int>(references.size()), args.quiet);
+  int done = 0;
+  for (const std::string& ref : references) {
+    const Camera& camera = rig.cameras[*rig.FindCamera(ref)];
+    MeanOf recon_mean, smooth_mean, orient_mean;
+    json frames = json::array();
+    int missing = 0;
+    for (int f = range.first; f < range.last; ++f, progress.Update(++done, ref)) {
+      const fs::path depth_path = out / "depth" / ref / FrameFileName(f, ".exr");
+      if (!fs::exists(depth_path)) {
+        ++missing;
+        continue;
+      }
+      const DepthMapFile recon = ReadDepthMap(depth_path);
+      const ExrImage truth = ReadExr(truth_dir / "depth" / ref / FrameFileName(f, ".exr"));
+      const fs::path truth_path = truth_dir / "depth" / ref / FrameFileName(f, ".exr");
+      const cv::Mat& true_z = truth.Channel("Z", truth_path.string());
+      const cv::Mat hair = HairMask(truth.Channel("hair", truth_path.string()));
+      if (recon.depth_m.size() != true_z.size()) {
+        throw MismatchError(depth_path.string(), "size differs from the ground truth " +
+                                                     truth_path.string());
+      }
+      const PolyData strands = ReadPolyData(truth_dir / "strands" / FrameFileName(f, ".vtp"));
+      const NearestNeighbors3d strand_index(
+          ResamplePolylines(strands.points, strands.lines, kStrandSpacing_m));
+
+      json row;
+      row["frame"] = f;
+      row["reconstruction"] = ScoresJson(ScoreDepthMap(camera, recon.depth_m, true_z, hair, strand_index));
+      row["smoothed_truth_5x5"] =
+          ScoresJson(ScoreDepthMap(camera, MedianSmoothedTruth(true_z, hair, 5), true_z, hair, strand_index));
+      recon_mean.Add(row["reconstruction"]);
+      smooth_mean.Add(row["smoothed_truth_5x5"]);
+
+      const fs::path orient_path = out / "orientation" / ref / FrameFileName(f, ".exr");
+      const fs::path true_orient_path = truth_dir / "orientation" / ref / FrameFileName(f, ".exr");
+      if (fs::exists(orient_path) && fs::exists(true_orient_path)) {
+        const OrientationFile est = ReadOrientationField(orient_path);
+        const ExrImage t = ReadExr(true_orient_path);
+        const OrientationScores o = ScoreOrientation(
+            est.re, est.im, est.confidence, t.Channel("orientation.re", true_orient_path.string()),
+            t.Channel("orientation.im", true_orient_path.string()), hair);
+        row["orientation"] = {{"pixels", o.pixels},
+                              {"median_error_deg", o.median_error_deg},
+                              {"median_error_confident_deg", o.median_error_confident_deg}};
+        orient_mean.Add(row["orientation"]);
+      }
+      frames.push_back(row);
+    }
+    progress.Finish();
+    if (frames.empty()) {
+      throw IoError((out / "depth" / ref).string(), "no depth maps in frames " +
+                                                        std::to_string(range.first) + ":" +
+                                                        std::to_string(range.last));
+    }
+    if (missing > 0) Warn(ref + ": " + std::to_string(missing) + " frames have no depth map");
+    json summary = {{"frames", frames.size()},
+                    {"reconstruction", recon_mean.Mean()},
+                    {"smoothed_truth_5x5", smooth_mean.Mean()}};
+    if (!orient_mean.sums.empty()) summary["orientation"] = orient_mean.Mean();
+    report["references"][ref] = {{"summary", summary}, {"frames", frames}};
+
+    std::printf("\nreference %s, %zu frames (mean over frames)\n", ref.c_str(), frames.size());
+    std::printf("%-22s %9s %9s %9s %9s %9s %9s %9s\n", "", "acc.med", "acc.p90", "acc<2mm",
+                "comp<2mm", "comp<5mm", "dz.med", "dz.p90");
+    std::printf("%-22s %9s %9s %9s %9s %9s %9s %9s\n", "", "mm", "mm", "", "", "", "mm", "mm");
+    PrintRow("reconstruction", summary["reconstruction"]);
+    PrintRow("smoothed truth 5x5", summary["smoothed_truth_5x5"]);
+    if (summary.contains("orientation")) {
+      std::printf("orientation error: median %.2f deg, above-median confidence %.2f deg\n",
+                  Get(summary["orientation"], "median_error_deg"),
+                  Get(summary["orientation"], "median_error_confident_deg"));
+    }
+  }
+  const fs::path json_path = args.json_path.empty() ? out / "eval.json" : fs::path(args.json_path);
+  WriteFileAtomically(json_path, report.dump(2) + "\n");
+  std::printf("\neval: wrote %s\n", json_path.string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& root, CommandRun* run) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* app = root.add_subcommand(
+      "eval", "Score a reconstruction against a synthetic capture's ground truth (3D, in mm)");
+  app->add_option("--capture", args->capture, "Synthetic capture folder (with groundtruth/)")
+      ->required();
+  app->add_option("--out", args->out, "Reconstruction folder (with depth/<camera>/)")->required();
+  app->add_option("--reference", args->reference,
+                  "Reference camera to score (default: every camera with depth maps)");
+  app->add_option("--frames", args->frames, "Frame range A:B, half-open (default: all)");
+  app->add_option("--json", args->json_path, "Where to write the report (default: OUT/eval.json)");
+  app->add_flag("--quiet", args->quiet, "No progress output");
+  app->footer(
+      "Figures: accuracy = distance from each reconstructed point to the nearest true strand\n"
+      "(median, p90, share within 2 mm); completeness = share of true hair pixel-centre points\n"
+      "within 2 / 5 mm of the reconstruction; dz = per-pixel depth error on hair pixels (for\n"
+      "reference only). 'smoothed truth 5x5' scores the true depth through a 5x5 median, as a\n"
+      "yardstick. Orientation error is scored when OUT/orientation/ exists.");
+  app->callback([args, run] { *run = [args] { return RunEval(*args); }; });
+}
+
+}  // namespace hair4d::apps

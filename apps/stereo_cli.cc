@@ -1,0 +1,257 @@
+#include "apps/stereo_cli.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/io/exr_map.h"
+#include "core/io/image_io.h"
+#include "core/io/vtk_polydata.h"
+#include "core/orientation/orientation_preview.h"
+#include "core/util/error.h"
+#include "core/util/file_util.h"
+#include "core/util/timer.h"
+
+namespace hair4d::apps {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void AddStereoOptions(CLI::App* app, StereoArgs* args) {
+  app->add_option("--reference", args->reference,
+                  "Reference camera whose depth map is computed (default: the first in rig.json)");
+  app->add_flag("--all-references", args->all_references,
+                "Compute a depth map for every camera as reference");
+  app->add_flag("--save-orientation", args->save_orientation,
+                "Also write orientation fields: orientation/<cam>/<frame>.exr (+ _l1, _l2 levels) "
+                "and a colour preview .png (hue = orientation, brightness = confidence)");
+  app->add_option("--data-term", args->data_term,
+                  "Matching cost: orientation (Luo et al. 2012) or ncc (colour baseline)")
+      ->check(CLI::IsMember({"orientation", "ncc"}));
+  app->add_option("--aggregation", args->aggregation,
+                  "Cost aggregation: guided (orientation-guided filter), box, or none")
+      ->check(CLI::IsMember({"guided", "box", "none"}));
+  app->add_option("--optimizer", args->optimizer,
+                  "mrf (alpha-expansion graph cuts) or wta (winner-take-all)")
+      ->check(CLI::IsMember({"mrf", "wta"}));
+  app->add_option("--levels", args->levels, "Orientation pyramid levels, [1, 5]")
+      ->check(CLI::Range(1, 5));
+  app->add_option("--orientations", args->orientations, "Filter orientations, [4, 360]")
+      ->check(CLI::Range(4, 360));
+  app->add_flag("--no-refine", args->no_refine, "Skip sub-pixel refinement (integer labels)");
+  app->add_option("--depth-range", args->depth_range,
+                  "Depth range MIN:MAX of the labels, metres (default: from the masks' visual hull)");
+  app->add_option("--lambda", args->lambda, "MRF smoothness weight λ, >= 0")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--threads", args->threads, "Worker threads, [1, 64]")->check(CLI::Range(1, 64));
+}
+
+FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
+  FrameStereoOptions o;
+  o.data_term = args.data_term == "ncc" ? DataTerm::kColorNcc : DataTerm::kOrientation;
+  o.aggregation.method = args.aggregation == "box"    ? AggregationMethod::kBox
+                         : args.aggregation == "none" ? AggregationMethod::kNone
+                                                      : AggregationMethod::kGuided;
+  o.optimizer = args.optimizer == "wta" ? Optimizer::kWinnerTakeAll : Optimizer::kMrf;
+  o.orientation.num_levels = args.levels;
+  o.orientation_cost.level_weights.assign(args.levels, 1.0);
+  o.filter_bank.num_orientations = args.orientations;
+  o.refine = !args.no_refine;
+  o.mrf.lambda = args.lambda;
+  o.filter_bank.num_threads = o.orientation_cost.num_threads = o.ncc_cost.num_threads =
+      o.aggregation.num_threads = args.threads;
+  if (!args.depth_range.empty()) {
+    const size_t colon = args.depth_range.find(':');
+    double a = NAN, b = NAN;
+    try {
+      if (colon == std::string::npos) throw std::invalid_argument("no colon");
+      a = std::stod(args.depth_range.substr(0, colon));
+      b = std::stod(args.depth_range.substr(colon + 1));
+    } catch (const std::exception&) {
+      throw OptionsError("--depth-range", "'" + args.depth_range + "' is not MIN:MAX in metres");
+    }
+    if (!(a > 0 && b > a)) {
+      throw OptionsError("--depth-range", "'" + args.depth_range + "' must satisfy 0 < MIN < MAX");
+    }
+    o.depth_range = DepthRange{a, b};
+  }
+  o.Validate();
+  return o;
+}
+
+json StereoArgsJson(const StereoArgs& a) {
+  return {{"reference", a.reference},   {"all_references", a.all_references},
+          {"save_orientation", a.save_orientation}, {"data_term", a.data_term},
+          {"aggregation", a.aggregation}, {"optimizer", a.optimizer},
+          {"levels", a.levels},         {"orientations", a.orientations},
+          {"refine", !a.no_refine},     {"depth_range", a.depth_range},
+          {"lambda", a.lambda}};
+}
+
+ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::path& out,
+                                           const StereoArgs& args)
+    : capture_(capture), out_(out), args_(args) {
+  const Rig& rig = capture->rig();
+  if (args.all_references) {
+    for (size_t i = 0; i < rig.cameras.size(); ++i) references_.push_back(static_cast<int>(i));
+  } else if (args.reference.empty()) {
+    references_.push_back(0);
+  } else {
+    const auto index = rig.FindCamera(args.reference);
+    if (!index) {
+      std::string names;
+      for (const Camera& c : rig.cameras) names += (names.empty() ? "" : ", ") + c.name;
+      throw OptionsError("--reference", "camera '" + args.reference + "' is not in " +
+                                            (capture->capture_dir() / "rig.json").string() +
+                                            " (cameras: " + names + ")");
+    }
+    references_.push_back(*index);
+  }
+  stereo_ = std::make_unique<FrameStereo>(rig, MakeStereoOptions(args));
+}
+
+fs::path ReconstructionWriter::DepthPath(int reference, int frame) const {
+  return out_ / "depth" / capture_->rig().cameras[reference].name / FrameFileName(frame, ".exr");
+}
+
+fs::path ReconstructionWriter::MeshPath(int frame) const {
+  return out_ / "meshes" / FrameFileName(frame, ".vtp");
+}
+
+std::vector<fs::path> ReconstructionWriter::Outputs(int frame) const {
+  std::vector<fs::path> outputs;
+  for (int r : references_) outputs.push_back(DepthPath(r, frame));
+  outputs.push_back(MeshPath(frame));
+  if (args_.save_orientation) {
+    for (int r : references_) {
+      outputs.push_back(out_ / "orientation" / capture_->rig().cameras[r].name /
+                        FrameFileName(frame, ".exr"));
+    }
+  }
+  return outputs;
+}
+
+namespace {
+
+ExrHeader HeaderFor(const Camera& camera, int frame, const std::string& kind) {
+  ExrHeader h;
+  h.kind = kind;
+  h.camera = camera.name;
+  h.frame = frame;
+  h.K = camera.K();
+  h.cam_from_world.setIdentity();
+  h.cam_from_world.topLeftCorner<3, 3>() = camera.R;
+  h.cam_from_world.topRightCorner<3, 1>() = camera.t;
+  return h;
+}
+
+}  // namespace
+
+ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
+  FrameResult result;
+  Timer read_timer;
+  const FrameSet set = capture_->Read(frame);
+  json seconds = {{"read", read_timer.ElapsedSeconds()}};
+  stereo_->SetFrame(set.images, set.masks);
+  seconds["orientation"] = stereo_->orientation_seconds();
+  const Rig& rig = capture_->rig();
+
+  json views = json::object();
+  for (int r : references_) {
+    const Camera& camera = rig.cameras[r];
+    FrameStereoSummary summary;
+    DepthMap depth = stereo_->Reconstruct(r, &summary);
+    for (const auto& [stage, s] : summary.seconds) seconds[stage] = seconds.value(stage, 0.0) + s;
+    if (!summary.warning.empty()) {
+      result.warnings.push_back("frame " + std::to_string(frame) + ": " + summary.warning);
+    }
+
+    DepthMapFile file;
+    file.header = HeaderFor(camera, frame, "depth");
+    file.header.units = "metres";
+    file.header.depth_min_m = summary.depth_range.depth_min_m;
+    file.header.depth_max_m = summary.depth_range.depth_max_m;
+    for (size_t v = 0; v < rig.cameras.size(); ++v) {
+      file.header.source_views.push_back(rig.cameras[v].name);
+    }
+    file.depth_m = depth.depth_m;
+    file.confidence = depth.confidence;
+    Timer write_timer;
+    WriteDepthMap(DepthPath(r, frame), file);
+
+    if (args_.save_orientation) {
+      const OrientationPyramid& pyramid = stereo_->pyramids()[r];
+      for (int l = 0; l < pyramid.num_levels(); ++l) {
+        const OrientationField& f = pyramid.levels[l];
+        OrientationFile of;
+        of.header = HeaderFor(camera, frame, "orientation");
+        of.header.units = "level " + std::to_string(l);
+        of.re = f.re;
+        of.im = f.im;
+        of.confidence = f.confidence;
+        const std::string suffix = l == 0 ? ".exr" : "_l" + std::to_string(l) + ".exr";
+        const fs::path dir = out_ / "orientation" / camera.name;
+        WriteOrientationField(dir / (FrameFileName(frame, "") + suffix), of);
+        if (l == 0) WriteImage(dir / FrameFileName(frame, ".png"), OrientationPreview(f));
+      }
+    }
+    seconds["write"] = seconds.value("write", 0.0) + write_timer.ElapsedSeconds();
+    views[camera.name] = {{"hair_pixels", summary.hair_pixels},
+                          {"valid_pixels", summary.valid_pixels},
+                          {"labels", summary.labels},
+                          {"depth_min_m", summary.depth_range.depth_min_m},
+                          {"depth_max_m", summary.depth_range.depth_max_m},
+                          {"mask_estimated", summary.mask_estimated},
+                          {"no_hair", summary.no_hair},
+                          {"mrf_initial_energy", summary.mrf.initial_energy},
+                          {"mrf_final_energy", summary.mrf.final_energy},
+                          {"mrf_sweeps", summary.mrf.sweeps}};
+    result.depth.push_back(std::move(depth));
+  }
+
+  // Per-frame surface: the union of the reference views' depth meshes.
+  Timer mesh_timer;
+  for (const DepthMap& depth : result.depth) {
+    PolyData part = DepthMapToMesh(mesh_options_, depth);
+    const int offset = static_cast<int>(result.mesh.points.size());
+    if (result.mesh.points.empty()) {
+      result.mesh = std::move(part);
+      continue;
+    }
+    for (auto& t : part.triangles) result.mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+    result.mesh.points.insert(result.mesh.points.end(), part.points.begin(), part.points.end());
+    for (auto& array : result.mesh.point_arrays) {
+      const PointArray* other = part.FindArray(array.name);
+      if (other != nullptr) array.values.insert(array.values.end(), other->values.begin(), other->values.end());
+    }
+  }
+  result.mesh.field_values = {{"frame", frame}, {"time_s", frame / rig.frame_rate_hz}};
+  WritePolyData(MeshPath(frame), result.mesh);
+  seconds["mesh"] = mesh_timer.ElapsedSeconds();
+  double total = 0;
+  for (auto it = seconds.begin(); it != seconds.end(); ++it) total += it->get<double>();
+  seconds["total"] = total;
+  result.figures = {{"seconds", seconds}, {"views", views},
+                    {"mesh_vertices", result.mesh.points.size()},
+                    {"mesh_triangles", result.mesh.triangles.size()}};
+  return result;
+}
+
+DepthMap ReadDepthMapForCamera(const fs::path& path, const Camera& camera) {
+  const DepthMapFile file = ReadDepthMap(path);
+  if (file.depth_m.cols != camera.width || file.depth_m.rows != camera.height) {
+    throw MismatchError(path.string(), "depth map is " + std::to_string(file.depth_m.cols) + "x" +
+                                           std::to_string(file.depth_m.rows) + ", camera '" +
+                                           camera.name + "' is " + std::to_string(camera.width) +
+                                           "x" + std::to_string(camera.height));
+  }
+  DepthMap depth;
+  depth.camera = camera;
+  depth.depth_m = file.depth_m;
+  depth.confidence = file.confidence;
+  if (std::isfinite(file.header.depth_min_m) && std::isfinite(file.header.depth_max_m)) {
+    depth.labels.depth_min_m = file.header.depth_min_m;
+    depth.labels.depth_max_m = file.header.depth_max_m;
+  }
+  return depth;
+}
+
+}  // namespace hair4d::apps

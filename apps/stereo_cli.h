@@ -1,0 +1,79 @@
+// Command-line options of the per-frame core, shared by `hair4d reconstruct`
+// and `hair4d run`, and the frame loop that writes depth maps, orientation
+// fields and per-frame meshes (with resume through run.json).
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apps/command.h"
+#include "apps/run_journal.h"
+#include "core/io/capture_reader.h"
+#include "core/mesh/depth_mesh.h"
+#include "core/stereo/frame_stereo.h"
+
+namespace hair4d::apps {
+
+struct StereoArgs {
+  std::string reference;         // camera name; empty = first camera
+  bool all_references = false;
+  bool save_orientation = false;
+  std::string data_term = "orientation";  // orientation | ncc
+  std::string aggregation = "guided";     // guided | box | none
+  std::string optimizer = "mrf";          // mrf | wta
+  int levels = 3;
+  int orientations = 180;
+  bool no_refine = false;
+  std::string depth_range;                // "MIN:MAX" metres, empty = visual hull
+  double lambda = 0.1;
+  int threads = 2;
+};
+
+// Registers the stereo options on `app`.
+void AddStereoOptions(CLI::App* app, StereoArgs* args);
+
+// The options in force (throws OptionsError naming the command-line option).
+FrameStereoOptions MakeStereoOptions(const StereoArgs& args);
+nlohmann::json StereoArgsJson(const StereoArgs& args);
+
+// Frame loop of the per-frame core: reads a frame, reconstructs each reference
+// view, writes depth/<cam>/<frame>.exr, meshes/<frame>.vtp and, when asked,
+// orientation/<cam>/<frame>.exr + .png, all atomically.
+class ReconstructionWriter {
+ public:
+  ReconstructionWriter(CaptureReader* capture, const std::filesystem::path& out,
+                       const StereoArgs& args);
+
+  const std::vector<int>& references() const { return references_; }
+  // Output files of a frame (to decide whether it is finished).
+  std::vector<std::filesystem::path> Outputs(int frame) const;
+  std::filesystem::path DepthPath(int reference, int frame) const;
+  std::filesystem::path MeshPath(int frame) const;
+
+  struct FrameResult {
+    std::vector<DepthMap> depth;  // one per reference
+    PolyData mesh;
+    nlohmann::json figures;       // for run.json
+    std::vector<std::string> warnings;
+  };
+  // Reconstructs `frame` and writes its outputs.
+  FrameResult Process(int frame);
+
+ private:
+  CaptureReader* capture_;
+  std::filesystem::path out_;
+  StereoArgs args_;
+  std::vector<int> references_;
+  DepthMeshOptions mesh_options_;
+  std::unique_ptr<FrameStereo> stereo_;
+};
+
+// Reads a depth map written by ReconstructionWriter back into a DepthMap
+// (camera from the rig; labels from the header range).
+DepthMap ReadDepthMapForCamera(const std::filesystem::path& path, const Camera& camera);
+
+}  // namespace hair4d::apps

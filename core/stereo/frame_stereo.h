@@ -1,0 +1,110 @@
+// The per-frame core of hair4d (ALGORITHM.md §1–§6, Luo et al., CVPR 2012):
+// for one frame of a calibrated rig, orientation pyramids of every view, then
+// for a reference view: depth labels → matching cost (orientation, or the
+// colour NCC baseline) → structure-aware aggregation → MRF (alpha-expansion) or
+// winner-take-all → sub-pixel refinement and clean-up → DepthMap.
+//
+// Masks: when a view has none, a hair mask is estimated from its orientation
+// confidence (EstimateHairMask; documented in docs/FORMATS.md). A frame whose
+// reference mask holds fewer than `min_hair_pixels` gets an empty depth map and
+// `no_hair` in its summary: an expected outcome, not an error.
+// Compute only: images in, depth maps out; the caller reads and writes files.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geometry/rig.h"
+#include "core/orientation/filter_bank.h"
+#include "core/orientation/orientation_field.h"
+#include "core/stereo/aggregation.h"
+#include "core/stereo/depth_map.h"
+#include "core/stereo/label_range.h"
+#include "core/stereo/mrf.h"
+#include "core/stereo/ncc_cost.h"
+#include "core/stereo/orientation_cost.h"
+#include "core/stereo/refinement.h"
+
+namespace hair4d {
+
+enum class DataTerm { kOrientation, kColorNcc };
+enum class Optimizer { kMrf, kWinnerTakeAll };
+
+struct MaskEstimateOptions {
+  double min_confidence = 0.2;  // orientation confidence F (normalised) that counts as hair; (0, 1)
+  int close_radius_px = 4;      // morphological closing radius, pixels; [0, 32]
+  int min_component_px = 200;   // drop smaller regions, pixels; >= 0
+  void Validate() const;
+};
+
+struct FrameStereoOptions {
+  DataTerm data_term = DataTerm::kOrientation;
+  FilterBankOptions filter_bank;
+  OrientationFieldOptions orientation;
+  LabelRangeOptions label_range;
+  // Depth range of the labels; nullopt = from the masks' visual hull.
+  std::optional<DepthRange> depth_range;
+  OrientationCostOptions orientation_cost;
+  NccCostOptions ncc_cost;
+  AggregationOptions aggregation;
+  Optimizer optimizer = Optimizer::kMrf;
+  MrfOptions mrf;
+  double edge_sigma_w = 0.35;  // σ_w of the orientation-weighted smoothness; > 0
+  bool refine = true;          // sub-pixel parabola + Beeler blending; false = integer labels
+  RefinementOptions refinement;
+  CleanupOptions cleanup;
+  MaskEstimateOptions mask_estimate;
+  int min_hair_pixels = 100;   // fewer reference mask pixels = "no hair in view"; >= 1
+
+  // Validates every stage's options; throws OptionsError naming the field.
+  void Validate() const;
+};
+
+struct FrameStereoSummary {
+  bool no_hair = false;
+  std::string warning;          // empty, or why the depth map is empty
+  bool mask_estimated = false;  // the reference mask came from EstimateHairMask
+  int hair_pixels = 0;          // reference mask pixels
+  int valid_pixels = 0;         // pixels with a depth
+  int labels = 0;
+  DepthRange depth_range;
+  MrfSummary mrf;
+  CleanupSummary cleanup;
+  std::map<std::string, double> seconds;  // per stage
+};
+
+// Hair mask from orientation confidence: F ≥ min_confidence, closed, small
+// regions removed (CV_8U, 255 = hair). `field` computed without a mask.
+cv::Mat EstimateHairMask(const OrientationField& field, const MaskEstimateOptions& options);
+
+class FrameStereo {
+ public:
+  // Validates options and builds the filter bank once.
+  FrameStereo(const Rig& rig, const FrameStereoOptions& options);
+
+  // Sets the frame: images (CV_8UC3, rig order) and masks (CV_8U or empty Mats).
+  // Computes the orientation pyramid of every view (and estimated masks).
+  // Throws MismatchError when counts or sizes do not match the rig.
+  void SetFrame(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& masks);
+
+  // Depth map of `reference` for the frame set last.
+  DepthMap Reconstruct(int reference, FrameStereoSummary* summary) const;
+
+  const std::vector<OrientationPyramid>& pyramids() const { return pyramids_; }
+  const std::vector<cv::Mat>& masks() const { return masks_; }
+  double orientation_seconds() const { return orientation_seconds_; }
+
+ private:
+  Rig rig_;
+  FrameStereoOptions options_;
+  FilterBank bank_;
+  std::vector<cv::Mat> images_;
+  std::vector<cv::Mat> masks_;
+  std::vector<bool> mask_estimated_;
+  std::vector<OrientationPyramid> pyramids_;
+  double orientation_seconds_ = 0.0;
+};
+
+}  // namespace hair4d

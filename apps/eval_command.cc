@@ -141,8 +141,7 @@ int RunEval(const EvalArgs& args) {
                                                      truth_path.string());
       }
       const PolyData strands = ReadPolyData(truth_dir / "strands" / FrameFileName(f, ".vtp"));
-      const NearestNeighbors3d strand_index(
-          ResamplePolylines(strands.points, strands.lines, kStrandSpacing_m));
+      const StrandDistance strand_index(strands.points, strands.lines, kStrandSpacing_m);
 
       json row;
       row["frame"] = f;

@@ -8,39 +8,6 @@
 
 namespace hair4d {
 
-StrandSamples SampleStrands(const std::vector<Eigen::Vector3d>& points,
-                            const std::vector<std::vector<int>>& lines, double spacing_m) {
-  StrandSamples out;
-  for (size_t l = 0; l < lines.size(); ++l) {
-    const auto& line = lines[l];
-    for (size_t s = 0; s + 1 < line.size(); ++s) {
-      const Eigen::Vector3d a = points[line[s]], b = points[line[s + 1]];
-      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing_m)));
-      // The segment's first point belongs to it; the last segment adds its end.
-      const int last = s + 2 == line.size() ? steps : steps - 1;
-      for (int k = 0; k <= last; ++k) {
-        const float f = static_cast<float>(k) / steps;
-        out.points.push_back((a + (b - a) * f).cast<float>());
-        out.samples.push_back({static_cast<int>(l), static_cast<int>(s), f});
-      }
-    }
-  }
-  return out;
-}
-
-std::vector<Eigen::Vector3f> LocateSamples(const std::vector<StrandSample>& samples,
-                                           const std::vector<Eigen::Vector3d>& points,
-                                           const std::vector<std::vector<int>>& lines) {
-  std::vector<Eigen::Vector3f> out;
-  out.reserve(samples.size());
-  for (const StrandSample& s : samples) {
-    const auto& line = lines[s.line];
-    const Eigen::Vector3d a = points[line[s.segment]], b = points[line[s.segment + 1]];
-    out.push_back((a + (b - a) * s.fraction).cast<float>());
-  }
-  return out;
-}
-
 double MeanJitter(const std::vector<std::vector<Eigen::Vector3f>>& paths) {
   double sum = 0;
   long count = 0;

@@ -1,9 +1,7 @@
 // Temporal-consistency figures of a tracked mesh sequence against synthetic
 // ground truth (ALGORITHM.md §9, issue "Temporal module"). Compute only.
 //
-// Ground-truth material points: the true strands resampled along each segment;
-// a sample is (strand, segment, fraction), so the same sample is found in every
-// frame (strand i, point j is the same material point in every frame).
+// Ground-truth material points: core/eval/strand_distance.h SampleStrands.
 //   displacement error after N frames: each vertex is matched to the true sample
 //     nearest to it in the first frame; after N frames, |Δvertex − Δsample|;
 //   jitter: mean |x_{t+1} − 2x_t + x_{t−1}| over vertex paths (and over the
@@ -14,30 +12,10 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "core/eval/strand_distance.h"
 #include "core/geometry/nearest_neighbors.h"
 
 namespace hair4d {
-
-// One resampled true-strand point, as a material point.
-struct StrandSample {
-  int line = 0;       // polyline (strand) index
-  int segment = 0;    // segment index within the polyline
-  float fraction = 0; // position along the segment, [0, 1]
-};
-
-struct StrandSamples {
-  std::vector<Eigen::Vector3f> points;
-  std::vector<StrandSample> samples;
-};
-
-// Resamples polylines every `spacing_m` or closer, keeping material parameters.
-StrandSamples SampleStrands(const std::vector<Eigen::Vector3d>& points,
-                            const std::vector<std::vector<int>>& lines, double spacing_m);
-
-// Positions of `samples` in another frame of the same strands (same topology).
-std::vector<Eigen::Vector3f> LocateSamples(const std::vector<StrandSample>& samples,
-                                           const std::vector<Eigen::Vector3d>& points,
-                                           const std::vector<std::vector<int>>& lines);
 
 // Mean |second difference| of paths: paths[t][i] is point i at frame t.
 // Frames with a different point count are skipped. 0 for fewer than 3 frames.

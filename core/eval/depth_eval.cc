@@ -28,25 +28,6 @@ double Quantile(std::vector<double>& values, double q) {
   return values[i];
 }
 
-std::vector<Eigen::Vector3f> ResamplePolylines(const std::vector<Eigen::Vector3d>& points,
-                                               const std::vector<std::vector<int>>& lines,
-                                               double spacing_m) {
-  std::vector<Eigen::Vector3f> out;
-  for (const auto& line : lines) {
-    if (line.empty()) continue;
-    out.push_back(points[line[0]].cast<float>());
-    for (size_t i = 1; i < line.size(); ++i) {
-      const Eigen::Vector3d a = points[line[i - 1]];
-      const Eigen::Vector3d b = points[line[i]];
-      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing_m)));
-      for (int s = 1; s <= steps; ++s) {
-        out.push_back((a + (b - a) * (static_cast<double>(s) / steps)).cast<float>());
-      }
-    }
-  }
-  return out;
-}
-
 std::vector<Eigen::Vector3f> BackProjectDepth(const Camera& camera, const cv::Mat& depth_m,
                                               const cv::Mat& mask) {
   std::vector<Eigen::Vector3f> points;
@@ -63,14 +44,14 @@ std::vector<Eigen::Vector3f> BackProjectDepth(const Camera& camera, const cv::Ma
 
 DepthScores ScoreDepthMap(const Camera& camera, const cv::Mat& depth_m,
                           const cv::Mat& true_depth_m, const cv::Mat& true_hair,
-                          const NearestNeighbors3d& true_strand_points) {
+                          const StrandDistance& true_strands) {
   DepthScores scores;
   // Accuracy: reconstructed points to the nearest true strand.
   const std::vector<Eigen::Vector3f> recon = BackProjectDepth(camera, depth_m);
   scores.valid_pixels = static_cast<int>(recon.size());
   std::vector<double> accuracy_mm;
-  for (const auto& n : true_strand_points.Nearest(recon)) {
-    if (n.index >= 0) accuracy_mm.push_back(n.distance_m * 1e3);
+  for (double d : true_strands.Distance(recon)) {
+    if (std::isfinite(d)) accuracy_mm.push_back(d * 1e3);
   }
   scores.accuracy_within_2mm = ShareBelow(accuracy_mm, 2.0);
   scores.accuracy_p90_mm = Quantile(accuracy_mm, 0.9);

@@ -3,7 +3,8 @@
 // that count are in 3D:
 //   accuracy      for every valid output pixel, the distance from its
 //                 back-projected point to the nearest ground-truth strand
-//                 (polylines resampled to kStrandSpacing_m);
+//                 polyline (core/eval/strand_distance.h: exact distance to
+//                 the segments, found through samples kStrandSpacing_m apart);
 //   completeness  for every ground-truth hair pixel, the 3D point its pixel
 //                 centre hits (back-projected true depth), and the distance to
 //                 the nearest reconstructed point;
@@ -17,11 +18,12 @@
 
 #include "core/geometry/camera.h"
 #include "core/geometry/nearest_neighbors.h"
+#include "core/eval/strand_distance.h"
 
 namespace hair4d {
 
-// Spacing of the resampled ground-truth strands, metres (the issue asks ≤ 0.5 mm).
-constexpr double kStrandSpacing_m = 0.25e-3;
+// Spacing of the ground-truth strand samples, metres (≤ 0.5 mm, as asked).
+constexpr double kStrandSpacing_m = 0.5e-3;
 
 struct DepthScores {
   int valid_pixels = 0;            // reconstructed pixels scored for accuracy
@@ -36,11 +38,6 @@ struct DepthScores {
   double depth_error_p90_mm = 0;
 };
 
-// Points every `spacing_m` (or closer) along each polyline.
-std::vector<Eigen::Vector3f> ResamplePolylines(const std::vector<Eigen::Vector3d>& points,
-                                               const std::vector<std::vector<int>>& lines,
-                                               double spacing_m);
-
 // World points of the valid (finite, > 0) pixels of a depth map, optionally
 // only where `mask` (CV_8U) is non-zero.
 std::vector<Eigen::Vector3f> BackProjectDepth(const Camera& camera, const cv::Mat& depth_m,
@@ -50,7 +47,7 @@ std::vector<Eigen::Vector3f> BackProjectDepth(const Camera& camera, const cv::Ma
 // (CV_32F) and hair mask (CV_8U, non-zero = the pixel centre hits hair).
 DepthScores ScoreDepthMap(const Camera& camera, const cv::Mat& depth_m,
                           const cv::Mat& true_depth_m, const cv::Mat& true_hair,
-                          const NearestNeighbors3d& true_strand_points);
+                          const StrandDistance& true_strands);
 
 // The smoothed-truth reference: at each hair pixel, the median of the true
 // depth over the hair pixels of a window×window neighbourhood; NaN elsewhere.

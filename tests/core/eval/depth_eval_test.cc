@@ -30,9 +30,7 @@ struct PlaneScene {
       points.emplace_back(half_width, y, kPlaneDepth_m);
     }
   }
-  NearestNeighbors3d Index() const {
-    return NearestNeighbors3d(ResamplePolylines(points, lines, kStrandSpacing_m));
-  }
+  StrandDistance Index() const { return StrandDistance(points, lines, kStrandSpacing_m); }
 };
 
 TEST(Quantile, MedianAndP90OfKnownValues) {
@@ -42,16 +40,6 @@ TEST(Quantile, MedianAndP90OfKnownValues) {
   EXPECT_DOUBLE_EQ(Quantile(v, 0.9), 90.0);
   std::vector<double> empty;
   EXPECT_TRUE(std::isnan(Quantile(empty, 0.5)));
-}
-
-TEST(ResamplePolylines, SpacingNeverExceedsTheBound) {
-  const std::vector<Eigen::Vector3d> points = {{0, 0, 0}, {0.01, 0, 0}, {0.01, 0.0033, 0}};
-  const auto samples = ResamplePolylines(points, {{0, 1, 2}}, 0.5e-3);
-  ASSERT_GE(samples.size(), 28u);
-  for (size_t i = 1; i < samples.size(); ++i) {
-    EXPECT_LE((samples[i] - samples[i - 1]).norm(), 0.5e-3 + 1e-7);
-  }
-  EXPECT_NEAR((samples.back() - points.back().cast<float>()).norm(), 0.0, 1e-7);
 }
 
 TEST(ScoreDepthMap, TrueDepthScoresNearZeroAndComplete) {

@@ -1,0 +1,119 @@
+#include "apps/synth_command.h"
+
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/util/error.h"
+#include "core/util/progress.h"
+#include "data/synth/capture_writer.h"
+
+namespace hair4d::apps {
+namespace {
+
+struct SynthArgs {
+  std::string out;
+  std::string preset = "demo";
+  std::string rig = "front";
+  int frames = 50;
+  std::optional<int> strands;
+  unsigned seed = 1;
+  int width = 640;
+  int height = 480;
+  double noise = 0.0;
+  bool motion_blur = false;
+  std::string video;
+  bool quiet = false;
+};
+
+synth::RigPreset ParseRig(const std::string& name) {
+  if (name == "front") return synth::RigPreset::kFront;
+  if (name == "back") return synth::RigPreset::kBack;
+  if (name == "checkerboard") return synth::RigPreset::kCheckerboard;
+  throw OptionsError("--rig", "'" + name + "' is not one of front, back, checkerboard");
+}
+
+synth::VideoFormat ParseVideo(const std::string& name) {
+  if (name.empty()) return synth::VideoFormat::kNone;
+  if (name == "mp4") return synth::VideoFormat::kMp4;
+  if (name == "avi") return synth::VideoFormat::kAvi;
+  throw OptionsError("--video", "'" + name + "' is not one of mp4, avi");
+}
+
+int RunSynth(const SynthArgs& args) {
+  synth::SynthCaptureOptions options = synth::SynthPresetOptions(args.preset);
+  options.out_dir = args.out;
+  options.rig = ParseRig(args.rig);
+  options.frames = args.frames;
+  if (args.strands) options.hair.strand_count = *args.strands;
+  options.hair.seed = args.seed;
+  options.width = args.width;
+  options.height = args.height;
+  options.render.noise_sigma = args.noise;
+  options.motion_blur = args.motion_blur;
+  options.video = ParseVideo(args.video);
+  options.Validate();
+
+  Progress progress("synth", options.frames, args.quiet);
+  const synth::SynthCaptureSummary summary =
+      synth::WriteSynthCapture(options, [&](int done, int total) {
+        progress.Update(done, "frame " + std::to_string(done) + "/" + std::to_string(total));
+      });
+  progress.Finish(std::to_string(summary.frames_rendered) + " rendered, " +
+                  std::to_string(summary.frames_skipped) + " already present");
+  std::printf("synth: wrote %s (%d frames, %d rendered, %d skipped, %.1f s)\n",
+              options.out_dir.string().c_str(), summary.frames_total, summary.frames_rendered,
+              summary.frames_skipped, summary.seconds);
+  return 0;
+}
+
+}  // namespace
+
+void AddSynthCommand(CLI::App& root, CommandRun* run) {
+  auto args = std::make_shared<SynthArgs>();
+  CLI::App* app = root.add_subcommand(
+      "synth", "Render a synthetic hair capture: 4 cameras at 100 fps, masks and ground truth");
+  app->add_option("--out", args->out, "Output capture folder (created; must be empty or a capture "
+                                      "from the same options, which is then resumed)")
+      ->required();
+  app->add_option("--preset", args->preset,
+                  "Hairstyle: demo (wavy, 10,000 strands), straight, wavy, curly")
+      ->check(CLI::IsMember({"demo", "straight", "wavy", "curly"}))
+      ->capture_default_str();
+  app->add_option("--rig", args->rig,
+                  "Cameras: front (4 views around the face), back (the same rig behind the head, "
+                  "most hair), checkerboard (front rig filming a moving 9x6 board, 25 mm squares)")
+      ->check(CLI::IsMember({"front", "back", "checkerboard"}))
+      ->capture_default_str();
+  app->add_option("--frames", args->frames, "Number of frames at 100 fps, 1-100000")
+      ->capture_default_str();
+  app->add_option("--strands", args->strands, "Number of strands, 100-30000 (default 10000)");
+  app->add_option("--seed", args->seed, "Random seed of the hairstyle and noise (same seed, same "
+                                        "capture, byte for byte)")
+      ->capture_default_str();
+  app->add_option("--width", args->width,
+                  "Image width in pixels, 16-8192 (focal length scales with it)")
+      ->capture_default_str();
+  app->add_option("--height", args->height, "Image height in pixels, 16-8192")->capture_default_str();
+  app->add_option("--noise", args->noise, "Gaussian sensor noise sigma in grey levels, 0-50")
+      ->capture_default_str();
+  app->add_flag("--motion-blur", args->motion_blur,
+                "Average 5 sub-frame renders over 40% of the frame interval (ground truth stays "
+                "at the frame time)");
+  app->add_option("--video", args->video,
+                  "Write colour as OUT/<cam>.mp4 (mp4v) or .avi (MJPG) instead of PNG folders; "
+                  "masks and ground truth stay files")
+      ->check(CLI::IsMember({"mp4", "avi"}));
+  app->add_flag("--quiet", args->quiet, "No progress output on stderr");
+  app->footer(
+      "Writes OUT/rig.json, OUT/<cam>/<frame>.png, OUT/masks/<cam>/<frame>.png (255 = hair),\n"
+      "OUT/groundtruth/depth/<cam>/<frame>.exr (Z metres, strand_id, hair),\n"
+      "OUT/groundtruth/orientation/<cam>/<frame>.exr, OUT/groundtruth/strands/<frame>.vtp\n"
+      "(ParaView) and OUT/groundtruth/scene.json. Frames whose files all exist are skipped,\n"
+      "so an interrupted run continues where it stopped. World frame: metres, y up, head\n"
+      "centre at the origin; the head yaws up to 12 deg and nods up to 5 deg.");
+  app->callback([args, run] { *run = [args] { return RunSynth(*args); }; });
+}
+
+}  // namespace hair4d::apps

@@ -1,5 +1,7 @@
 #include "apps/commands.h"
 
+#include "apps/synth_command.h"
+
 #include "apps/calibrate_command.h"
 
 namespace hair4d::apps {

@@ -7,6 +7,7 @@
 namespace hair4d::apps {
 
 void AddAllCommands(CLI::App& root, CommandRun* run) {
+  AddSynthCommand(root, run);
   AddCalibrateCommand(root, run);
 }
 

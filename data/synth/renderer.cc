@@ -24,10 +24,10 @@ constexpr float kGamma = 2.2f;
 // Highlight model (Scheuermann's shifted Kajiya-Kay lobes).
 constexpr float kPrimaryShift = 0.12f;
 constexpr float kSecondaryShift = -0.18f;
-constexpr float kPrimaryExponent = 120.0f;
-constexpr float kSecondaryExponent = 30.0f;
-constexpr float kPrimaryStrength = 0.07f;
-constexpr float kSecondaryStrength = 0.06f;
+constexpr float kPrimaryExponent = 80.0f;
+constexpr float kSecondaryExponent = 24.0f;
+constexpr float kPrimaryStrength = 0.11f;
+constexpr float kSecondaryStrength = 0.12f;
 
 const Eigen::Vector3f kSkinAlbedo(0.62f, 0.36f, 0.26f);
 const Eigen::Vector3f kScalpAlbedo(0.10f, 0.05f, 0.03f);

@@ -307,6 +307,7 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
             const float* rim = &ref_values[(2 * l + 1) * width];
             const float lambda = level_weight[l];
             for (int i = 0; i < count; ++i) {
+              if (inside[i] == 0.0f) continue;  // costs the truncation anyway
               const float sx = std::clamp(px[i] * scale, 0.0f, max_x);
               const float sy = std::clamp(py[i] * scale, 0.0f, max_y);
               const int x0 = std::min(static_cast<int>(sx), last_x);

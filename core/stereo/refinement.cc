@@ -93,6 +93,7 @@ RefinedLabels RefineLabels(const RefinementOptions& options, const CostVolume& c
     for (int x = 0; x < width; ++x) {
       if (!valid_mask.empty() && !valid_mask.at<uint8_t>(y, x)) continue;
       const int k = labels.at<int>(y, x);
+      if (k == kInvalidLabel) continue;
       if (k < 0 || k >= num_labels) {
         throw MismatchError("labels", "label " + std::to_string(k) + " at pixel (" +
                                           std::to_string(x) + ", " + std::to_string(y) +

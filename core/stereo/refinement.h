@@ -47,9 +47,9 @@ struct RefinedLabels {
   cv::Mat cost;       // CV_32F cost C(p, k_p) at the integer label
 };
 
-// Parabola fit and blending. `labels` CV_32S from SolveMrf; `valid_mask` CV_8U
-// (empty = all valid); `weights` the MRF's edge weights (empty maps = 1). Throws
-// OptionsError / MismatchError.
+// Parabola fit and blending. `labels` CV_32S from SolveMrf (kInvalidLabel pixels
+// are skipped); `valid_mask` CV_8U (empty = all valid); `weights` the MRF's edge
+// weights (empty maps = 1). Throws OptionsError / MismatchError.
 RefinedLabels RefineLabels(const RefinementOptions& options, const CostVolume& cost,
                            const cv::Mat& labels, const cv::Mat& valid_mask,
                            const EdgeWeights& weights);

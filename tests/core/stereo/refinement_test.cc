@@ -65,14 +65,18 @@ TEST(Refinement, ParabolaRecoversFractionalMinimum) {
 }
 
 TEST(Refinement, RangeEndsAndInvalidPixelsGetNoSubpixelOffset) {
-  cv::Mat centre(1, 3, CV_32F);
-  centre.at<float>(0, 0) = 0.2f;   // label 0, range end
-  centre.at<float>(0, 1) = 4.8f;   // label 5, range end (6 labels)
-  centre.at<float>(0, 2) = 2.3f;   // masked out
+  cv::Mat centre(1, 4, CV_32F);
+  centre.at<float>(0, 0) = 0.2f;  // label 0, range end
+  centre.at<float>(0, 1) = 4.8f;  // label 5, range end (6 labels)
+  centre.at<float>(0, 2) = 2.3f;  // masked out
+  centre.at<float>(0, 3) = 3.1f;  // kInvalidLabel
   const QuadraticProblem q = Quadratic(centre, 6, 0.1f);
-  cv::Mat mask = cv::Mat::ones(1, 3, CV_8U);
+  cv::Mat mask = cv::Mat::ones(1, 4, CV_8U);
   mask.at<uint8_t>(0, 2) = 0;
-  const RefinedLabels r = RefineLabels(RefinementOptions(), q.cost, q.labels, mask, EdgeWeights());
+  cv::Mat labels = q.labels.clone();
+  labels.at<int>(0, 3) = kInvalidLabel;
+  const RefinedLabels r = RefineLabels(RefinementOptions(), q.cost, labels, mask, EdgeWeights());
+  EXPECT_TRUE(std::isnan(r.labels.at<float>(0, 3)));
   EXPECT_FLOAT_EQ(r.labels.at<float>(0, 0), 0.0f);
   EXPECT_FLOAT_EQ(r.curvature.at<float>(0, 0), 0.0f);
   EXPECT_FLOAT_EQ(r.labels.at<float>(0, 1), 5.0f);

@@ -28,7 +28,9 @@ int RunReconstruct(const ReconstructArgs& args) {
   CaptureReader capture = CaptureReader::Open(args.capture);
   const FrameRange range = ParseFrameRange(args.frames, capture.frame_count());
   ReconstructionWriter writer(&capture, args.out, args.stereo);
-  RunJournal journal(args.out, "reconstruct", StereoArgsJson(args.stereo));
+  json options = StereoArgsJson(args.stereo);
+  options["capture"] = fs::absolute(args.capture).string();
+  RunJournal journal(args.out, "reconstruct", options);
   if (!args.quiet) Info(capture.Describe());
 
   Progress progress("reconstruct", range.size(), args.quiet);

@@ -10,8 +10,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 RunJournal::RunJournal(const fs::path& out_dir, const std::string& command,
-                       const json& options)
-    : path_(out_dir / "run.json") {
+                       const json& options, const std::string& file_name)
+    : path_(out_dir / file_name) {
   EnsureWritableDirectory(out_dir);
   const int removed = RemoveTemporaryLeftovers(out_dir);
   if (removed > 0) {

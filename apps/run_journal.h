@@ -1,5 +1,5 @@
-// run.json: the report of a command that processes frames (reconstruct, track,
-// run), and what lets a killed run resume.
+// run.json (track.json for `hair4d track`): the report of a command that
+// processes frames, and what lets a killed run resume.
 //
 //   { "command": "reconstruct", "version": "...", "options": {...},
 //     "frames": { "12": { "seconds": {...}, ... }, ... },
@@ -27,7 +27,7 @@ class RunJournal {
   // checks it is writable, removes temporary leftovers of a killed run. Throws
   // OptionsError when an existing run.json was made with other options.
   RunJournal(const std::filesystem::path& out_dir, const std::string& command,
-             const nlohmann::json& options);
+             const nlohmann::json& options, const std::string& file_name = "run.json");
 
   // True when `frame` is recorded and every file of `outputs` exists.
   bool IsFinished(int frame, const std::vector<std::filesystem::path>& outputs) const;

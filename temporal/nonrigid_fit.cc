@@ -99,6 +99,7 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
   const auto start = std::chrono::steady_clock::now();
   NonRigidFitResult result;
   result.vertices = vertices;
+  result.base_vertices = vertices;
   result.vertex_residual_m.assign(vertices.size(), std::numeric_limits<double>::quiet_NaN());
   if (vertices.empty() || target.points.empty()) {
     result.summary.unmatched_share = vertices.empty() ? 0.0 : 1.0;
@@ -170,6 +171,7 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
   }
 
   result.vertices = graph.DeformAll(params);
+  result.base_vertices = result.vertices;
   const std::vector<Eigen::Vector3d> normals = VertexNormals(result.vertices, triangles);
   const auto correspondences =
       FindCorrespondences(result.vertices, normals, target, index, options);

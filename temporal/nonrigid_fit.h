@@ -30,7 +30,7 @@ struct NonRigidFitOptions {
   std::vector<double> smooth_weights = {100.0, 10.0, 2.0};
   double point_weight = 0.1;   // point-to-point weight per vertex; >= 0
   double plane_weight = 1.0;   // point-to-plane weight per vertex; >= 0
-  int icp_iterations = 2;      // correspondence updates per stage; [1, 50]
+  int icp_iterations = 1;      // correspondence updates per stage; [1, 50]
   int max_solver_iterations = 10;  // Ceres iterations per correspondence set; [1, 200]
   double max_distance_m = 0.01;    // reject pairs farther apart, metres; > 0
   double max_normal_angle_deg = 60.0;  // reject pairs whose normals differ more; (0, 180]
@@ -51,7 +51,8 @@ struct NonRigidFitSummary {
 };
 
 struct NonRigidFitResult {
-  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3d> vertices;       // graph deformation plus the detail step
+  std::vector<Eigen::Vector3d> base_vertices;  // graph deformation only (smooth)
   // Point-to-plane distance of each vertex to its correspondence after the fit,
   // metres; NaN where no correspondence was accepted.
   std::vector<double> vertex_residual_m;

@@ -6,6 +6,7 @@
 
 #include "core/geometry/nearest_neighbors.h"
 #include "core/util/error.h"
+#include "temporal/state_codec.h"
 
 namespace hair4d {
 
@@ -109,8 +110,10 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
     for (size_t i = 0; i < start.size(); ++i) start[i] += previous_[i] - before_previous_[i];
   }
   const NonRigidFitResult fit = FitNonRigid(start, template_.triangles, target, options_.fit);
+  // Quality and the state use the smooth graph deformation: the per-vertex
+  // detail step is output only, so its noise does not accumulate over frames.
   const double stretch =
-      EdgeStretchP95(template_edges_m_, EdgeLengths(fit.vertices, template_.triangles));
+      EdgeStretchP95(template_edges_m_, EdgeLengths(fit.base_vertices, template_.triangles));
 
   std::string reason;
   if (fit.summary.mean_residual_m > options_.keyframe_max_residual_m) {
@@ -121,7 +124,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
     reason = "edge stretch " + std::to_string(stretch);
   }
   if (!reason.empty()) {
-    previous_ = fit.vertices;  // ids carry over from where the template got to
+    previous_ = fit.base_vertices;  // ids carry over from where the template got to
     TrackedFrame out = StartTemplate(frame, surface_vertices, surface_triangles, reason);
     out.fit = fit.summary;
     return out;
@@ -137,8 +140,76 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
   out.fit = fit.summary;
   out.edge_stretch_p95 = stretch;
   before_previous_ = previous_;
-  previous_ = fit.vertices;
+  previous_ = fit.base_vertices;
   return out;
+}
+
+namespace {
+constexpr uint32_t kTrackerStateMagic = 0x48345452;  // "RT4H"
+constexpr uint32_t kTrackerStateVersion = 1;
+}  // namespace
+
+namespace internal {
+
+void PutTrackedFrame(const TrackedFrame& f, StateWriter* w) {
+  w->Put<int32_t>(f.frame);
+  w->PutVector(f.vertices);
+  w->PutVector(f.triangles);
+  w->PutVector(f.vertex_ids);
+  w->PutVector(f.vertex_residual_m);
+  w->Put<uint8_t>(f.key_frame ? 1 : 0);
+  w->Put<int32_t>(f.segment);
+  w->PutString(f.key_frame_reason);
+  w->Put(f.fit);
+  w->Put(f.edge_stretch_p95);
+}
+
+TrackedFrame GetTrackedFrame(StateReader* r) {
+  TrackedFrame f;
+  f.frame = r->Get<int32_t>();
+  f.vertices = r->GetPoints();
+  f.triangles = r->GetVector<std::array<int, 3>>();
+  f.vertex_ids = r->GetVector<int>();
+  f.vertex_residual_m = r->GetVector<double>();
+  f.key_frame = r->Get<uint8_t>() != 0;
+  f.segment = r->Get<int32_t>();
+  f.key_frame_reason = r->GetString();
+  f.fit = r->Get<NonRigidFitSummary>();
+  f.edge_stretch_p95 = r->Get<double>();
+  return f;
+}
+
+}  // namespace internal
+
+std::string SequenceTracker::SaveState() const {
+  internal::StateWriter w;
+  w.Put(kTrackerStateMagic);
+  w.Put(kTrackerStateVersion);
+  w.PutVector(template_.vertices);
+  w.PutVector(template_.triangles);
+  w.PutVector(template_.vertex_ids);
+  w.PutVector(template_edges_m_);
+  w.PutVector(previous_);
+  w.PutVector(before_previous_);
+  w.Put<int32_t>(next_id_);
+  w.Put<int32_t>(key_frames_);
+  w.Put<int32_t>(segment_);
+  return w.bytes();
+}
+
+void SequenceTracker::LoadState(const std::string& bytes, const std::string& source) {
+  internal::StateReader r(bytes, source);
+  if (r.Get<uint32_t>() != kTrackerStateMagic) throw FormatError(source, "not a hair4d tracking state");
+  if (r.Get<uint32_t>() != kTrackerStateVersion) throw FormatError(source, "tracking state of another version");
+  template_.vertices = r.GetPoints();
+  template_.triangles = r.GetVector<std::array<int, 3>>();
+  template_.vertex_ids = r.GetVector<int>();
+  template_edges_m_ = r.GetVector<double>();
+  previous_ = r.GetPoints();
+  before_previous_ = r.GetPoints();
+  next_id_ = r.Get<int32_t>();
+  key_frames_ = r.Get<int32_t>();
+  segment_ = r.Get<int32_t>();
 }
 
 }  // namespace hair4d

@@ -48,6 +48,14 @@ struct TrackedFrame {
   double edge_stretch_p95 = 1.0;
 };
 
+// Serialisation of one tracked frame (used by the tracker and filter states).
+namespace internal {
+class StateWriter;
+class StateReader;
+void PutTrackedFrame(const TrackedFrame& frame, StateWriter* writer);
+TrackedFrame GetTrackedFrame(StateReader* reader);
+}  // namespace internal
+
 class SequenceTracker {
  public:
   explicit SequenceTracker(const SequenceTrackerOptions& options);
@@ -60,6 +68,12 @@ class SequenceTracker {
                      const SurfaceSamples& target);
 
   int key_frames() const { return key_frames_; }
+
+  // The whole state after the last Track() call, and its restoration, so that
+  // a killed run resumes with the same results. LoadState throws FormatError
+  // naming `source` on corrupt input.
+  std::string SaveState() const;
+  void LoadState(const std::string& bytes, const std::string& source);
 
  private:
   TrackedFrame StartTemplate(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,

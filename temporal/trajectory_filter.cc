@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/util/error.h"
+#include "temporal/state_codec.h"
 
 namespace hair4d {
 
@@ -91,6 +92,23 @@ std::vector<TrackedFrame> TrajectoryFilter::Flush() {
   window_.clear();
   pending_ = 0;
   return ready;
+}
+
+std::string TrajectoryFilter::SaveState() const {
+  internal::StateWriter w;
+  w.Put<uint64_t>(pending_);
+  w.Put<uint64_t>(window_.size());
+  for (const TrackedFrame& f : window_) internal::PutTrackedFrame(f, &w);
+  return w.bytes();
+}
+
+void TrajectoryFilter::LoadState(const std::string& bytes, const std::string& source) {
+  internal::StateReader r(bytes, source);
+  pending_ = r.Get<uint64_t>();
+  const uint64_t n = r.Get<uint64_t>();
+  if (pending_ > n || n > 64) throw FormatError(source, "trajectory filter state is corrupt");
+  window_.clear();
+  for (uint64_t i = 0; i < n; ++i) window_.push_back(internal::GetTrackedFrame(&r));
 }
 
 }  // namespace hair4d

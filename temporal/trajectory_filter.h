@@ -9,6 +9,7 @@
 #pragma once
 
 #include <deque>
+#include <string>
 #include <vector>
 
 #include "temporal/sequence_tracker.h"
@@ -33,6 +34,10 @@ class TrajectoryFilter {
   std::vector<TrackedFrame> Push(TrackedFrame frame);
   // Returns the remaining frames at the end of the sequence.
   std::vector<TrackedFrame> Flush();
+
+  // Frames held back (for resuming a killed run with the same results).
+  std::string SaveState() const;
+  void LoadState(const std::string& bytes, const std::string& source);
 
  private:
   TrackedFrame Filtered(size_t index) const;

@@ -1,0 +1,178 @@
+#include "apps/track_cli.h"
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+
+#include "core/util/error.h"
+#include "core/util/file_util.h"
+#include "temporal/state_codec.h"
+
+namespace hair4d::apps {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr uint32_t kWriterStateMagic = 0x48345357;  // "WS4H"
+constexpr double kConfidenceResidual_m = 0.001;     // confidence = exp(-residual / this)
+
+SequenceTrackerOptions TrackerOptions(const TrackArgs& args) {
+  SequenceTrackerOptions o;
+  o.fit.graph.node_spacing_m = args.node_spacing_m;
+  o.template_options.edge_m = args.template_edge_m;
+  o.fit.num_threads = args.threads;
+  o.Validate();
+  return o;
+}
+
+TrajectoryFilterOptions FilterOptions(const TrackArgs& args) {
+  TrajectoryFilterOptions o;
+  o.radius_frames = args.filter_radius;
+  o.Validate();
+  return o;
+}
+
+}  // namespace
+
+void AddTrackOptions(CLI::App* app, TrackArgs* args) {
+  app->add_option("--node-spacing", args->node_spacing_m,
+                  "Deformation-graph node spacing, metres (0.002-0.05)")
+      ->check(CLI::Range(0.002, 0.05));
+  app->add_option("--template-edge", args->template_edge_m,
+                  "Template edge length, metres (0.0005-0.02)")
+      ->check(CLI::Range(0.0005, 0.02));
+  app->add_option("--filter-radius", args->filter_radius,
+                  "Trajectory de-noising half-window, frames (0 = off, up to 10)")
+      ->check(CLI::Range(0, 10));
+  app->add_option("--sample-stride", args->sample_stride,
+                  "Depth pixels used as fitting targets: every n-th in x and y (1-16)")
+      ->check(CLI::Range(1, 16));
+}
+
+json TrackArgsJson(const TrackArgs& a) {
+  return {{"node_spacing_m", a.node_spacing_m},
+          {"template_edge_m", a.template_edge_m},
+          {"filter_radius", a.filter_radius},
+          {"sample_stride", a.sample_stride}};
+}
+
+SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const TrackArgs& args)
+    : dir_(out / "sequence"),
+      frame_rate_hz_(frame_rate_hz),
+      tracker_(TrackerOptions(args)),
+      filter_(FilterOptions(args)) {
+  sample_options_.stride_px = args.sample_stride;
+  EnsureWritableDirectory(dir_);
+  const fs::path state_path = dir_ / "tracker_state.bin";
+  if (!fs::exists(state_path)) return;
+  const std::string bytes = ReadFile(state_path);
+  internal::StateReader r(bytes, state_path.string());
+  if (r.Get<uint32_t>() != kWriterStateMagic) {
+    throw FormatError(state_path.string(), "not a hair4d tracking state; delete it to start afresh");
+  }
+  last_frame_ = r.Get<int32_t>();
+  tracker_.LoadState(r.GetString(), state_path.string());
+  filter_.LoadState(r.GetString(), state_path.string());
+  const uint64_t n = r.Get<uint64_t>();
+  for (uint64_t i = 0; i < n; ++i) {
+    PvdEntry e;
+    e.time_s = r.Get<double>();
+    e.file = r.GetString();
+    entries_.push_back(e);
+  }
+  const std::string last = r.GetString();
+  if (!last.empty()) {
+    internal::StateReader lr(last, state_path.string());
+    last_written_ = internal::GetTrackedFrame(&lr);
+  }
+}
+
+fs::path SequenceWriter::FramePath(int frame) const {
+  return dir_ / ("hair_" + FrameFileName(frame, ".vtp"));
+}
+
+fs::path SequenceWriter::PvdPath() const { return dir_ / "hair.pvd"; }
+
+void SequenceWriter::Emit(const TrackedFrame& frame) {
+  PolyData data;
+  data.points = frame.vertices;
+  data.triangles = frame.triangles;
+  const std::vector<Eigen::Vector3d> normals = VertexNormals(frame.vertices, frame.triangles);
+  PointArray ids{"vertex_id", 1, PointArray::Type::kInt32, {}};
+  PointArray normal{"normal", 3, PointArray::Type::kFloat32, {}};
+  PointArray confidence{"confidence", 1, PointArray::Type::kFloat32, {}};
+  PointArray velocity{"velocity", 3, PointArray::Type::kFloat32, {}};
+  const bool same_topology = !last_written_.vertices.empty() &&
+                             last_written_.segment == frame.segment &&
+                             last_written_.frame == frame.frame - 1 &&
+                             last_written_.vertices.size() == frame.vertices.size();
+  for (size_t v = 0; v < frame.vertices.size(); ++v) {
+    ids.values.push_back(frame.vertex_ids[v]);
+    for (int c = 0; c < 3; ++c) normal.values.push_back(normals[v][c]);
+    const double r = v < frame.vertex_residual_m.size() ? frame.vertex_residual_m[v] : NAN;
+    confidence.values.push_back(std::isfinite(r) ? std::exp(-r / kConfidenceResidual_m) : 0.0);
+    const Eigen::Vector3d vel = same_topology
+                                    ? Eigen::Vector3d((frame.vertices[v] - last_written_.vertices[v]) * frame_rate_hz_)
+                                    : Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) velocity.values.push_back(vel[c]);
+  }
+  data.point_arrays = {ids, normal, confidence, velocity};
+  data.field_values = {{"frame", frame.frame},
+                       {"time_s", frame.frame / frame_rate_hz_},
+                       {"key_frame", frame.key_frame ? 1.0 : 0.0},
+                       {"segment", frame.segment}};
+  WritePolyData(FramePath(frame.frame), data);
+  entries_.push_back({frame.frame / frame_rate_hz_, FramePath(frame.frame).filename().string()});
+  last_written_ = frame;
+}
+
+void SequenceWriter::SaveState() const {
+  internal::StateWriter w;
+  w.Put(kWriterStateMagic);
+  w.Put<int32_t>(last_frame_.value_or(-1));
+  w.PutString(tracker_.SaveState());
+  w.PutString(filter_.SaveState());
+  w.Put<uint64_t>(entries_.size());
+  for (const PvdEntry& e : entries_) {
+    w.Put(e.time_s);
+    w.PutString(e.file);
+  }
+  internal::StateWriter last;
+  if (!last_written_.vertices.empty()) internal::PutTrackedFrame(last_written_, &last);
+  w.PutString(last.bytes());
+  WriteFileAtomically(dir_ / "tracker_state.bin", w.bytes());
+}
+
+json SequenceWriter::Process(int frame, const std::vector<DepthMap>& depths, const PolyData& mesh) {
+  SurfaceSamples target;
+  for (const DepthMap& d : depths) {
+    SurfaceSamples s = SampleDepthMap(d, sample_options_);
+    target.points.insert(target.points.end(), s.points.begin(), s.points.end());
+    target.normals.insert(target.normals.end(), s.normals.begin(), s.normals.end());
+  }
+  TrackedFrame tracked = tracker_.Track(frame, mesh.points, mesh.triangles, target);
+  json figures = {{"tracked", !tracked.vertices.empty()},
+                  {"vertices", tracked.vertices.size()},
+                  {"key_frame", tracked.key_frame},
+                  {"key_frame_reason", tracked.key_frame_reason},
+                  {"segment", tracked.segment},
+                  {"fit_mean_residual_mm", tracked.fit.mean_residual_m * 1e3},
+                  {"fit_unmatched_share", tracked.fit.unmatched_share},
+                  {"fit_seconds", tracked.fit.seconds},
+                  {"edge_stretch_p95", tracked.edge_stretch_p95}};
+  if (!tracked.vertices.empty()) {
+    for (const TrackedFrame& ready : filter_.Push(std::move(tracked))) Emit(ready);
+    if (!entries_.empty()) WritePvd(PvdPath(), entries_);
+  }
+  last_frame_ = frame;
+  SaveState();
+  return figures;
+}
+
+void SequenceWriter::Finish() {
+  for (const TrackedFrame& ready : filter_.Flush()) Emit(ready);
+  if (!entries_.empty()) WritePvd(PvdPath(), entries_);
+  SaveState();
+}
+
+}  // namespace hair4d::apps

@@ -1,0 +1,67 @@
+// The temporal stage shared by `hair4d track` and `hair4d run`: feeds each
+// frame's depth maps and mesh to the sequence tracker and the trajectory
+// filter, writes sequence/hair_<frame>.vtp and sequence/hair.pvd, and keeps a
+// resume state (sequence/tracker_state.bin) so that a killed run continues with
+// the same outputs as an uninterrupted one.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apps/command.h"
+#include "core/io/vtk_polydata.h"
+#include "core/stereo/depth_map.h"
+#include "temporal/depth_samples.h"
+#include "temporal/sequence_tracker.h"
+#include "temporal/trajectory_filter.h"
+
+namespace hair4d::apps {
+
+struct TrackArgs {
+  double node_spacing_m = 0.01;
+  double template_edge_m = 0.002;
+  int filter_radius = 2;
+  int sample_stride = 2;
+  int threads = 2;
+};
+
+void AddTrackOptions(CLI::App* app, TrackArgs* args);
+nlohmann::json TrackArgsJson(const TrackArgs& args);
+
+class SequenceWriter {
+ public:
+  // `out`: the folder that gets sequence/. Restores the resume state when one
+  // exists (throws FormatError naming it when it is corrupt).
+  SequenceWriter(const std::filesystem::path& out, double frame_rate_hz, const TrackArgs& args);
+
+  // Last frame fed to the tracker by an earlier run, if any.
+  std::optional<int> last_tracked_frame() const { return last_frame_; }
+
+  // Tracks `frame` (frames must come in increasing order) and writes every
+  // frame the filter releases. Returns figures for the run report.
+  nlohmann::json Process(int frame, const std::vector<DepthMap>& depths, const PolyData& mesh);
+  // Writes the frames still held by the filter and the final .pvd.
+  void Finish();
+
+  std::filesystem::path FramePath(int frame) const;
+  std::filesystem::path PvdPath() const;
+  int key_frames() const { return tracker_.key_frames(); }
+
+ private:
+  void Emit(const TrackedFrame& frame);
+  void SaveState() const;
+
+  std::filesystem::path dir_;
+  double frame_rate_hz_;
+  SequenceTracker tracker_;
+  TrajectoryFilter filter_;
+  DepthSampleOptions sample_options_;
+  std::optional<int> last_frame_;
+  std::vector<PvdEntry> entries_;
+  TrackedFrame last_written_;  // for velocities
+};
+
+}  // namespace hair4d::apps

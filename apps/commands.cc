@@ -1,14 +1,20 @@
 #include "apps/commands.h"
 
-#include "apps/synth_command.h"
-
 #include "apps/calibrate_command.h"
+#include "apps/eval_command.h"
+#include "apps/reconstruct_command.h"
+#include "apps/synth_command.h"
+#include "apps/track_command.h"
 
 namespace hair4d::apps {
 
 void AddAllCommands(CLI::App& root, CommandRun* run) {
   AddSynthCommand(root, run);
   AddCalibrateCommand(root, run);
+  AddReconstructCommand(root, run);
+  AddTrackCommand(root, run);
+  AddRunCommand(root, run);
+  AddEvalCommand(root, run);
 }
 
 }  // namespace hair4d::apps

@@ -3,6 +3,7 @@ hair4d_add_library(
   NAME hair4d_stereo
   SRCS
     aggregation.cc
+    frame_stereo.cc
     label_range.cc
     mrf.cc
     ncc_cost.cc

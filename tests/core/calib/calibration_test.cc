@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <random>
 
 #include "core/calib/calibration_io.h"
@@ -27,6 +29,7 @@ constexpr double kMaxPositionError_m = 1e-3;
 constexpr double kMaxRotationError_deg = 0.1;
 constexpr double kMaxRms_px = 0.3;
 constexpr int kRenderedFrames = 10;
+constexpr double kMaxVideoCornerError_px = 0.5;  // MJPG compression
 
 // `truth` expressed with camera `reference` as the world (R = I, t = 0).
 std::vector<Camera> InReferenceFrame(const std::vector<Camera>& truth, int reference) {
@@ -287,6 +290,39 @@ TEST(DetectBoardInStream, StepAndMaxFramesPickEvenlySpacedFrames) {
   EXPECT_EQ(d.frames_read, 2);  // frames 0 and 3
   EXPECT_EQ(seen, (std::vector<int>{1, 2}));
   EXPECT_TRUE(d.corners_px.empty());
+}
+
+TEST(DetectBoardInStream, ReadsVideoStreams) {
+  const hair4d::testing::TempDir tmp;
+  const CalibrationBoard board;
+  const Camera camera = MakeTestRig()[0];
+  const std::vector<Eigen::Isometry3d> poses = MakeBoardPoses(board, 4, 6);
+  {
+    cv::VideoWriter writer((tmp / "cam0.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                           25.0, cv::Size(camera.width, camera.height));
+    ASSERT_TRUE(writer.isOpened());
+    for (const Eigen::Isometry3d& pose : poses) {
+      cv::Mat colour;
+      cv::cvtColor(RenderBoard(camera, board, pose), colour, cv::COLOR_GRAY2BGR);
+      writer.write(colour);
+    }
+  }
+  const std::vector<CameraStream> streams = FindCameraStreams(tmp.path(), {});
+  ASSERT_EQ(streams.size(), 1u);
+  EXPECT_EQ(streams[0].camera, "cam0");
+  EXPECT_TRUE(streams[0].is_video);
+  const CameraDetections d =
+      DetectBoardInStream(streams[0], board, CornerDetectionOptions(), 1, 0, nullptr);
+  EXPECT_EQ(d.frames_read, 4);
+  ASSERT_EQ(d.corners_px.size(), 4u);
+  EXPECT_EQ(d.width, camera.width);
+  // Compression moves corners a little; the order and position still hold.
+  for (const auto& [frame, corners] : d.corners_px) {
+    const std::vector<Eigen::Vector2d> truth = ProjectCorners(camera, board, poses[frame]);
+    for (size_t i = 0; i < truth.size(); ++i) {
+      EXPECT_LE((corners[i] - truth[i]).norm(), kMaxVideoCornerError_px) << frame << " " << i;
+    }
+  }
 }
 
 TEST(AverageRotations, IgnoresOutlyingSamples) {

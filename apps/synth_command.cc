@@ -46,7 +46,11 @@ int RunSynth(const SynthArgs& args) {
   options.out_dir = args.out;
   options.rig = ParseRig(args.rig);
   options.frames = args.frames;
-  if (args.strands) options.hair.strand_count = *args.strands;
+  if (args.strands) {
+    if (*args.strands < 100 || *args.strands > 30000)
+      throw OptionsError("--strands", std::to_string(*args.strands) + " is outside [100, 30000]");
+    options.hair.strand_count = *args.strands;
+  }
   options.hair.seed = args.seed;
   options.width = args.width;
   options.height = args.height;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/util/error.h"
@@ -331,6 +332,49 @@ TEST(Renderer, CheckerboardCornersSitBetweenAlternatingSquares) {
     }
   }
   EXPECT_EQ(checked, 54);
+}
+
+// OpenCV's detector finds the rendered corners where the ground truth puts them.
+TEST(Renderer, CheckerboardCornersMatchOpenCvDetection) {
+  constexpr double kMaxCornerError_px = 0.35;   // worst corner (oblique views)
+  constexpr double kMeanCornerError_px = 0.15;  // 3x3 supersampling and 8-bit quantisation
+  constexpr double kMaxCornerBias_px = 0.05;    // mean signed offset: no half-pixel shift
+  const Checkerboard board;
+  const Rig rig = MakeRig(RigPreset::kCheckerboard, 640, 480);
+  for (double t : {0.0, 0.13, 0.31}) {
+    const Eigen::Isometry3d pose = BoardPoseAt(board, t);
+    for (int c = 0; c < 4; c += 3) {
+      const Camera& cam = rig.cameras[c];
+      const cv::Mat image = RenderBoardView(cam, board, {pose}, RenderOptions(), 1);
+      cv::Mat grey;
+      cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+      std::vector<cv::Point2f> found;
+      ASSERT_TRUE(cv::findChessboardCorners(grey, cv::Size(board.inner_cols, board.inner_rows), found))
+          << "t " << t << " camera " << c;
+      cv::cornerSubPix(grey, found, cv::Size(5, 5), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-3));
+      double worst = 0, sum = 0, bias_x = 0, bias_y = 0;
+      for (const cv::Point2f& f : found) {
+        double best = 1e9, dx = 0, dy = 0;
+        for (const Eigen::Vector3d& corner : board.CornersInBoard()) {
+          const Eigen::Vector2d p = *cam.Project(pose * corner);
+          const double d = std::hypot(p.x() - f.x, p.y() - f.y);
+          if (d < best) {
+            best = d;
+            dx = f.x - p.x();
+            dy = f.y - p.y();
+          }
+        }
+        bias_x += dx / found.size();
+        bias_y += dy / found.size();
+        worst = std::max(worst, best);
+        sum += best;
+      }
+      EXPECT_LT(worst, kMaxCornerError_px) << "t " << t << " camera " << c;
+      EXPECT_LT(sum / found.size(), kMeanCornerError_px) << "t " << t << " camera " << c;
+      EXPECT_LT(std::hypot(bias_x, bias_y), kMaxCornerBias_px) << "t " << t << " camera " << c;
+    }
+  }
 }
 
 TEST(RenderOptions, ValidateNamesTheField) {

@@ -59,7 +59,7 @@ struct DynamicsOptions {
   double root_frequency_hz = 14.0;  // natural frequency of the root segment, (0, 60]
   double tip_frequency_hz = 2.0;    // natural frequency of the tip segment, (0, root]
   double damping_ratio = 0.25;      // zeta, (0, 2]
-  double lag_gain = 0.3;            // g: share of the head acceleration felt by each bend, [0, 2]
+  double lag_gain = 0.5;            // g: share of the head acceleration felt by each bend, [0, 2]
   int substeps_per_frame = 10;      // [1, 100]
   double preroll_s = 1.0;           // simulated time before frame 0, [0, 10]
   double clearance_m = 5e-4;        // points stay this far outside the head, [0, 0.01]

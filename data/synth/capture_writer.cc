@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 #include <sstream>
@@ -449,10 +450,17 @@ SynthCaptureSummary WriteSynthCapture(const SynthCaptureOptions& o, const SynthP
       if (!Exists(paths.depth[c])) {
         ExrImage depth;
         depth.header = HeaderFor(cam, "groundtruth_depth", f);
-        double lo = 0, hi = 0;
-        cv::Mat valid = v.depth_m == v.depth_m;  // not NaN
-        if (cv::countNonZero(valid) > 0) cv::minMaxLoc(v.depth_m, &lo, &hi, nullptr, nullptr, valid);
-        if (cv::countNonZero(valid) > 0) {
+        // Depth range of the valid (finite) pixels; NaN when the view is empty.
+        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+        for (int y = 0; y < v.depth_m.rows; ++y) {
+          const float* row = v.depth_m.ptr<float>(y);
+          for (int x = 0; x < v.depth_m.cols; ++x) {
+            if (!std::isfinite(row[x])) continue;
+            lo = std::min(lo, row[x]);
+            hi = std::max(hi, row[x]);
+          }
+        }
+        if (lo <= hi) {
           depth.header.depth_min_m = lo;
           depth.header.depth_max_m = hi;
         }

@@ -51,6 +51,9 @@ TEST(SynthCapture, WritesTheCaptureLayout) {
       EXPECT_EQ(depth.header.kind, "groundtruth_depth");
       EXPECT_EQ(depth.header.camera, cam.name);
       EXPECT_EQ(depth.header.frame, f);
+      EXPECT_GT(depth.header.depth_min_m, 0.5);  // cameras are 0.75-0.95 m from the head
+      EXPECT_LT(depth.header.depth_max_m, 1.3);
+      EXPECT_LT(depth.header.depth_min_m, depth.header.depth_max_m);
       const cv::Mat& z = depth.Channel("Z", "depth");
       const cv::Mat& ids = depth.Channel("strand_id", "depth");
       const cv::Mat& hair = depth.Channel("hair", "depth");

@@ -45,6 +45,29 @@ std::string Str(const T& v) {
   return s.str();
 }
 
+// Runs fn(i) for i in [0, n) on `threads` threads (contiguous blocks); fn must
+// only write data owned by index i, so results do not depend on the split.
+template <typename Fn>
+void ParallelFor(int n, int threads, const Fn& fn) {
+  threads = std::clamp(threads, 1, std::max(1, n));
+  if (threads == 1) {
+    for (int i = 0; i < n; ++i) fn(i);
+    return;
+  }
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      for (int i = n * t / threads; i < n * (t + 1) / threads; ++i) fn(i);
+    });
+  }
+  for (std::thread& th : pool) th.join();
+}
+
+int ThreadCount(const RenderOptions& options) {
+  return options.threads > 0 ? options.threads
+                             : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
 // --- Shadow grid --------------------------------------------------------------
 
 struct Grid {
@@ -287,7 +310,7 @@ void DrawSegment(const ProjectedVertex& a, const ProjectedVertex& b, const Eigen
   };
   const float len = std::sqrt(len2);
   if (std::fabs(dx) >= std::fabs(dy)) {
-    const float ext = (std::fabs(dx) > 1e-6f ? hw * len / std::fabs(dx) : hw) + 1.0f;
+    const float ext = (std::fabs(dx) > 1e-6f ? hw * len / std::fabs(dx) : hw) + 1e-3f;
     for (int X = minx; X <= maxx; ++X) {
       const float t = std::fabs(dx) > 1e-6f ? std::clamp((X - a.x) / dx, 0.0f, 1.0f) : 0.0f;
       const float yc = a.y + t * dy;
@@ -296,7 +319,7 @@ void DrawSegment(const ProjectedVertex& a, const ProjectedVertex& b, const Eigen
       for (int Y = ya; Y <= yb; ++Y) fragment(X, Y);
     }
   } else {
-    const float ext = hw * len / std::fabs(dy) + 1.0f;
+    const float ext = hw * len / std::fabs(dy) + 1e-3f;
     for (int Y = miny; Y <= maxy; ++Y) {
       const float t = std::clamp((Y - a.y) / dy, 0.0f, 1.0f);
       const float xc = a.x + t * dx;
@@ -515,30 +538,30 @@ PreparedFrame PrepareFrame(const HairModel& model, HairFrame frame, const Render
   sh.voxel_m = g.voxel;
   sh.grid_size = g.size;
   sh.light_transmittance.assign(lights, std::vector<float>(g.Count(), 1.0f));
-  for (int l = 0; l < lights; ++l) {
+  ParallelFor(lights * g.size.z(), ThreadCount(options), [&](int item) {
+    const int l = item / g.size.z();
+    const int z = item % g.size.z();
     const Eigen::Vector3f dir = options.lights[l].direction.cast<float>();
     std::vector<float>& trans = sh.light_transmittance[l];
-    for (int z = 0; z < g.size.z(); ++z) {
-      for (int y = 0; y < g.size.y(); ++y) {
-        for (int x = 0; x < g.size.x(); ++x) {
-          Eigen::Vector3f q(x + 0.5f, y + 0.5f, z + 0.5f);
-          q += 0.5f * dir;  // half a voxel: skip most of the own voxel
-          float depth = 0.0f;
-          while (true) {
-            const int xi = static_cast<int>(std::floor(q.x()));
-            const int yi = static_cast<int>(std::floor(q.y()));
-            const int zi = static_cast<int>(std::floor(q.z()));
-            if (xi < 0 || yi < 0 || zi < 0 || xi >= g.size.x() || yi >= g.size.y() ||
-                zi >= g.size.z())
-              break;
-            depth += density[g.Index(xi, yi, zi)];
-            q += dir;
-          }
-          trans[g.Index(x, y, z)] = std::exp(-extinction * depth * g.voxel);
+    for (int y = 0; y < g.size.y(); ++y) {
+      for (int x = 0; x < g.size.x(); ++x) {
+        Eigen::Vector3f q(x + 0.5f, y + 0.5f, z + 0.5f);
+        q += 0.5f * dir;  // half a voxel: skip most of the own voxel
+        float depth = 0.0f;
+        while (true) {
+          const int xi = static_cast<int>(std::floor(q.x()));
+          const int yi = static_cast<int>(std::floor(q.y()));
+          const int zi = static_cast<int>(std::floor(q.z()));
+          if (xi < 0 || yi < 0 || zi < 0 || xi >= g.size.x() || yi >= g.size.y() ||
+              zi >= g.size.z())
+            break;
+          depth += density[g.Index(xi, yi, zi)];
+          q += dir;
         }
+        trans[g.Index(x, y, z)] = std::exp(-extinction * depth * g.voxel);
       }
     }
-  }
+  });
 
   // Local density blurred over 3x3x3 voxels, for ambient occlusion.
   std::vector<float> blurred(g.Count(), 0.0f);
@@ -567,7 +590,7 @@ PreparedFrame PrepareFrame(const HairModel& model, HairFrame frame, const Render
   // Per point: light visibility (grid transmittance times head shadow) and AO.
   sh.light_visibility.assign(static_cast<size_t>(n) * lights, 1.0f);
   sh.ambient_occlusion.assign(n, 1.0f);
-  for (int i = 0; i < model.StrandCount(); ++i) {
+  ParallelFor(model.StrandCount(), ThreadCount(options), [&](int i) {
     const int b = model.offsets[i], e = model.offsets[i + 1];
     for (int k = b; k < e; ++k) {
       const Eigen::Vector3f p = pts[k].cast<float>();
@@ -583,7 +606,7 @@ PreparedFrame PrepareFrame(const HairModel& model, HairFrame frame, const Render
       sh.ambient_occlusion[k] = std::exp(-kAmbientOcclusionScale * extinction * local * 0.02f) *
                                 (0.45f + 0.55f * SmoothStep(0.0f, 0.3f, u));
     }
-  }
+  });
   return pf;
 }
 

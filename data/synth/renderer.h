@@ -59,7 +59,7 @@ struct RenderOptions {
   double shadow_extinction_width_m = 2.0e-4;  // effective strand width for shadows, [0, 0.01] m
   double shadow_voxel_m = 0.006;    // voxel size of the shadow grid, [0.002, 0.05] m
   std::vector<Light> lights = DefaultLights();  // 1-4 lights
-  int threads = 0;                  // worker threads over cameras, 0 = hardware; any value
+  int threads = 0;                  // worker threads (cameras, shadow grid), 0 = hardware; any value
                                     // gives identical images
 
   void Validate() const;  // OptionsError naming the field

@@ -1,6 +1,7 @@
 add_library(hair4d_test_support STATIC support/temp_dir.cc)
 target_include_directories(hair4d_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hair4d_test_support PUBLIC GTest::gtest)
+target_compile_definitions(hair4d_test_support PRIVATE HAIR4D_BINARY_PATH="$<TARGET_FILE:hair4d>")
 
 add_subdirectory(core/util)
 add_subdirectory(core/geometry)

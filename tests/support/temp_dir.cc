@@ -37,7 +37,12 @@ TempDir::~TempDir() {
 
 std::string Hair4dBinary() {
   const char* binary = std::getenv("HAIR4D_BINARY");
-  return binary != nullptr ? binary : "hair4d";
+  if (binary != nullptr) return binary;
+#ifdef HAIR4D_BINARY_PATH
+  return HAIR4D_BINARY_PATH;
+#else
+  return "hair4d";
+#endif
 }
 
 CommandResult RunCommand(const std::string& command) {

@@ -21,8 +21,8 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-// Path of the built hair4d executable (from the HAIR4D_BINARY environment
-// variable that CTest sets), for end-to-end tests.
+// Path of the built hair4d executable (the HAIR4D_BINARY environment variable
+// if set, else the build's own), for end-to-end tests.
 std::string Hair4dBinary();
 
 // Runs a shell command; returns its exit status and captures stdout+stderr.

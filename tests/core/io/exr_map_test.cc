@@ -9,7 +9,7 @@
 
 #include "core/util/error.h"
 #include "core/util/file_util.h"
-#include "tests/core/util/full_disk.h"
+#include "tests/support/full_disk.h"
 #include "tests/support/temp_dir.h"
 
 namespace hair4d {

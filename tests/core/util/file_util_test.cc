@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "core/util/error.h"
-#include "tests/core/util/full_disk.h"
+#include "tests/support/full_disk.h"
 #include "tests/support/temp_dir.h"
 
 namespace hair4d {

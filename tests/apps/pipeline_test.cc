@@ -1,0 +1,341 @@
+// End-to-end tests of the hair4d command line on a small synthetic capture:
+// every subcommand answers --help; synth → reconstruct → track → eval works;
+// every bad input of the issues gives a clear message naming the file and loses
+// nothing already written; a killed run resumes without redoing frames and
+// gives the same outputs as an uninterrupted one.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <thread>
+
+#include "core/io/exr_map.h"
+#include "core/io/vtk_polydata.h"
+#include "core/util/file_util.h"
+#include "tests/support/full_disk.h"
+#include "tests/support/temp_dir.h"
+
+namespace hair4d {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::CommandResult;
+using testing::RunCommand;
+
+// Small and quick, but a real capture: 4 cameras, masks, ground truth.
+constexpr int kFrames = 4;
+const char* const kSynthArgs = " --preset demo --width 160 --height 120 --strands 1500 --quiet";
+
+std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
+
+class Pipeline : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir();
+    capture_ = dir_->path() / "capture";
+    const CommandResult r = RunCommand(Hair4d("synth --out " + capture_.string() + " --frames " +
+                                              std::to_string(kFrames) + kSynthArgs));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+
+  // A private copy of the capture that a test may damage.
+  fs::path CopyCapture(const std::string& name) const {
+    const fs::path copy = local_.path() / name;
+    fs::copy(capture_, copy, fs::copy_options::recursive);
+    return copy;
+  }
+
+  static testing::TempDir* dir_;
+  static fs::path capture_;
+  testing::TempDir local_;
+};
+
+testing::TempDir* Pipeline::dir_ = nullptr;
+fs::path Pipeline::capture_;
+
+void ExpectError(const CommandResult& r, const std::string& must_contain) {
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(must_contain), std::string::npos)
+      << "message should contain '" << must_contain << "':\n" << r.output;
+  EXPECT_EQ(r.output.find("terminate called"), std::string::npos) << r.output;
+}
+
+// Names and sizes of every file below `dir`, to prove nothing was lost.
+std::map<std::string, uintmax_t> Snapshot(const fs::path& dir) {
+  std::map<std::string, uintmax_t> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = e.file_size();
+  }
+  return files;
+}
+
+TEST(CommandLine, EverySubcommandAnswersHelp) {
+  for (const std::string sub : {"synth", "calibrate", "reconstruct", "track", "run", "eval"}) {
+    const CommandResult r = RunCommand(Hair4d(sub + " --help"));
+    EXPECT_EQ(r.exit_code, 0) << sub << "\n" << r.output;
+    EXPECT_NE(r.output.find("--"), std::string::npos) << sub;
+  }
+  const CommandResult top = RunCommand(Hair4d("--help"));
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_NE(top.output.find("reconstruct"), std::string::npos);
+}
+
+TEST(CommandLine, UnknownOptionIsAClearError) {
+  const CommandResult r = RunCommand(Hair4d("reconstruct --capture x --out y --no-such-option"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("no-such-option"), std::string::npos) << r.output;
+}
+
+TEST_F(Pipeline, ReconstructTrackAndEvalProduceTheDocumentedOutputs) {
+  const fs::path out = local_.path() / "recon";
+  CommandResult r = RunCommand(Hair4d("reconstruct --quiet --save-orientation --capture " +
+                                      capture_.string() + " --out " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (int f = 0; f < kFrames; ++f) {
+    EXPECT_TRUE(fs::exists(out / "depth" / "cam0" / FrameFileName(f, ".exr")));
+    EXPECT_TRUE(fs::exists(out / "meshes" / FrameFileName(f, ".vtp")));
+    EXPECT_TRUE(fs::exists(out / "orientation" / "cam0" / FrameFileName(f, ".png")));
+  }
+  const DepthMapFile depth = ReadDepthMap(out / "depth" / "cam0" / "000000.exr");
+  EXPECT_EQ(depth.header.camera, "cam0");
+  EXPECT_EQ(depth.header.frame, 0);
+  EXPECT_GT(cv::countNonZero(depth.depth_m == depth.depth_m), 500) << "too few valid depths";
+
+  const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
+  EXPECT_EQ(run["frames"].size(), static_cast<size_t>(kFrames));
+  EXPECT_GT(run["seconds_total"]["cost"].get<double>(), 0.0);
+
+  r = RunCommand(Hair4d("track --quiet --recon " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::vector<PvdEntry> pvd = ReadPvd(out / "sequence" / "hair.pvd");
+  ASSERT_EQ(pvd.size(), static_cast<size_t>(kFrames));
+  for (int f = 0; f < kFrames; ++f) EXPECT_DOUBLE_EQ(pvd[f].time_s, f / 100.0);
+  const PolyData first = ReadPolyData(out / "sequence" / pvd[0].file);
+  for (const std::string array : {"vertex_id", "normal", "confidence", "velocity"}) {
+    EXPECT_NE(first.FindArray(array), nullptr) << array;
+  }
+
+  r = RunCommand(Hair4d("eval --quiet --capture " + capture_.string() + " --out " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json eval = nlohmann::json::parse(ReadFile(out / "eval.json"));
+  const auto& summary = eval["references"]["cam0"]["summary"]["reconstruction"];
+  EXPECT_GT(summary["completeness_5mm"].get<double>(), 0.0);
+  EXPECT_TRUE(summary["accuracy_median_mm"].is_number());
+  EXPECT_NE(r.output.find("smoothed truth"), std::string::npos);
+}
+
+TEST_F(Pipeline, UnknownReferenceCameraIsAClearError) {
+  ExpectError(RunCommand(Hair4d("reconstruct --capture " + capture_.string() + " --out " +
+                                (local_.path() / "o").string() + " --reference cam9")),
+              "camera 'cam9' is not in");
+}
+
+TEST_F(Pipeline, OutOfRangeFramesAreAClearError) {
+  ExpectError(RunCommand(Hair4d("reconstruct --capture " + capture_.string() + " --out " +
+                                (local_.path() / "o").string() + " --frames 2:99")),
+              "--frames");
+  ExpectError(RunCommand(Hair4d("reconstruct --capture " + capture_.string() + " --out " +
+                                (local_.path() / "o").string() + " --frames 3:1")),
+              "--frames");
+}
+
+TEST_F(Pipeline, MissingFrameNamesTheFile) {
+  const fs::path capture = CopyCapture("missing");
+  fs::remove(capture / "cam1" / "000002.png");
+  ExpectError(RunCommand(Hair4d("reconstruct --capture " + capture.string() + " --out " +
+                                (local_.path() / "o").string())),
+              "000002.png");
+}
+
+TEST_F(Pipeline, CorruptFrameNamesTheFileAndKeepsEarlierFrames) {
+  const fs::path capture = CopyCapture("corrupt");
+  const fs::path frame = capture / "cam2" / "000002.png";
+  fs::resize_file(frame, fs::file_size(frame) / 3);
+  const fs::path out = local_.path() / "o";
+  const CommandResult r = RunCommand(Hair4d("reconstruct --quiet --capture " + capture.string() +
+                                            " --out " + out.string()));
+  ExpectError(r, "000002.png");
+  // Frames before the bad one were finished and are still there, complete.
+  EXPECT_NO_THROW(ReadDepthMap(out / "depth" / "cam0" / "000001.exr"));
+  EXPECT_FALSE(fs::exists(out / "depth" / "cam0" / "000002.exr"));
+}
+
+TEST_F(Pipeline, FrameOfTheWrongSizeNamesTheFileAndBothSizes) {
+  const fs::path capture = CopyCapture("size");
+  const cv::Mat small(60, 80, CV_8UC3, cv::Scalar(0, 0, 0));
+  ASSERT_TRUE(cv::imwrite((capture / "cam3" / "000000.png").string(), small));
+  const CommandResult r = RunCommand(Hair4d("reconstruct --capture " + capture.string() +
+                                            " --out " + (local_.path() / "o").string()));
+  ExpectError(r, "000000.png");
+  EXPECT_NE(r.output.find("80x60"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("160x120"), std::string::npos) << r.output;
+}
+
+TEST_F(Pipeline, StreamsOfDifferentLengthsAreRefused) {
+  const fs::path capture = CopyCapture("unsync");
+  fs::remove(capture / "cam2" / FrameFileName(kFrames - 1, ".png"));
+  const CommandResult r = RunCommand(Hair4d("reconstruct --capture " + capture.string() +
+                                            " --out " + (local_.path() / "o").string()));
+  ExpectError(r, "cam2");
+  EXPECT_NE(r.output.find(std::to_string(kFrames - 1)), std::string::npos) << r.output;
+}
+
+TEST_F(Pipeline, MalformedCalibrationNamesTheFileAndField) {
+  const fs::path capture = CopyCapture("rig");
+  std::string rig = ReadFile(capture / "rig.json");
+  const size_t k = rig.find("\"K\"");
+  ASSERT_NE(k, std::string::npos);
+  const size_t open = rig.find('[', k);
+  rig.replace(open + 1, rig.find(',', open) - open - 1, "-830.0");
+  WriteFileAtomically(capture / "rig.json", rig);
+  const CommandResult r = RunCommand(Hair4d("reconstruct --capture " + capture.string() +
+                                            " --out " + (local_.path() / "o").string()));
+  ExpectError(r, "rig.json");
+  EXPECT_NE(r.output.find("focal"), std::string::npos) << r.output;
+}
+
+TEST_F(Pipeline, NoHairInViewGivesAnEmptyDepthMapAndAWarning) {
+  const fs::path capture = CopyCapture("nohair");
+  const cv::Mat empty(120, 160, CV_8U, cv::Scalar(0));
+  for (const std::string cam : {"cam0", "cam1", "cam2", "cam3"}) {
+    ASSERT_TRUE(cv::imwrite((capture / "masks" / cam / "000001.png").string(), empty));
+  }
+  const fs::path out = local_.path() / "o";
+  const CommandResult r = RunCommand(Hair4d("reconstruct --quiet --capture " + capture.string() +
+                                            " --out " + out.string() + " --frames 0:3"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: frame 1: no hair in view"), std::string::npos) << r.output;
+  const DepthMapFile depth = ReadDepthMap(out / "depth" / "cam0" / "000001.exr");
+  EXPECT_EQ(cv::countNonZero(depth.depth_m == depth.depth_m), 0);
+  const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
+  EXPECT_TRUE(run["frames"]["1"]["views"]["cam0"]["no_hair"].get<bool>());
+  EXPECT_FALSE(run["warnings"].empty());
+}
+
+TEST_F(Pipeline, UnwritableOutputFolderIsNamed) {
+  const fs::path blocker = local_.path() / "a_file";
+  WriteFileAtomically(blocker, "not a folder");
+  ExpectError(RunCommand(Hair4d("reconstruct --capture " + capture_.string() + " --out " +
+                                (blocker / "out").string())),
+              (blocker / "out").string());
+}
+
+TEST_F(Pipeline, FullDiskFailsCleanlyAndKeepsFinishedFrames) {
+  testing::FullDisk disk(local_.path() / "small", 160 * 1024);
+  if (!disk.mounted()) GTEST_SKIP() << disk.reason();
+  const fs::path out = disk.path() / "recon";
+  const CommandResult r = RunCommand(Hair4d("reconstruct --quiet --save-orientation --capture " +
+                                            capture_.string() + " --out " + out.string()));
+  ExpectError(r, out.string());
+  EXPECT_NE(r.output.find("No space left"), std::string::npos) << r.output;
+  // Whatever has a final name is complete; no temporary file is left behind.
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    if (!e.is_regular_file()) continue;
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".tmp-"), std::string::npos) << name;
+    if (e.path().extension() == ".exr" && e.path().parent_path().parent_path().filename() == "depth") {
+      EXPECT_NO_THROW(ReadDepthMap(e.path())) << e.path();
+    }
+  }
+}
+
+// Starts `command` in the background, waits until `ready` exists, kills it
+// with SIGKILL. Returns false if it finished before that.
+bool KillWhenExists(const std::string& command, const fs::path& ready) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + command + " >/dev/null 2>&1").c_str(), nullptr);
+    _exit(127);
+  }
+  for (int i = 0; i < 6000; ++i) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    if (fs::exists(ready)) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  return false;
+}
+
+TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRun) {
+  const fs::path whole = local_.path() / "whole", killed = local_.path() / "killed";
+  CommandResult r = RunCommand(Hair4d("run --quiet --capture " + capture_.string() + " --out " +
+                                      whole.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const std::string command =
+      Hair4d("run --quiet --capture " + capture_.string() + " --out " + killed.string());
+  ASSERT_TRUE(KillWhenExists(command, killed / "meshes" / "000001.vtp"))
+      << "the run finished before it could be killed";
+  const auto before = Snapshot(killed);
+  r = RunCommand(command);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("reconstructed now"), std::string::npos);
+  const nlohmann::json run = nlohmann::json::parse(ReadFile(killed / "run.json"));
+  EXPECT_EQ(run["frames"].size(), static_cast<size_t>(kFrames));
+  // Frame 0 was finished before the kill and is not redone.
+  EXPECT_EQ(r.output.find("4 reconstructed now"), std::string::npos) << r.output;
+  EXPECT_TRUE(before.count("depth/cam0/000000.exr"));
+
+  // Same outputs as the uninterrupted run.
+  for (int f = 0; f < kFrames; ++f) {
+    const std::string name = "hair_" + FrameFileName(f, ".vtp");
+    const PolyData a = ReadPolyData(whole / "sequence" / name);
+    const PolyData b = ReadPolyData(killed / "sequence" / name);
+    ASSERT_EQ(a.points.size(), b.points.size()) << name;
+    EXPECT_EQ(a.triangles, b.triangles) << name;
+    double max_diff = 0;
+    for (size_t i = 0; i < a.points.size(); ++i) max_diff = std::max(max_diff, (a.points[i] - b.points[i]).norm());
+    EXPECT_LT(max_diff, 1e-9) << name;
+    const DepthMapFile da = ReadDepthMap(whole / "depth" / "cam0" / FrameFileName(f, ".exr"));
+    const DepthMapFile db = ReadDepthMap(killed / "depth" / "cam0" / FrameFileName(f, ".exr"));
+    EXPECT_EQ(cv::norm(da.depth_m, db.depth_m, cv::NORM_INF | cv::NORM_RELATIVE) < 1e-6 ||
+                  cv::countNonZero((da.depth_m != db.depth_m) & (da.depth_m == da.depth_m)) == 0,
+              true)
+        << "depth differs in frame " << f;
+  }
+  for (const auto& e : fs::recursive_directory_iterator(killed)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+  }
+}
+
+TEST_F(Pipeline, SequenceTopologyIsConstantWithinASegment) {
+  const fs::path out = local_.path() / "o";
+  ASSERT_EQ(RunCommand(Hair4d("run --quiet --capture " + capture_.string() + " --out " + out.string())).exit_code, 0);
+  const auto pvd = ReadPvd(out / "sequence" / "hair.pvd");
+  ASSERT_FALSE(pvd.empty());
+  PolyData previous;
+  double previous_segment = -1;
+  for (const PvdEntry& e : pvd) {
+    const PolyData now = ReadPolyData(out / "sequence" / e.file);
+    double segment = -1;
+    for (const auto& [name, value] : now.field_values) {
+      if (name == "segment") segment = value;
+    }
+    if (segment == previous_segment) {
+      EXPECT_EQ(now.triangles, previous.triangles) << e.file;
+      EXPECT_EQ(now.FindArray("vertex_id")->values, previous.FindArray("vertex_id")->values);
+    }
+    previous = now;
+    previous_segment = segment;
+  }
+}
+
+}  // namespace
+}  // namespace hair4d

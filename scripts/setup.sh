@@ -16,6 +16,7 @@ packages=(
   libcli11-dev           # command line (BSD-3)
   nlohmann-json3-dev     # rig.json, run.json (MIT)
   ffmpeg                 # ffprobe/ffmpeg for inspecting and making capture videos
+  time                   # /usr/bin/time -v for peak memory in scripts/bench.sh
 )
 
 missing=()

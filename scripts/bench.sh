@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The project's benchmark entry point (speed and memory are measured here, not in tests).
+#   scripts/bench.sh            Google Benchmarks + the full pipeline on 640x480 synthetic captures
+#   scripts/bench.sh --micro    Google Benchmarks only
+# Environment: HAIR4D_BENCH_FRAMES (default 10) frames per capture, HAIR4D_BENCH_DIR
+# (default build/bench) for data and results.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+"$root/scripts/setup.sh"
+"$root/scripts/build.sh" >/dev/null
+build="${HAIR4D_BUILD_DIR:-$root/build}"
+hair4d="$build/apps/hair4d"
+dir="${HAIR4D_BENCH_DIR:-$build/bench}"
+frames="${HAIR4D_BENCH_FRAMES:-10}"
+mkdir -p "$dir"
+echo "bench: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, $(free -g | awk '/Mem/ {print $2}') GiB"
+
+for b in synth_render_bench orientation_bench cost_bench stereo_mrf_bench; do
+  [ -x "$build/tests/bench/$b" ] || continue
+  echo "== $b"
+  "$build/tests/bench/$b" --benchmark_out="$dir/$b.json" --benchmark_out_format=json
+done
+[ "${1:-}" = "--micro" ] && exit 0
+
+run_case() {  # name, synth arguments
+  local name="$1"; shift
+  local capture="$dir/$name/capture" out="$dir/$name/out"
+  echo "== pipeline: $name ($*, $frames frames, 640x480, 4 cameras)"
+  "$hair4d" synth --quiet --frames "$frames" --out "$capture" "$@"
+  rm -rf "$out"
+  /usr/bin/time -v "$hair4d" run --quiet --capture "$capture" --out "$out" 2>"$dir/$name/time.txt" \
+    | tail -n 8
+  grep -E "Maximum resident set size|Elapsed \(wall" "$dir/$name/time.txt"
+  python3 - "$out/run.json" <<'PY'
+import json, sys
+run = json.load(open(sys.argv[1]))
+frames = run["frames"]
+n = len(frames)
+total = {}
+for f in frames.values():
+    for stage, s in f["seconds"].items():
+        total[stage] = total.get(stage, 0.0) + s
+print("seconds per frame: " + ", ".join(f"{k} {v / n:.2f}" for k, v in sorted(total.items())))
+print(f"peak memory (run.json): {run['peak_memory_bytes'] / 1e6:.0f} MB")
+PY
+  "$hair4d" eval --quiet --capture "$capture" --out "$out" | tail -n 8
+}
+
+run_case front_demo --preset demo --rig front
+run_case back_curly --preset curly --rig back
+echo "bench: results in $dir"

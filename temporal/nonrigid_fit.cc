@@ -60,6 +60,46 @@ std::vector<Eigen::Vector3d> VertexNormals(const std::vector<Eigen::Vector3d>& v
   return normals;
 }
 
+namespace internal {
+
+FitCost::FitCost(FitResidual residual) : r_(std::move(residual)) {
+  set_num_residuals(4);
+  for (size_t i = 0; i < r_.nodes.size(); ++i) mutable_parameter_block_sizes()->push_back(12);
+}
+
+bool FitCost::Evaluate(double const* const* parameters, double* residuals,
+                       double** jacobians) const {
+  Eigen::Vector3d moved = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < r_.nodes.size(); ++i) {
+    double one[3];
+    ApplyNode(parameters[i], r_.rest.data(), r_.nodes[i].data(), one);
+    moved += r_.weights[i] * Eigen::Vector3d(one[0], one[1], one[2]);
+  }
+  const Eigen::Vector3d diff = moved - r_.point;
+  for (int k = 0; k < 3; ++k) residuals[k] = r_.sqrt_point_weight * diff[k];
+  residuals[3] = r_.sqrt_plane_weight * r_.normal.dot(diff);
+  if (jacobians == nullptr) return true;
+  for (size_t i = 0; i < r_.nodes.size(); ++i) {
+    double* J = jacobians[i];  // 4 x 12, row-major
+    if (J == nullptr) continue;
+    std::fill(J, J + 48, 0.0);
+    const Eigen::Vector3d d = r_.rest - r_.nodes[i];
+    const double w = r_.weights[i];
+    for (int row = 0; row < 3; ++row) {
+      // d v'_row / d A[row][c] = w d_c ;  d v'_row / d t[row] = w
+      for (int c = 0; c < 3; ++c) {
+        J[row * 12 + 3 * row + c] = r_.sqrt_point_weight * w * d[c];
+        J[3 * 12 + 3 * row + c] = r_.sqrt_plane_weight * r_.normal[row] * w * d[c];
+      }
+      J[row * 12 + 9 + row] = r_.sqrt_point_weight * w;
+      J[3 * 12 + 9 + row] = r_.sqrt_plane_weight * r_.normal[row] * w;
+    }
+  }
+  return true;
+}
+
+}  // namespace internal
+
 namespace {
 
 struct Correspondence {
@@ -124,23 +164,20 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
       ceres::Problem problem;
       for (auto& p : params) problem.AddParameterBlock(p.data(), 12);
       for (const Correspondence& c : correspondences) {
-        auto* functor = new internal::FitResidual;
-        functor->rest = vertices[c.vertex];
-        functor->point = target.points[c.target];
-        functor->normal = target.normals[c.target];
-        functor->sqrt_point_weight = std::sqrt(options.point_weight);
-        functor->sqrt_plane_weight = std::sqrt(options.plane_weight);
+        internal::FitResidual residual;
+        residual.rest = vertices[c.vertex];
+        residual.point = target.points[c.target];
+        residual.normal = target.normals[c.target];
+        residual.sqrt_point_weight = std::sqrt(options.point_weight);
+        residual.sqrt_plane_weight = std::sqrt(options.plane_weight);
         std::vector<double*> blocks;
         for (size_t i = 0; i < graph.VertexNodes(c.vertex).size(); ++i) {
           const int j = graph.VertexNodes(c.vertex)[i];
-          functor->nodes.push_back(graph.nodes()[j]);
-          functor->weights.push_back(graph.VertexWeights(c.vertex)[i]);
+          residual.nodes.push_back(graph.nodes()[j]);
+          residual.weights.push_back(graph.VertexWeights(c.vertex)[i]);
           blocks.push_back(params[j].data());
         }
-        auto* cost = new ceres::DynamicAutoDiffCostFunction<internal::FitResidual, 4>(functor);
-        for (size_t i = 0; i < blocks.size(); ++i) cost->AddParameterBlock(12);
-        cost->SetNumResiduals(4);
-        problem.AddResidualBlock(cost, nullptr, blocks);
+        problem.AddResidualBlock(new internal::FitCost(std::move(residual)), nullptr, blocks);
       }
       const double rigid_scale =
           std::sqrt(options.rigid_weights[stage]) * options.graph.node_spacing_m;

@@ -11,6 +11,8 @@
 #include <array>
 #include <vector>
 
+#include <ceres/cost_function.h>
+
 #include "temporal/deformation_graph.h"
 
 namespace hair4d {
@@ -94,6 +96,18 @@ struct FitResidual {
                    (T(normal[0]) * diff[0] + T(normal[1]) * diff[1] + T(normal[2]) * diff[2]);
     return true;
   }
+};
+
+// The same fit residual with analytic Jacobians (what FitNonRigid uses; the
+// residual is linear in the node parameters, so they are exact and cheap).
+class FitCost : public ceres::CostFunction {
+ public:
+  explicit FitCost(FitResidual residual);
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override;
+
+ private:
+  FitResidual r_;
 };
 
 // E_rigid of one node: columns of A orthonormal (6 residuals), scaled.

@@ -196,6 +196,11 @@ TEST(CostFunctors, PassGradientCheck) {
   ceres::GradientChecker::ProbeResults results;
   EXPECT_TRUE(fit_checker.Probe(blocks.data(), 1e-6, &results)) << results.error_log;
 
+  // The analytic version FitNonRigid uses.
+  internal::FitCost analytic(*fit);
+  ceres::GradientChecker analytic_checker(&analytic, no_manifolds, numeric);
+  EXPECT_TRUE(analytic_checker.Probe(blocks.data(), 1e-6, &results)) << results.error_log;
+
   ceres::AutoDiffCostFunction<internal::RigidResidual, 6, 12> rigid_cost(
       new internal::RigidResidual{0.5});
   ceres::GradientChecker rigid_checker(&rigid_cost, no_manifolds, numeric);

@@ -15,6 +15,7 @@
 #include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "core/util/progress.h"
+#include "temporal/temporal_metrics.h"
 
 namespace hair4d::apps {
 namespace fs = std::filesystem;
@@ -28,6 +29,7 @@ struct EvalArgs {
   std::string reference;
   std::string frames;
   std::string json_path;
+  int accuracy_every = 10;
   bool quiet = false;
 };
 
@@ -81,6 +83,151 @@ void PrintRow(const std::string& name, const json& m) {
               100 * Get(m, "accuracy_within_2mm"), 100 * Get(m, "completeness_2mm"),
               100 * Get(m, "completeness_5mm"), Get(m, "depth_error_median_mm"),
               Get(m, "depth_error_p90_mm"));
+}
+
+double FieldValue(const PolyData& data, const std::string& name, double fallback) {
+  for (const auto& [key, value] : data.field_values) {
+    if (key == name) return value;
+  }
+  return fallback;
+}
+
+std::vector<Eigen::Vector3f> ToFloat(const std::vector<Eigen::Vector3d>& points) {
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(points.size());
+  for (const auto& p : points) out.push_back(p.cast<float>());
+  return out;
+}
+
+double MedianOf(std::vector<double> values) { return Quantile(values, 0.5); }
+
+// Temporal figures of OUT/sequence (issue "Temporal module"): constant topology,
+// mesh accuracy beside the independent per-frame meshes, displacement error,
+// jitter beside the truth's and the per-frame meshes', depth flicker.
+json ScoreSequence(const fs::path& out, const fs::path& truth_dir, const Rig& rig,
+                   const FrameRange& range, int accuracy_every, bool quiet) {
+  const std::vector<PvdEntry> entries = ReadPvd(out / "sequence" / "hair.pvd");
+  std::vector<std::pair<int, PolyData>> frames;
+  for (const PvdEntry& e : entries) {
+    const int f = static_cast<int>(std::lround(e.time_s * rig.frame_rate_hz));
+    if (f < range.first || f >= range.last) continue;
+    frames.emplace_back(f, ReadPolyData(out / "sequence" / e.file));
+  }
+  if (frames.size() < 3) {
+    throw IoError((out / "sequence").string(), "fewer than 3 tracked frames in the range");
+  }
+  // Topology and segments.
+  bool constant = true;
+  int segments = 1;
+  for (size_t i = 1; i < frames.size(); ++i) {
+    const PolyData& a = frames[i - 1].second;
+    const PolyData& b = frames[i].second;
+    if (a.triangles != b.triangles || a.points.size() != b.points.size()) constant = false;
+    if (FieldValue(b, "segment", 0) != FieldValue(a, "segment", 0)) ++segments;
+  }
+  // The first segment: frames that share the first frame's topology.
+  size_t segment_end = 1;
+  while (segment_end < frames.size() &&
+         frames[segment_end].second.triangles == frames[0].second.triangles &&
+         frames[segment_end].second.points.size() == frames[0].second.points.size()) {
+    ++segment_end;
+  }
+
+  Progress progress("eval sequence", static_cast<int>(segment_end), quiet);
+  auto strands_of = [&](int f) {
+    return ReadPolyData(truth_dir / "strands" / FrameFileName(f, ".vtp"));
+  };
+  const PolyData first_truth = strands_of(frames[0].first);
+  const StrandDistance first_index(first_truth.points, first_truth.lines, kStrandSpacing_m);
+  const std::vector<Eigen::Vector3f> first_vertices = ToFloat(frames[0].second.points);
+  const std::vector<int> match = MatchToTruth(first_vertices, first_index.index());
+  std::vector<StrandSample> matched;
+  for (int m : match) matched.push_back(first_index.samples().samples[m]);
+
+  std::vector<std::vector<Eigen::Vector3f>> vertex_paths, truth_paths, independent_paths;
+  std::vector<double> tracked_accuracy, independent_accuracy, flicker;
+  cv::Mat previous_depth;
+  const std::string ref = rig.cameras[0].name;
+  for (size_t i = 0; i < segment_end; ++i, progress.Update(static_cast<int>(i))) {
+    const int f = frames[i].first;
+    const PolyData truth = strands_of(f);
+    const std::vector<Eigen::Vector3f> vertices = ToFloat(frames[i].second.points);
+    vertex_paths.push_back(vertices);
+    truth_paths.push_back(LocateSamples(matched, truth.points, truth.lines));
+    const fs::path mesh_path = out / "meshes" / FrameFileName(f, ".vtp");
+    if (fs::exists(mesh_path)) {
+      const PolyData independent = ReadPolyData(mesh_path);
+      const NearestNeighbors3d index(ToFloat(independent.points));
+      std::vector<Eigen::Vector3f> path;
+      for (const auto& n : index.Nearest(truth_paths.back())) {
+        path.push_back(n.index >= 0 ? ToFloat({independent.points[n.index]})[0]
+                                    : Eigen::Vector3f::Zero());
+      }
+      independent_paths.push_back(path);
+      if (static_cast<int>(i) % accuracy_every == 0 || i + 1 == segment_end) {
+        const StrandDistance index_t(truth.points, truth.lines, kStrandSpacing_m);
+        std::vector<double> d = index_t.Distance(vertices);
+        tracked_accuracy.push_back(MedianOf(d) * 1e3);
+        d = index_t.Distance(ToFloat(independent.points));
+        independent_accuracy.push_back(MedianOf(d) * 1e3);
+      }
+    }
+    const fs::path depth_path = out / "depth" / ref / FrameFileName(f, ".exr");
+    if (fs::exists(depth_path)) {
+      const cv::Mat depth = ReadDepthMap(depth_path).depth_m;
+      if (!previous_depth.empty()) {
+        double sum = 0;
+        long n = 0;
+        for (int y = 0; y < depth.rows; ++y) {
+          for (int x = 0; x < depth.cols; ++x) {
+            const float a = depth.at<float>(y, x), b = previous_depth.at<float>(y, x);
+            if (std::isfinite(a) && std::isfinite(b)) {
+              sum += std::abs(a - b);
+              ++n;
+            }
+          }
+        }
+        if (n > 0) flicker.push_back(sum / n * 1e3);
+      }
+      previous_depth = depth;
+    }
+  }
+  progress.Finish();
+  const DisplacementScores d = ScoreDisplacement(first_vertices, vertex_paths.back(),
+                                                 truth_paths.front(), truth_paths.back());
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? NAN : s / v.size();
+  };
+  json result = {
+      {"frames", frames.size()},
+      {"topology_constant", constant},
+      {"segments", segments},
+      {"first_segment_frames", segment_end},
+      {"displacement_after_frames", segment_end - 1},
+      {"displacement_error_median_mm", d.median_error_mm},
+      {"displacement_error_p90_mm", d.p90_error_mm},
+      {"true_motion_median_mm", d.median_true_motion_mm},
+      {"vertex_to_truth_median_mm", d.median_match_distance_mm},
+      {"jitter_mm", MeanJitter(vertex_paths) * 1e3},
+      {"jitter_truth_mm", MeanJitter(truth_paths) * 1e3},
+      {"jitter_independent_mm", MeanJitter(independent_paths) * 1e3},
+      {"mesh_accuracy_median_mm", mean(tracked_accuracy)},
+      {"independent_mesh_accuracy_median_mm", mean(independent_accuracy)},
+      {"depth_flicker_mean_mm", mean(flicker)}};
+  std::printf("\nsequence: %zu frames, topology constant: %s (%d segment%s)\n", frames.size(),
+              constant ? "yes" : "no", segments, segments == 1 ? "" : "s");
+  std::printf("  displacement error after %zu frames: median %.2f mm, p90 %.2f mm (true motion "
+              "median %.2f mm)\n",
+              segment_end - 1, d.median_error_mm, d.p90_error_mm, d.median_true_motion_mm);
+  std::printf("  jitter: %.3f mm tracked, %.3f mm truth, %.3f mm independent per-frame meshes\n",
+              result["jitter_mm"].get<double>(), result["jitter_truth_mm"].get<double>(),
+              result["jitter_independent_mm"].get<double>());
+  std::printf("  mesh accuracy (median vertex-to-strand): %.2f mm tracked, %.2f mm independent\n",
+              mean(tracked_accuracy), mean(independent_accuracy));
+  std::printf("  depth flicker (%s): %.2f mm mean |dz| between frames\n", ref.c_str(), mean(flicker));
+  return result;
 }
 
 int RunEval(const EvalArgs& args) {
@@ -191,6 +338,9 @@ int RunEval(const EvalArgs& args) {
                   Get(summary["orientation"], "median_error_confident_deg"));
     }
   }
+  if (fs::exists(out / "sequence" / "hair.pvd")) {
+    report["sequence"] = ScoreSequence(out, truth_dir, rig, range, args.accuracy_every, args.quiet);
+  }
   const fs::path json_path = args.json_path.empty() ? out / "eval.json" : fs::path(args.json_path);
   WriteFileAtomically(json_path, report.dump(2) + "\n");
   std::printf("\neval: wrote %s\n", json_path.string().c_str());
@@ -210,13 +360,20 @@ void AddEvalCommand(CLI::App& root, CommandRun* run) {
                   "Reference camera to score (default: every camera with depth maps)");
   app->add_option("--frames", args->frames, "Frame range A:B, half-open (default: all)");
   app->add_option("--json", args->json_path, "Where to write the report (default: OUT/eval.json)");
+  app->add_option("--accuracy-every", args->accuracy_every,
+                  "Sequence mesh accuracy on every n-th tracked frame (and the last), 1-1000")
+      ->check(CLI::Range(1, 1000));
   app->add_flag("--quiet", args->quiet, "No progress output");
   app->footer(
       "Figures: accuracy = distance from each reconstructed point to the nearest true strand\n"
       "(median, p90, share within 2 mm); completeness = share of true hair pixel-centre points\n"
       "within 2 / 5 mm of the reconstruction; dz = per-pixel depth error on hair pixels (for\n"
       "reference only). 'smoothed truth 5x5' scores the true depth through a 5x5 median, as a\n"
-      "yardstick. Orientation error is scored when OUT/orientation/ exists.");
+      "yardstick. Orientation error is scored when OUT/orientation/ exists. When\n"
+      "OUT/sequence/hair.pvd exists: constant topology, displacement error (each vertex matched\n"
+      "to the nearest true strand point in the first frame), jitter (mean |second difference| of\n"
+      "vertex paths, beside the truth's and the independent per-frame meshes'), mesh accuracy\n"
+      "and depth flicker.");
   app->callback([args, run] { *run = [args] { return RunEval(*args); }; });
 }
 

@@ -133,6 +133,12 @@ TEST_F(Pipeline, ReconstructTrackAndEvalProduceTheDocumentedOutputs) {
   EXPECT_GT(summary["completeness_5mm"].get<double>(), 0.0);
   EXPECT_TRUE(summary["accuracy_median_mm"].is_number());
   EXPECT_NE(r.output.find("smoothed truth"), std::string::npos);
+  // The tracked sequence is scored too.
+  const auto& sequence = eval["sequence"];
+  ASSERT_TRUE(sequence.is_object()) << r.output;
+  EXPECT_TRUE(sequence["topology_constant"].is_boolean());
+  EXPECT_GE(sequence["jitter_truth_mm"].get<double>(), 0.0);
+  EXPECT_TRUE(sequence["displacement_error_median_mm"].is_number());
 }
 
 TEST_F(Pipeline, UnknownReferenceCameraIsAClearError) {
@@ -221,6 +227,29 @@ TEST_F(Pipeline, NoHairInViewGivesAnEmptyDepthMapAndAWarning) {
   const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
   EXPECT_TRUE(run["frames"]["1"]["views"]["cam0"]["no_hair"].get<bool>());
   EXPECT_FALSE(run["warnings"].empty());
+}
+
+TEST_F(Pipeline, ResumingWithOtherOptionsIsRefusedAndKeepsTheOutputs) {
+  const fs::path out = local_.path() / "o";
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --capture " + capture_.string() +
+                              " --out " + out.string())).exit_code, 0);
+  const auto before = Snapshot(out);
+  ExpectError(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --lambda 0.3 --capture " +
+                                capture_.string() + " --out " + out.string())),
+              "different options");
+  EXPECT_EQ(Snapshot(out), before);
+}
+
+TEST_F(Pipeline, MissingMasksFallBackToEstimatedMasks) {
+  const fs::path capture = CopyCapture("nomasks");
+  fs::remove_all(capture / "masks");
+  const fs::path out = local_.path() / "o";
+  const CommandResult r = RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --capture " +
+                                            capture.string() + " --out " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
+  EXPECT_TRUE(run["frames"]["0"]["views"]["cam0"]["mask_estimated"].get<bool>());
+  EXPECT_GT(run["frames"]["0"]["views"]["cam0"]["hair_pixels"].get<int>(), 500);
 }
 
 TEST_F(Pipeline, UnwritableOutputFolderIsNamed) {

@@ -41,6 +41,12 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
                   "Depth range MIN:MAX of the labels, metres (default: from the masks' visual hull)");
   app->add_option("--lambda", args->lambda, "MRF smoothness weight λ, >= 0")
       ->check(CLI::NonNegativeNumber);
+  app->add_option("--aggregation-radius", args->aggregation_radius,
+                  "Aggregation box half-size r, pixels ((2r+1)^2 box), [1, 64]")
+      ->check(CLI::Range(1, 64));
+  app->add_option("--epipolar-eta", args->epipolar_eta,
+                  "η of the orientation cost's epipolar-transversality weight, [0, 10]")
+      ->check(CLI::Range(0.0, 10.0));
   app->add_option("--threads", args->threads, "Worker threads, [1, 64]")->check(CLI::Range(1, 64));
 }
 
@@ -56,6 +62,8 @@ FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
   o.filter_bank.num_orientations = args.orientations;
   o.refine = !args.no_refine;
   o.mrf.lambda = args.lambda;
+  o.aggregation.radius_px = args.aggregation_radius;
+  o.orientation_cost.epipolar_eta = args.epipolar_eta;
   o.filter_bank.num_threads = o.orientation_cost.num_threads = o.ncc_cost.num_threads =
       o.aggregation.num_threads = args.threads;
   if (!args.depth_range.empty()) {
@@ -83,7 +91,8 @@ json StereoArgsJson(const StereoArgs& a) {
           {"aggregation", a.aggregation}, {"optimizer", a.optimizer},
           {"levels", a.levels},         {"orientations", a.orientations},
           {"refine", !a.no_refine},     {"depth_range", a.depth_range},
-          {"lambda", a.lambda}};
+          {"lambda", a.lambda},         {"aggregation_radius", a.aggregation_radius},
+          {"epipolar_eta", a.epipolar_eta}};
 }
 
 ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::path& out,

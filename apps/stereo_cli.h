@@ -30,6 +30,8 @@ struct StereoArgs {
   bool no_refine = false;
   std::string depth_range;                // "MIN:MAX" metres, empty = visual hull
   double lambda = 0.1;
+  int aggregation_radius = DefaultFrameAggregation().radius_px;       // guided/box half-size, px
+  double epipolar_eta = OrientationCostOptions{}.epipolar_eta;  // η of the pair weight
   int threads = 2;
 };
 

@@ -26,7 +26,8 @@ enum class AggregationMethod { kGuided, kBox, kNone };
 
 struct AggregationOptions {
   AggregationMethod method = AggregationMethod::kGuided;  // filter applied to each slice
-  int radius_px = 7;       // r, box half-size: (2r+1)² pixels; [1, 64]
+  int radius_px = 7;       // r, box half-size: (2r+1)² pixels; [1, 64] (FrameStereo uses 3,
+                           // see FrameStereoOptions::aggregation)
   double epsilon = 1e-3;   // ε, guided-filter regulariser (guide units: |O| ≤ 1); (0, 10]
   int num_threads = 2;     // worker threads over labels; [1, 64]
 

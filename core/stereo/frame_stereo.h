@@ -39,6 +39,13 @@ struct MaskEstimateOptions {
   void Validate() const;
 };
 
+// AggregationOptions with the per-frame pipeline's radius (see FrameStereoOptions).
+inline AggregationOptions DefaultFrameAggregation() {
+  AggregationOptions options;
+  options.radius_px = 3;
+  return options;
+}
+
 struct FrameStereoOptions {
   DataTerm data_term = DataTerm::kOrientation;
   FilterBankOptions filter_bank;
@@ -48,7 +55,14 @@ struct FrameStereoOptions {
   std::optional<DepthRange> depth_range;
   OrientationCostOptions orientation_cost;
   NccCostOptions ncc_cost;
-  AggregationOptions aggregation;
+  // Aggregation; radius_px = 3 here, not AggregationOptions' (and ALGORITHM.md's) 7: on
+  // the synthetic captures (docs/BENCHMARKS.md, issue 3) the raw cost has wide flat
+  // basins and neighbouring pixels see strands at different depths; a wider box
+  // (r = 15, 30) lowered completeness further. r = 3 with epipolar_eta = 1:
+  // completeness 2/5 mm 13.4/32.8% → 14.3/37.6% (front rig), 19.2/43.2% → 21.3/50.7%
+  // (back rig), at the price of accuracy on the back rig (median 1.18 → 1.27 mm,
+  // p90 34.9 → 47.1 mm).
+  AggregationOptions aggregation = DefaultFrameAggregation();
   Optimizer optimizer = Optimizer::kMrf;
   MrfOptions mrf;
   double edge_sigma_w = 0.35;  // σ_w of the orientation-weighted smoothness; > 0

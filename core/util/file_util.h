@@ -32,8 +32,8 @@ void WriteFileAtomically(const std::filesystem::path& path, const std::string& b
 // Reads a whole file; IoError naming the path if it cannot.
 std::string ReadFile(const std::filesystem::path& path);
 
-// Removes leftovers "*.tmp-*" of earlier killed runs below `dir` (not recursive
-// into other outputs' folders beyond `dir`). Returns how many were removed.
+// Removes leftovers "*.tmp-*" of earlier killed runs anywhere below `dir`
+// (recursively). Returns how many were removed.
 int RemoveTemporaryLeftovers(const std::filesystem::path& dir);
 
 // "%06d" frame file name: FrameFileName(7, ".png") == "000007.png".

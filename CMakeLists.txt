@@ -15,10 +15,17 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(HAIR4D_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(HAIR4D_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(HAIR4D_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(HAIR4D_FUZZ "Build the libFuzzer targets in fuzz/ (clang; see scripts/fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(HAIR4D_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(HAIR4D_FUZZ)
+  # Coverage for libFuzzer in every library; the fuzz executables add -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -57,3 +64,4 @@ add_subdirectory(apps)
 if(HAIR4D_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+add_subdirectory(fuzz)

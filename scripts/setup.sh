@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages hair4d needs, only those that are missing.
 # Works as root or through sudo; running it twice changes nothing.
+#   scripts/setup.sh --fuzz   also clang and libFuzzer (for scripts/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -18,6 +19,12 @@ packages=(
   ffmpeg                 # ffprobe/ffmpeg for inspecting and making capture videos
   time                   # /usr/bin/time -v for peak memory in scripts/bench.sh
 )
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(
+    clang                # the fuzz build (scripts/fuzz.sh)
+    libclang-rt-14-dev   # libFuzzer (libclang_rt.fuzzer), ASan/UBSan runtimes
+  )
+fi
 
 missing=()
 for p in "${packages[@]}"; do

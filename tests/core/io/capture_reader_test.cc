@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -57,6 +58,20 @@ class Capture {
  public:
   explicit Capture(int cameras) : rig_(MakeRig(cameras)) {
     WriteRigJson(rig_, dir_ / "rig.json");
+  }
+  void SetTimeOffsets(const std::vector<double>& offsets_s) {
+    for (size_t c = 0; c < offsets_s.size(); ++c) rig_.cameras[c].time_offset_s = offsets_s[c];
+    WriteRigJson(rig_, dir_ / "rig.json");
+  }
+  // <camera>/timestamps.csv with one line per time.
+  fs::path WriteTimestamps(int camera, const std::vector<double>& times_s) {
+    std::ostringstream text;
+    text << "frame,time_s\n";
+    text.precision(17);
+    for (size_t k = 0; k < times_s.size(); ++k) text << k << "," << times_s[k] << "\n";
+    const fs::path file = dir_ / rig_.cameras[camera].name / "timestamps.csv";
+    WriteFileAtomically(file, text.str());
+    return file;
   }
   const fs::path& path() const { return dir_.path(); }
   fs::path operator/(const std::string& name) const { return dir_ / name; }
@@ -146,6 +161,14 @@ TEST(CaptureReader, ImageFoldersWithMasksRoundTrip) {
   EXPECT_NE(description.find("masks: yes"), std::string::npos) << description;
   EXPECT_NE(description.find("cam1: 64x48, image folder cam1/ (png)"), std::string::npos)
       << description;
+  EXPECT_NE(description.find("  cam1 times: none (no cam1/timestamps.csv); 5 frames, "
+                             "0.001..0.081 s, offset +0.001 s; used 5 of 5 (frames 0..4)\n"),
+            std::string::npos)
+      << description;
+  EXPECT_NE(description.find("  synchronised by frame index (no timestamps): 5 frames used"),
+            std::string::npos)
+      << description;
+  EXPECT_FALSE(reader.timing().by_time);
 }
 
 TEST(CaptureReader, JpegFramesWithoutMasks) {
@@ -371,6 +394,315 @@ TEST(CaptureReader, GarbageVideoIsFormatError) {
   WriteFileAtomically(capture / "cam0.mp4", std::string(5000, 'z'));
   const std::string message = Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); });
   EXPECT_EQ(message.rfind((capture / "cam0.mp4").string() + ": ", 0), 0u) << message;
+}
+
+// ---- timestamps and synchronisation ------------------------------------------
+
+constexpr double kPeriod_s = 1.0 / 50.0;  // MakeRig's frame rate
+
+std::vector<double> Uniform(int frames) {
+  std::vector<double> times;
+  for (int k = 0; k < frames; ++k) times.push_back(k * kPeriod_s);
+  return times;
+}
+
+std::vector<int> SourceFramesOf(const CaptureReader& reader, int camera) {
+  std::vector<int> frames;
+  for (int f = 0; f < reader.frame_count(); ++f) {
+    frames.push_back(reader.timing().SourceFrame(f, camera));
+  }
+  return frames;
+}
+
+TEST(TimestampsCsv, ParsesHeaderLinesSpacesCrlfAndBlankLines) {
+  EXPECT_EQ(ParseTimestampsCsv("frame,time_s\n0,0\n1,0.01\n2,0.02\n", "t.csv"),
+            (std::vector<double>{0.0, 0.01, 0.02}));
+  EXPECT_EQ(ParseTimestampsCsv(" frame , time_s \r\n\r\n0 , 1.5\r\n1,1.5\r\n2,\t2e0\n\n", "t.csv"),
+            (std::vector<double>{1.5, 1.5, 2.0}));
+  EXPECT_EQ(ParseTimestampsCsv("frame,time_s\n0,-0.25", "t.csv"), (std::vector<double>{-0.25}));
+}
+
+TEST(TimestampsCsv, MalformedLinesNameTheFileAndLine) {
+  const auto error = [](const std::string& text) {
+    return Thrown<FormatError>([&] { ParseTimestampsCsv(text, "cam0/timestamps.csv"); });
+  };
+  EXPECT_EQ(error(""), "cam0/timestamps.csv: file is empty (expected the header 'frame,time_s', "
+                       "then one line '<frame>,<time_s>' per frame)");
+  EXPECT_EQ(error("frame,time_s\n\n"),
+            "cam0/timestamps.csv: no frames after the header 'frame,time_s'");
+  EXPECT_EQ(error("frame,time\n0,0\n"),
+            "cam0/timestamps.csv:1: expected the header 'frame,time_s', got 'frame,time'");
+  EXPECT_EQ(error("0,0.0\n1,0.01\n"),
+            "cam0/timestamps.csv:1: expected the header 'frame,time_s', got '0,0.0'");
+  EXPECT_EQ(error("frame,time_s\n0,0\n1;0.02\n"),
+            "cam0/timestamps.csv:3: expected '<frame>,<time_s>' (two fields), got '1;0.02'");
+  EXPECT_EQ(error("frame,time_s\n0,0,7\n"),
+            "cam0/timestamps.csv:2: expected '<frame>,<time_s>' (two fields), got '0,0,7'");
+  EXPECT_EQ(error("frame,time_s\n0,0\n1.0,0.02\n"),
+            "cam0/timestamps.csv:3: frame '1.0' is not an integer");
+  EXPECT_EQ(error("frame,time_s\n0,0\n2,0.02\n"),
+            "cam0/timestamps.csv:3: frame 2 where frame 1 was expected (one line per frame "
+            "file, in order from 0)");
+  EXPECT_EQ(error("frame,time_s\n0,0\n1,\n"), "cam0/timestamps.csv:3: time_s '' is not a number");
+  EXPECT_EQ(error("frame,time_s\n0,0.0\n1,0.02s\n"),
+            "cam0/timestamps.csv:3: time_s '0.02s' is not a number");
+  EXPECT_EQ(error("frame,time_s\n0,nan\n"),
+            "cam0/timestamps.csv:2: time_s 'nan' is not a finite number of seconds within +-1e9");
+  EXPECT_EQ(error("frame,time_s\n0,1e10\n"),
+            "cam0/timestamps.csv:2: time_s '1e10' is not a finite number of seconds within +-1e9");
+  EXPECT_EQ(error("frame,time_s\n\n0,0.04\n1,0.03\n"),
+            "cam0/timestamps.csv:4: time_s 0.03 is before the previous frame's 0.04 (times must "
+            "not decrease)");
+}
+
+TEST(CaptureReader, MalformedTimestampsFileIsRefusedOnOpen) {
+  Capture capture(2);
+  capture.WriteFolder(0, 3);
+  capture.WriteFolder(1, 3);
+  capture.WriteTimestamps(0, Uniform(3));
+  const fs::path file = capture / "cam1" / "timestamps.csv";
+  WriteFileAtomically(file, "frame,time_s\n0,0\n1,abc\n2,0.04\n");
+  EXPECT_EQ(Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); }),
+            file.string() + ":3: time_s 'abc' is not a number");
+  // One line per frame file.
+  capture.WriteTimestamps(1, Uniform(2));
+  EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
+            file.string() + ": 2 frame times for 3 frames in cam1/ (000000.png..000002.png); "
+                            "give one line per frame file");
+}
+
+TEST(CaptureReader, DroppedFrameIsSkippedInAllViewsAndReported) {
+  Capture capture(2);  // offsets 0 and 1 ms
+  capture.WriteFolder(0, 6);
+  capture.WriteFolder(1, 5);
+  capture.WriteMasks(0, 6);
+  capture.WriteMasks(1, 5);
+  capture.WriteTimestamps(0, Uniform(6));
+  // cam1 loses the frame at 0.06 s: its frame 3 is at 0.08 s.
+  capture.WriteTimestamps(1, {0.0, 0.02, 0.04, 0.08, 0.10});
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  ASSERT_TRUE(reader.timing().by_time);
+  EXPECT_EQ(reader.frame_count(), 5);
+  EXPECT_EQ(SourceFramesOf(reader, 0), (std::vector<int>{0, 1, 2, 4, 5}));
+  EXPECT_EQ(SourceFramesOf(reader, 1), (std::vector<int>{0, 1, 2, 3, 4}));
+  const StreamTiming& cam1 = reader.timing().streams[1];
+  ASSERT_EQ(cam1.dropped.size(), 1u);
+  EXPECT_EQ(cam1.dropped[0].after_frame, 2);
+  EXPECT_EQ(cam1.dropped[0].count, 1);
+  EXPECT_EQ(cam1.DroppedCount(), 1);
+  EXPECT_TRUE(reader.timing().streams[0].dropped.empty());
+  ASSERT_EQ(reader.timing().skipped.size(), 1u);
+  EXPECT_NEAR(reader.timing().skipped[0].time_s, 0.061, 1e-12);
+  EXPECT_EQ(reader.timing().skipped[0].missing_cameras, std::vector<std::string>{"cam1"});
+
+  // Output frame 3 pairs the two images of 0.08 s, with their masks.
+  const FrameSet set = reader.Read(3);
+  EXPECT_EQ(set.source_frames, (std::vector<int>{4, 3}));
+  EXPECT_TRUE(SameImage(set.images[0], TestImage(0, 4)));
+  EXPECT_TRUE(SameImage(set.images[1], TestImage(1, 3)));
+  EXPECT_TRUE(SameImage(set.masks[0], TestMask(4) != 0));
+  EXPECT_TRUE(SameImage(set.masks[1], TestMask(3) != 0));
+  EXPECT_NEAR(set.time_s[0], 0.08, 1e-12);
+  EXPECT_NEAR(set.time_s[1], 0.081, 1e-12);
+  EXPECT_NEAR(set.sync_time_s, 0.081, 1e-12);
+}
+
+TEST(CaptureReader, DuplicatedFrameIsSkippedAndReported) {
+  Capture capture(2);
+  capture.WriteFolder(0, 5);
+  capture.WriteFolder(1, 4);
+  // cam0 delivers the frame of 0.02 s twice (frames 1 and 2).
+  capture.WriteTimestamps(0, {0.0, 0.02, 0.02, 0.04, 0.06});
+  capture.WriteTimestamps(1, Uniform(4));
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  EXPECT_EQ(reader.frame_count(), 4);
+  EXPECT_EQ(SourceFramesOf(reader, 0), (std::vector<int>{0, 1, 3, 4}));
+  EXPECT_EQ(SourceFramesOf(reader, 1), (std::vector<int>{0, 1, 2, 3}));
+  const StreamTiming& cam0 = reader.timing().streams[0];
+  ASSERT_EQ(cam0.duplicated.size(), 1u);
+  EXPECT_EQ(cam0.duplicated[0].frame, 2);
+  EXPECT_TRUE(cam0.dropped.empty());
+  EXPECT_TRUE(reader.timing().skipped.empty());
+  EXPECT_TRUE(SameImage(reader.Read(2).images[0], TestImage(0, 3)));
+  EXPECT_NE(reader.Describe().find("0 dropped, 1 duplicated (skipped: frame 2 at 0.020 s); "
+                                   "used 4 of 5 (frames 0..4)"),
+            std::string::npos)
+      << reader.Describe();
+}
+
+TEST(CaptureReader, OffsetsCutStreamsToTheirCommonSpan) {
+  Capture capture(2);
+  // cam1's clock starts 2 frames (40 ms) later on the rig clock.
+  capture.SetTimeOffsets({0.0, 0.04});
+  capture.WriteFolder(0, 6);
+  capture.WriteFolder(1, 6);
+  capture.WriteTimestamps(0, Uniform(6));  // 0.00 .. 0.10 s
+  capture.WriteTimestamps(1, Uniform(6));  // 0.04 .. 0.14 s
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  EXPECT_EQ(reader.frame_count(), 4);
+  EXPECT_EQ(SourceFramesOf(reader, 0), (std::vector<int>{2, 3, 4, 5}));
+  EXPECT_EQ(SourceFramesOf(reader, 1), (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_NEAR(reader.timing().start_s, 0.04, 1e-12);
+  EXPECT_NEAR(reader.timing().end_s, 0.10, 1e-12);
+  const FrameSet set = reader.Read(0);
+  EXPECT_TRUE(SameImage(set.images[0], TestImage(0, 2)));
+  EXPECT_TRUE(SameImage(set.images[1], TestImage(1, 0)));
+  EXPECT_NEAR(set.time_s[0], set.time_s[1], 1e-12);
+  EXPECT_THROW(reader.Read(4), OptionsError);
+
+  // No overlap at all: refused, naming every camera's span.
+  capture.SetTimeOffsets({0.0, 1.0});
+  EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
+            capture.path().string() +
+                ": unsynchronized streams: no common time span (cam0 0.000..0.100 s, cam1 "
+                "1.000..1.100 s; times from the timestamps plus rig.json time_offset_s)");
+}
+
+TEST(CaptureReader, SummaryNamesSourcesSpansDropsAndFramesUsed) {
+  Capture capture(2);  // offsets 0 and 1 ms
+  capture.WriteFolder(0, 6);
+  capture.WriteFolder(1, 5);
+  capture.WriteTimestamps(0, {0.0, 0.02, 0.04, 0.06, 0.06, 0.08});
+  capture.WriteTimestamps(1, {0.0, 0.02, 0.06, 0.08, 0.10});
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  const std::string expected =
+      "capture " + capture.path().string() +
+      ": 2 cameras, 4 frames at 50 fps (0.08 s), masks: no\n"
+      "  cam0: 64x48, image folder cam0/ (png)\n"
+      "  cam1: 64x48, image folder cam1/ (png)\n"
+      "  cam0 times: cam0/timestamps.csv; 6 frames, 0.000..0.080 s, offset +0.000 s; 0 dropped, "
+      "1 duplicated (skipped: frame 4 at 0.060 s); used 4 of 6 (frames 0..5)\n"
+      "  cam1 times: cam1/timestamps.csv; 5 frames, 0.001..0.101 s, offset +0.001 s; 1 dropped "
+      "(1 frame after frame 1 at 0.021 s), 0 duplicated; used 4 of 5 (frames 0..3)\n"
+      "  synchronised by time: common span 0.001..0.080 s, 4 frames used, 1 time skipped "
+      "because a camera has no frame there (0.041 s: no frame from cam1)\n";
+  EXPECT_EQ(reader.Describe(), expected);
+}
+
+TEST(CaptureReader, TimestampsOfSomeCamerasOnlyMatchByIndexAndRefuseDrops) {
+  Capture capture(2);
+  capture.WriteFolder(0, 4);
+  capture.WriteFolder(1, 4);
+  capture.WriteTimestamps(0, Uniform(4));
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  EXPECT_FALSE(reader.timing().by_time);
+  EXPECT_EQ(reader.frame_count(), 4);
+  EXPECT_NE(reader.Describe().find("  synchronised by frame index (cam1 has no timestamps): 4 "
+                                   "frames used"),
+            std::string::npos)
+      << reader.Describe();
+
+  capture.WriteTimestamps(0, {0.0, 0.02, 0.06, 0.08});
+  EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
+            (capture / "cam0").string() +
+                ": camera 'cam0': its times (cam0/timestamps.csv) show 1 dropped frame after "
+                "frame 1 (at 0.020 s); frames cannot be matched by time because camera 'cam1' "
+                "has no timestamps (give every camera timestamps: <camera>/timestamps.csv or a "
+                "video, see docs/FORMATS.md)");
+}
+
+TEST(CaptureReader, TimestampsInOtherUnitsThanSecondsAreRefused) {
+  Capture capture(2);
+  capture.WriteFolder(0, 5);
+  capture.WriteFolder(1, 5);
+  capture.WriteTimestamps(0, Uniform(5));
+  capture.WriteTimestamps(1, {0, 20, 40, 60, 80});  // milliseconds
+  EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
+            (capture / "cam1").string() +
+                ": camera 'cam1': its times step by 20.000 s (median, cam1/timestamps.csv), but "
+                "rig.json's frame_rate_hz 50 means 0.020 s per frame; are the times in seconds "
+                "and the rate right?");
+}
+
+TEST(SynchronizeStreams, JitterWithinHalfAPeriodKeepsEveryFrameAndNearestWins) {
+  const double rate_hz = 100.0;
+  StreamTimes a{"a", "a/", TimeSource::kTimestampsFile, "a.csv", 5,
+                {0.0, 0.0103, 0.0198, 0.0304, 0.0399}, 0.0};
+  // b's frames 1 and 2 are both nearest to 0.01 s (2 is nearer), so b has no
+  // frame at 0.02 s; its frame 3 jitters but stays within half a period of 0.03 s.
+  StreamTimes b{"b", "b/", TimeSource::kTimestampsFile, "b.csv", 5,
+                {0.0, 0.0055, 0.0110, 0.0320, 0.0401}, 0.0};
+  const CaptureTiming t = SynchronizeStreams({a, b}, rate_hz, "capture");
+  ASSERT_EQ(t.frame_count(), 4);
+  const std::vector<int> expected_a = {0, 1, 3, 4}, expected_b = {0, 2, 3, 4};
+  for (int f = 0; f < 4; ++f) {
+    EXPECT_EQ(t.SourceFrame(f, 0), expected_a[f]) << f;
+    EXPECT_EQ(t.SourceFrame(f, 1), expected_b[f]) << f;
+  }
+  ASSERT_EQ(t.skipped.size(), 1u);
+  EXPECT_NEAR(t.skipped[0].time_s, 0.02, 1e-12);
+  EXPECT_EQ(t.streams[1].used_frames, 4);
+  EXPECT_TRUE(t.streams[0].dropped.empty());
+  EXPECT_TRUE(t.streams[0].duplicated.empty());
+}
+
+TEST(SynchronizeStreams, ByIndexWithoutTimestampsKeepsFrameIndices) {
+  StreamTimes a{"a", "a/", TimeSource::kNominal, "none", 3, {}, 0.0};
+  StreamTimes b{"b", "b/", TimeSource::kNominal, "none", 3, {}, 0.3};  // offset of 0.3 s
+  const CaptureTiming t = SynchronizeStreams({a, b}, 10.0, "capture");
+  EXPECT_FALSE(t.by_time);
+  ASSERT_EQ(t.frame_count(), 3);
+  for (int f = 0; f < 3; ++f) EXPECT_EQ(t.SourceFrame(f, 1), f);
+  EXPECT_NEAR(t.streams[1].first_time_s, 0.3, 1e-12);
+  EXPECT_NEAR(t.streams[1].last_time_s, 0.5, 1e-12);
+}
+
+TEST(CaptureReader, VideosOfDifferentLengthsAreCutToTheCommonSpan) {
+  Capture capture(2);  // offsets 0 and 1 ms
+  capture.WriteVideo(0, 7, ".mp4", "mp4v");
+  capture.WriteVideo(1, 5, ".mp4", "mp4v");
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  ASSERT_TRUE(reader.timing().by_time);
+  EXPECT_EQ(reader.frame_count(), 5);
+  EXPECT_EQ(reader.timing().streams[0].source, TimeSource::kVideoPresentation);
+  EXPECT_EQ(SourceFramesOf(reader, 0), (std::vector<int>{0, 1, 2, 3, 4}));
+  EXPECT_NE(reader.Describe().find("  cam0 times: presentation times of cam0.mp4; 7 frames, "
+                                   "0.000..0.120 s, offset +0.000 s; 0 dropped, 0 duplicated; "
+                                   "used 5 of 7 (frames 0..4)"),
+            std::string::npos)
+      << reader.Describe();
+  for (int k = 4; k >= 0; --k) {
+    EXPECT_LT(MeanAbsDifference(reader.Read(k).images[0], TestImage(0, k)), kMaxVideoError);
+  }
+}
+
+// ffmpeg (scripts/setup.sh) re-times an OpenCV-written video so that its
+// presentation times lose the frame at 0.06 s, as a camera dropping a frame does.
+TEST(CaptureReader, VideoPresentationTimesShowADroppedFrame) {
+  if (std::system("ffmpeg -version > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "ffmpeg is not installed (scripts/setup.sh installs it)";
+  }
+  Capture capture(2);
+  const fs::path original = capture.WriteVideo(0, 8, ".avi", "MJPG");
+  const fs::path video = capture / "cam0.mp4";
+  const std::string command =
+      "ffmpeg -v error -y -i " + original.string() +
+      " -vf \"setpts='(N+gte(N\\,3))/(50*TB)'\" -fps_mode passthrough -c:v mpeg4 -q:v 2 " +
+      video.string();
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  fs::remove(original);
+  capture.WriteVideo(1, 9, ".avi", "MJPG");
+  CaptureReader reader = CaptureReader::Open(capture.path());
+  ASSERT_TRUE(reader.timing().by_time);
+  const StreamTiming& cam0 = reader.timing().streams[0];
+  ASSERT_EQ(cam0.dropped.size(), 1u) << reader.Describe();
+  EXPECT_EQ(cam0.dropped[0].after_frame, 2);
+  EXPECT_NEAR(cam0.dropped[0].time_s, 0.04, 1e-9);
+  // Nine times 0.00 .. 0.16 s; 0.06 s is skipped.
+  EXPECT_EQ(reader.frame_count(), 8);
+  EXPECT_EQ(SourceFramesOf(reader, 0), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
+  EXPECT_EQ(SourceFramesOf(reader, 1), (std::vector<int>{0, 1, 2, 4, 5, 6, 7, 8}));
+  // Reads in any order return the images of the same time in both views
+  // (the re-timed video cannot be sought by frame number).
+  for (const int f : {5, 1, 7, 3, 0}) {
+    const FrameSet set = reader.Read(f);
+    EXPECT_LT(MeanAbsDifference(set.images[0], TestImage(0, set.source_frames[0])),
+              kMaxVideoError)
+        << f;
+    EXPECT_LT(MeanAbsDifference(set.images[1], TestImage(1, set.source_frames[1])),
+              kMaxVideoError)
+        << f;
+  }
 }
 
 }  // namespace

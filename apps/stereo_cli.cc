@@ -47,6 +47,21 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
   app->add_option("--epipolar-eta", args->epipolar_eta,
                   "η of the orientation cost's epipolar-transversality weight, [0, 10]")
       ->check(CLI::Range(0.0, 10.0));
+  app->add_flag("--no-propagation", args->no_propagation,
+                "Search the full label range in every frame (default: a band around frame t-1's "
+                "depth warped by optical flow; the first frame, key-frames and pixels without a "
+                "prediction use the full range)");
+  app->add_option("--max-speed", args->max_speed,
+                  "Fastest hair motion the propagation band covers, m/s (> 0)")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--temporal-weight", args->temporal_weight,
+                  "Weight of the temporal data term per label from the prediction, >= 0")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--key-frame-interval", args->key_frame_interval,
+                  "Full label range every N frames (frame % N == 0); 0 = first frame only")
+      ->check(CLI::NonNegativeNumber);
+  app->add_flag("--no-flow", args->no_flow,
+                "Propagate the previous depth at the same pixel (no optical flow)");
   app->add_option("--threads", args->threads, "Worker threads, [1, 64]")->check(CLI::Range(1, 64));
 }
 
@@ -64,6 +79,8 @@ FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
   o.mrf.lambda = args.lambda;
   o.aggregation.radius_px = args.aggregation_radius;
   o.orientation_cost.epipolar_eta = args.epipolar_eta;
+  o.propagation.max_speed_m_per_s = args.max_speed;
+  o.propagation.temporal_weight = args.temporal_weight;
   o.filter_bank.num_threads = o.orientation_cost.num_threads = o.ncc_cost.num_threads =
       o.aggregation.num_threads = args.threads;
   if (!args.depth_range.empty()) {
@@ -92,7 +109,9 @@ json StereoArgsJson(const StereoArgs& a) {
           {"levels", a.levels},         {"orientations", a.orientations},
           {"refine", !a.no_refine},     {"depth_range", a.depth_range},
           {"lambda", a.lambda},         {"aggregation_radius", a.aggregation_radius},
-          {"epipolar_eta", a.epipolar_eta}};
+          {"epipolar_eta", a.epipolar_eta}, {"propagation", !a.no_propagation},
+          {"max_speed_m_per_s", a.max_speed}, {"temporal_weight", a.temporal_weight},
+          {"key_frame_interval", a.key_frame_interval}, {"flow", !a.no_flow}};
 }
 
 ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::path& out,
@@ -115,6 +134,7 @@ ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::pat
     references_.push_back(*index);
   }
   stereo_ = std::make_unique<FrameStereo>(rig, MakeStereoOptions(args));
+  warp_options_.use_flow = !args.no_flow;
 }
 
 fs::path ReconstructionWriter::DepthPath(int reference, int frame) const {
@@ -163,11 +183,33 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
   seconds["orientation"] = stereo_->orientation_seconds();
   const Rig& rig = capture_->rig();
 
+  // Label propagation: is there a frame t−1 to predict from?
+  const bool key_frame = frame == 0 || (args_.key_frame_interval > 0 && frame % args_.key_frame_interval == 0);
+  const bool propagate = !args_.no_propagation && !key_frame;
+  if (propagate && previous_frame_ != frame - 1) {
+    bool any = false;
+    for (int r : references_) any = any || fs::exists(DepthPath(r, frame - 1));
+    if (any) {
+      Timer timer;
+      previous_images_ = capture_->Read(frame - 1).images;
+      previous_frame_ = frame - 1;
+      seconds["read"] = seconds["read"].get<double>() + timer.ElapsedSeconds();
+    }
+  }
+
   json views = json::object();
   for (int r : references_) {
     const Camera& camera = rig.cameras[r];
     FrameStereoSummary summary;
-    DepthMap depth = stereo_->Reconstruct(r, &summary);
+    DepthPrediction prediction;
+    if (propagate && previous_frame_ == frame - 1 && fs::exists(DepthPath(r, frame - 1))) {
+      Timer timer;
+      const DepthMapFile previous = ReadDepthMap(DepthPath(r, frame - 1));
+      prediction = WarpDepthPrediction(previous.depth_m, previous_images_[r], set.images[r],
+                                       warp_options_);
+      seconds["prediction"] = seconds.value("prediction", 0.0) + timer.ElapsedSeconds();
+    }
+    DepthMap depth = stereo_->Reconstruct(r, &summary, prediction.empty() ? nullptr : &prediction);
     for (const auto& [stage, s] : summary.seconds) seconds[stage] = seconds.value(stage, 0.0) + s;
     if (!summary.warning.empty()) {
       result.warnings.push_back("frame " + std::to_string(frame) + ": " + summary.warning);
@@ -212,7 +254,14 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
                           {"no_hair", summary.no_hair},
                           {"mrf_initial_energy", summary.mrf.initial_energy},
                           {"mrf_final_energy", summary.mrf.final_energy},
-                          {"mrf_sweeps", summary.mrf.sweeps}};
+                          {"mrf_sweeps", summary.mrf.sweeps},
+                          {"propagated", summary.propagated},
+                          {"predicted_pixels", summary.predicted_pixels},
+                          {"mean_band_labels", summary.mean_band_labels},
+                          {"label_work_share", summary.label_work_share},
+                          {"prediction_error_p50_mm", summary.prediction_error_p50_mm},
+                          {"prediction_error_p90_mm", summary.prediction_error_p90_mm},
+                          {"prediction_error_p99_mm", summary.prediction_error_p99_mm}};
     result.depth.push_back(std::move(depth));
   }
 
@@ -235,6 +284,8 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
   result.mesh.field_values = {{"frame", frame}, {"time_s", frame / rig.frame_rate_hz}};
   WritePolyData(MeshPath(frame), result.mesh);
   seconds["mesh"] = mesh_timer.ElapsedSeconds();
+  previous_images_ = set.images;
+  previous_frame_ = frame;
   double total = 0;
   for (auto it = seconds.begin(); it != seconds.end(); ++it) total += it->get<double>();
   seconds["total"] = total;

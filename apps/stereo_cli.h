@@ -15,6 +15,7 @@
 #include "core/io/capture_reader.h"
 #include "core/mesh/depth_mesh.h"
 #include "core/stereo/frame_stereo.h"
+#include "temporal/label_propagation.h"
 
 namespace hair4d::apps {
 
@@ -32,6 +33,13 @@ struct StereoArgs {
   double lambda = 0.1;
   int aggregation_radius = DefaultFrameAggregation().radius_px;       // guided/box half-size, px
   double epipolar_eta = OrientationCostOptions{}.epipolar_eta;  // η of the pair weight
+  // Label propagation (ALGORITHM.md §8.1): frame t searches a band around frame t−1's
+  // depth map (read back from OUT), warped by optical flow of the reference view.
+  bool no_propagation = false;
+  double max_speed = LabelPropagationOptions{}.max_speed_m_per_s;      // m/s
+  double temporal_weight = LabelPropagationOptions{}.temporal_weight;  // λ_t per label
+  int key_frame_interval = 0;  // full label range every N frames (frame % N == 0); 0 = never
+  bool no_flow = false;        // predict from the previous depth at the same pixel
   int threads = 2;
 };
 
@@ -62,7 +70,9 @@ class ReconstructionWriter {
     nlohmann::json figures;       // for run.json
     std::vector<std::string> warnings;
   };
-  // Reconstructs `frame` and writes its outputs.
+  // Reconstructs `frame` and writes its outputs. With propagation on, the
+  // prediction comes from frame − 1's depth map in OUT when it exists (the file,
+  // not memory, so a resumed run predicts exactly as the first one did).
   FrameResult Process(int frame);
 
  private:
@@ -72,6 +82,9 @@ class ReconstructionWriter {
   std::vector<int> references_;
   DepthMeshOptions mesh_options_;
   std::unique_ptr<FrameStereo> stereo_;
+  DepthWarpOptions warp_options_;
+  int previous_frame_ = -1;             // frame whose images previous_images_ holds
+  std::vector<cv::Mat> previous_images_;
 };
 
 // Reads a depth map written by ReconstructionWriter back into a DepthMap

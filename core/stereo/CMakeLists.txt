@@ -4,6 +4,7 @@ hair4d_add_library(
   SRCS
     aggregation.cc
     frame_stereo.cc
+    label_band.cc
     label_range.cc
     mrf.cc
     ncc_cost.cc

@@ -19,6 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/stereo/cost_volume.h"
+#include "core/stereo/label_band.h"
 
 namespace hair4d {
 
@@ -39,7 +40,14 @@ struct AggregationOptions {
 // reference orientation field's level 0 (not used by kBox / kNone); `mask`:
 // CV_8U, non-zero = valid, or empty for every pixel. Throws MismatchError when
 // sizes or types do not match the volume.
+// With a non-empty `band` (per-pixel label range) slice k is filtered only over
+// the rectangles, one per strip of rows, that hold the mask pixels whose band
+// holds k (each padded by the two box passes' reach, so the values there equal
+// the whole-slice filter); other entries are left as they are. The filter still
+// reads every cost inside its box, in band or not (the caller fills what it did
+// not compute, e.g. with T_d).
 void AggregateCost(const cv::Mat& guide_re, const cv::Mat& guide_im, const cv::Mat& mask,
-                   const AggregationOptions& options, CostVolume* cost);
+                   const AggregationOptions& options, CostVolume* cost,
+                   const LabelBand& band = LabelBand());
 
 }  // namespace hair4d

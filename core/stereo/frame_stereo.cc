@@ -1,5 +1,6 @@
 #include "core/stereo/frame_stereo.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -81,6 +82,7 @@ void FrameStereoOptions::Validate() const {
   }
   orientation_cost.Validate();
   ncc_cost.Validate();
+  propagation.Validate();
   aggregation.Validate();
   mrf.Validate();
   if (!(edge_sigma_w > 0)) {
@@ -157,7 +159,8 @@ void FrameStereo::SetFrame(const std::vector<cv::Mat>& images, const std::vector
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out) const {
+DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out,
+                                  const DepthPrediction* prediction) const {
   FrameStereoSummary summary;
   StageClock clock(&summary.seconds);
   const Camera& camera = rig_.cameras[reference];
@@ -185,32 +188,91 @@ DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out
   summary.depth_range = *range;
   const DepthLabels labels = LabelsForRange(rig_.cameras, reference, *range, options_.label_range);
   summary.labels = labels.count;
+  const OrientationField& field = pyramids_[reference].levels[0];
+
+  // Label propagation: the MRF's band, and the band the cost is computed in (one
+  // label wider, for the refinement's parabola through k − 1, k, k + 1).
+  PredictedLabels predicted;
+  LabelBand compute_band;
+  if (prediction != nullptr && !prediction->empty()) {
+    predicted = PredictLabels(*prediction, labels, field.mask, rig_.frame_rate_hz,
+                              options_.propagation);
+    compute_band = WidenBand(predicted.band, 1, labels.count);
+    summary.propagated = true;
+    summary.predicted_pixels = predicted.predicted_pixels;
+    summary.mean_band_labels = predicted.mean_band_labels;
+    double entries = 0;
+    int mask_pixels = 0;
+    for (int y = 0; y < field.mask.rows; ++y) {
+      const uchar* m = field.mask.ptr<uchar>(y);
+      const int* lo = compute_band.lo.ptr<int>(y);
+      const int* hi = compute_band.hi.ptr<int>(y);
+      for (int x = 0; x < field.mask.cols; ++x) {
+        if (!m[x]) continue;
+        entries += hi[x] - lo[x] + 1;
+        ++mask_pixels;
+      }
+    }
+    summary.label_work_share = mask_pixels > 0 ? entries / (static_cast<double>(mask_pixels) * labels.count) : 1.0;
+  }
+  clock.Lap("labels");
 
   // Data term.
   MatchingCost cost;
   if (options_.data_term == DataTerm::kOrientation) {
-    cost = ComputeOrientationCost(rig_.cameras, pyramids_, reference, labels, options_.orientation_cost);
+    cost = ComputeOrientationCost(rig_.cameras, pyramids_, reference, labels, options_.orientation_cost,
+                                  compute_band);
   } else {
     cost = ComputeNccCost(rig_.cameras, images_, masks_, reference, labels, options_.ncc_cost);
   }
   clock.Lap("cost");
 
   // Aggregation, guided by the reference orientation field.
-  const OrientationField& field = pyramids_[reference].levels[0];
-  AggregateCost(field.re, field.im, cost.valid, options_.aggregation, &cost.volume);
+  AggregateCost(field.re, field.im, cost.valid, options_.aggregation, &cost.volume, compute_band);
   clock.Lap("aggregation");
 
-  // MRF or winner-take-all.
+  // Temporal data term λ_t·min(|k − k̂|, τ_t) over each predicted pixel's band.
+  const LabelPropagationOptions& propagation = options_.propagation;
+  if (summary.propagated && propagation.temporal_weight > 0) {
+    const float weight = static_cast<float>(propagation.temporal_weight);
+    const float tau = static_cast<float>(propagation.temporal_truncation_labels);
+    for (int y = 0; y < field.mask.rows; ++y) {
+      const uchar* m = cost.valid.ptr<uchar>(y);
+      const float* k_hat = predicted.label.ptr<float>(y);
+      const int* lo = compute_band.lo.ptr<int>(y);
+      const int* hi = compute_band.hi.ptr<int>(y);
+      for (int x = 0; x < field.mask.cols; ++x) {
+        if (!m[x] || !std::isfinite(k_hat[x])) continue;
+        for (int k = lo[x]; k <= hi[x]; ++k) {
+          cost.volume.at(k, y, x) += weight * std::min(std::abs(k - k_hat[x]), tau);
+        }
+      }
+    }
+  }
+
+  // MRF or winner-take-all, inside the band.
   MrfTerms terms;
   terms.valid_mask = cost.valid;
   terms.weights = OrientationEdgeWeights(field.re, field.im, options_.edge_sigma_w);
+  terms.band = predicted.band;
+  if (summary.propagated && propagation.warm_start && options_.optimizer == Optimizer::kMrf) {
+    // Warm start: round(k̂) where predicted, winner-take-all in the band elsewhere.
+    terms.initial_labels = WinnerTakeAll(cost.volume, cost.valid, terms.band);
+    for (int y = 0; y < terms.initial_labels.rows; ++y) {
+      const float* k_hat = predicted.label.ptr<float>(y);
+      int* init = terms.initial_labels.ptr<int>(y);
+      for (int x = 0; x < terms.initial_labels.cols; ++x) {
+        if (std::isfinite(k_hat[x])) init[x] = static_cast<int>(std::lround(k_hat[x]));
+      }
+    }
+  }
   cv::Mat label_map;
   if (options_.optimizer == Optimizer::kMrf) {
     MrfResult mrf = SolveMrf(options_.mrf, cost.volume, terms);
     label_map = mrf.labels;
     summary.mrf = mrf.summary;
   } else {
-    label_map = WinnerTakeAll(cost.volume, cost.valid);
+    label_map = WinnerTakeAll(cost.volume, cost.valid, terms.band);
     summary.mrf.initial_energy = summary.mrf.final_energy =
         MrfEnergy(options_.mrf, cost.volume, terms, label_map);
   }
@@ -224,6 +286,24 @@ DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out
   DepthMap depth = MakeDepthMap(options_.cleanup, refined, labels, camera, &summary.cleanup);
   clock.Lap("refinement");
   summary.valid_pixels = summary.cleanup.valid_px;
+  if (summary.propagated) {
+    std::vector<float> errors_mm;
+    for (int y = 0; y < depth.depth_m.rows; ++y) {
+      const float* z = depth.depth_m.ptr<float>(y);
+      const float* z_hat = prediction->depth_m.ptr<float>(y);
+      const float* k_hat = predicted.label.ptr<float>(y);
+      for (int x = 0; x < depth.depth_m.cols; ++x) {
+        if (std::isfinite(z[x]) && std::isfinite(k_hat[x])) errors_mm.push_back(1e3f * std::abs(z[x] - z_hat[x]));
+      }
+    }
+    if (!errors_mm.empty()) {
+      std::sort(errors_mm.begin(), errors_mm.end());
+      auto at = [&](double q) { return errors_mm[static_cast<size_t>(q * (errors_mm.size() - 1))]; };
+      summary.prediction_error_p50_mm = at(0.5);
+      summary.prediction_error_p90_mm = at(0.9);
+      summary.prediction_error_p99_mm = at(0.99);
+    }
+  }
   if (summary.valid_pixels == 0) {
     summary.warning = "no depth survived the clean-up in camera '" + camera.name + "'";
   }

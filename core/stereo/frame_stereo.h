@@ -8,6 +8,13 @@
 // confidence (EstimateHairMask; documented in docs/FORMATS.md). A frame whose
 // reference mask holds fewer than `min_hair_pixels` gets an empty depth map and
 // `no_hair` in its summary: an expected outcome, not an error.
+// Label propagation (ALGORITHM.md §8.1): given a depth prediction for the frame
+// (e.g. the previous frame's depth map warped by optical flow), each pixel with a
+// prediction searches only its band k̂ ± Δ (label_band.h) — the orientation cost,
+// the aggregation and the MRF do work in proportion to the band — the data term
+// gains λ_t·min(|k − k̂|, τ_t), and alpha-expansion starts from round(k̂). Pixels
+// without a prediction keep the full label range. (The NCC baseline's cost is
+// computed over the full range; its aggregation and MRF use the band.)
 // Compute only: images in, depth maps out; the caller reads and writes files.
 #pragma once
 
@@ -70,6 +77,7 @@ struct FrameStereoOptions {
   RefinementOptions refinement;
   CleanupOptions cleanup;
   MaskEstimateOptions mask_estimate;
+  LabelPropagationOptions propagation;  // used when Reconstruct gets a prediction
   int min_hair_pixels = 100;   // fewer reference mask pixels = "no hair in view"; >= 1
 
   // Validates every stage's options; throws OptionsError naming the field.
@@ -84,6 +92,16 @@ struct FrameStereoSummary {
   int valid_pixels = 0;         // pixels with a depth
   int labels = 0;
   DepthRange depth_range;
+  bool propagated = false;        // a prediction was given
+  int predicted_pixels = 0;       // mask pixels searched in a band (the rest: full range)
+  double mean_band_labels = 0.0;  // mean labels searched per mask pixel
+  double label_work_share = 1.0;  // Σ (band + 2) / (mask pixels · labels): share of the
+                                  // full range's (pixel, label) entries computed
+  // |depth − predicted depth| over valid output pixels with a prediction, mm: the
+  // motion the band had to cover (median, p90, p99; 0 without a prediction).
+  double prediction_error_p50_mm = 0.0;
+  double prediction_error_p90_mm = 0.0;
+  double prediction_error_p99_mm = 0.0;
   MrfSummary mrf;
   CleanupSummary cleanup;
   std::map<std::string, double> seconds;  // per stage
@@ -103,8 +121,10 @@ class FrameStereo {
   // Throws MismatchError when counts or sizes do not match the rig.
   void SetFrame(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& masks);
 
-  // Depth map of `reference` for the frame set last.
-  DepthMap Reconstruct(int reference, FrameStereoSummary* summary) const;
+  // Depth map of `reference` for the frame set last. With a non-empty
+  // `prediction` (the reference view's size) labels are propagated (see above).
+  DepthMap Reconstruct(int reference, FrameStereoSummary* summary,
+                       const DepthPrediction* prediction = nullptr) const;
 
   const std::vector<OrientationPyramid>& pyramids() const { return pyramids_; }
   const std::vector<cv::Mat>& masks() const { return masks_; }

@@ -167,12 +167,49 @@ class Expansion {
     node_.assign(n, -1);
     unary_.reserve(n);
     active_.reserve(n);
-    if (options_.label_skip_margin) {
-      best_cost_.assign(n, std::numeric_limits<float>::infinity());
-      for (int k = 0; k < pr_.num_labels; ++k) {
-        for (size_t p = 0; p < n; ++p) best_cost_[p] = std::min(best_cost_[p], pr_.Cost(k, p));
+    // Pixels each label's move visits: every valid pixel, or (with a band) the
+    // valid pixels whose band holds the label, in increasing order (a counting
+    // sort), so a move does work in proportion to the band, not to the image.
+    if (pr_.band_lo.empty()) {
+      for (size_t p = 0; p < n; ++p) {
+        if (pr_.valid[p]) valid_pixels_.push_back(static_cast<int>(p));
+      }
+    } else {
+      label_start_.assign(pr_.num_labels + 1, 0);
+      for (size_t p = 0; p < n; ++p) {
+        if (!pr_.valid[p]) continue;
+        for (int k = pr_.band_lo[p]; k <= pr_.band_hi[p]; ++k) ++label_start_[k + 1];
+      }
+      for (int k = 0; k < pr_.num_labels; ++k) label_start_[k + 1] += label_start_[k];
+      label_pixels_.resize(label_start_[pr_.num_labels]);
+      std::vector<int> fill(label_start_.begin(), label_start_.end() - 1);
+      for (size_t p = 0; p < n; ++p) {
+        if (!pr_.valid[p]) continue;
+        for (int k = pr_.band_lo[p]; k <= pr_.band_hi[p]; ++k) label_pixels_[fill[k]++] = static_cast<int>(p);
       }
     }
+    if (options_.label_skip_margin) {
+      best_cost_.assign(n, std::numeric_limits<float>::infinity());
+      if (pr_.band_lo.empty()) {
+        for (int k = 0; k < pr_.num_labels; ++k) {
+          for (size_t p = 0; p < n; ++p) best_cost_[p] = std::min(best_cost_[p], pr_.Cost(k, p));
+        }
+      } else {
+        for (size_t p = 0; p < n; ++p) {
+          if (!pr_.valid[p]) continue;
+          for (int k = pr_.band_lo[p]; k <= pr_.band_hi[p]; ++k) {
+            best_cost_[p] = std::min(best_cost_[p], pr_.Cost(k, p));
+          }
+        }
+      }
+    }
+  }
+
+  // Pixels whose band holds alpha (all valid pixels without a band).
+  std::pair<const int*, size_t> PixelsOf(int alpha) const {
+    if (pr_.band_lo.empty()) return {valid_pixels_.data(), valid_pixels_.size()};
+    return {label_pixels_.data() + label_start_[alpha],
+            static_cast<size_t>(label_start_[alpha + 1] - label_start_[alpha])};
   }
 
   const std::vector<int>& labels() const { return labels_; }
@@ -190,7 +227,6 @@ class Expansion {
   // Runs the expansion move for label alpha; returns the (negative) energy change
   // when the move was accepted, else 0.
   double Move(int alpha) {
-    const size_t n = pr_.size();
     const int w = pr_.width;
     const float margin =
         options_.label_skip_margin ? static_cast<float>(*options_.label_skip_margin) : 0.0f;
@@ -201,10 +237,11 @@ class Expansion {
     //    bounds every possible gain on its edges (triangle inequality), so it keeps
     //    its label in every optimal move. That last rule is exact.
     active_.clear();
-    for (size_t p = 0; p < n; ++p) {
-      if (!pr_.valid[p]) continue;
+    const auto [pixels, num_pixels] = PixelsOf(alpha);
+    for (size_t i = 0; i < num_pixels; ++i) {
+      const size_t p = static_cast<size_t>(pixels[i]);
       const int k = labels_[p];
-      if (k == alpha || !pr_.InBand(p, alpha)) continue;
+      if (k == alpha) continue;
       const float c_alpha = pr_.Cost(alpha, p);
       if (options_.label_skip_margin && c_alpha > best_cost_[p] + margin &&
           !NearNeighbourLabel(p, alpha)) {
@@ -322,6 +359,9 @@ class Expansion {
   std::vector<double> unary_;
   std::vector<int> active_;
   std::vector<int> changed_;
+  std::vector<int> valid_pixels_;  // without a band
+  std::vector<int> label_start_;   // with a band: label k's pixels are
+  std::vector<int> label_pixels_;  // label_pixels_[label_start_[k] .. label_start_[k + 1])
   int moves_solved_ = 0;
 };
 
@@ -390,12 +430,26 @@ cv::Mat WinnerTakeAll(const CostVolume& cost, const cv::Mat& valid_mask, const L
   const size_t n = pr.size();
   std::vector<float> best(n, std::numeric_limits<float>::infinity());
   std::vector<int> label(n, kInvalidLabel);
-  for (int k = 0; k < pr.num_labels; ++k) {
-    const float* slice = cost.data() + k * n;
+  if (pr.band_lo.empty()) {
+    for (int k = 0; k < pr.num_labels; ++k) {
+      const float* slice = cost.data() + k * n;
+      for (size_t p = 0; p < n; ++p) {
+        if (pr.valid[p] && slice[p] < best[p]) {
+          best[p] = slice[p];
+          label[p] = k;
+        }
+      }
+    }
+  } else {
+    // Only the band's labels are read.
     for (size_t p = 0; p < n; ++p) {
-      if (pr.valid[p] && slice[p] < best[p] && pr.InBand(p, k)) {
-        best[p] = slice[p];
-        label[p] = k;
+      if (!pr.valid[p]) continue;
+      for (int k = pr.band_lo[p]; k <= pr.band_hi[p]; ++k) {
+        const float c = pr.Cost(k, p);
+        if (c < best[p]) {
+          best[p] = c;
+          label[p] = k;
+        }
       }
     }
   }

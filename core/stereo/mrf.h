@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/stereo/cost_volume.h"
+#include "core/stereo/label_band.h"
 
 namespace hair4d {
 
@@ -49,15 +50,6 @@ struct MrfOptions {
   void Validate() const;
 };
 
-// Per-pixel inclusive label range [lo, hi] (CV_32S or CV_16S, height × width), e.g.
-// the temporal prediction k̂ ± Δ. Empty maps mean the full range. The initial
-// labelling is clamped into the band.
-struct LabelBand {
-  cv::Mat lo;
-  cv::Mat hi;
-  bool empty() const { return lo.empty(); }
-};
-
 // Smoothness weights w_pq in [0, 1] (CV_32F, height × width): `right` for the edge
 // (x, y)–(x+1, y), `down` for (x, y)–(x, y+1). Empty maps mean w = 1 everywhere.
 struct EdgeWeights {
@@ -69,7 +61,8 @@ struct EdgeWeights {
 struct MrfTerms {
   cv::Mat valid_mask;  // CV_8U, non-zero = in the MRF; empty = every pixel
   EdgeWeights weights;
-  LabelBand band;
+  LabelBand band;  // e.g. the temporal prediction k̂ ± Δ; the initial labelling is clamped
+                   // into it, and each move only visits the pixels whose band holds α
   cv::Mat initial_labels;  // CV_32S warm start; empty = winner-take-all
 };
 

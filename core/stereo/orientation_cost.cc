@@ -109,7 +109,8 @@ double CameraRoll(const Camera& reference, const Camera& other, double depth_m) 
 MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
                                     const std::vector<OrientationPyramid>& pyramids,
                                     int reference, const DepthLabels& labels,
-                                    const OrientationCostOptions& options) {
+                                    const OrientationCostOptions& options,
+                                    const LabelBand& band) {
   options.Validate();
   const int num_cameras = static_cast<int>(cameras.size());
   if (pyramids.size() != cameras.size()) {
@@ -184,8 +185,18 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
     }
   }
 
+  cv::Mat band_lo, band_hi;  // CV_32S, or empty for the full range
+  if (!band.empty()) {
+    if (band.lo.size() != cv::Size(width, height) || band.hi.size() != cv::Size(width, height)) {
+      throw MismatchError("label band", "lo and hi must be " + std::to_string(width) + "x" +
+                                            std::to_string(height));
+    }
+    band.lo.convertTo(band_lo, CV_32S);
+    band.hi.convertTo(band_hi, CV_32S);
+  }
+
   MatchingCost result;
-  result.volume = CostVolume(width, height, labels.count, 0.0f);
+  result.volume = CostVolume(width, height, labels.count, band.empty() ? 0.0f : truncation);
   result.valid = ref_pyramid.levels[0].mask.clone();
   const cv::Mat& ref_mask = result.valid;
   const cv::Mat& ref_theta = ref_pyramid.levels[0].theta;
@@ -213,6 +224,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
     std::vector<float> px(width), py(width), inside(width), sum(width);
     std::vector<float> ref_values(static_cast<size_t>(num_levels) * 2 * width);
     std::vector<float> costs(num_views), weights(num_views);
+    // Band of each row pixel i, and the pixels i whose band holds the label in work.
+    std::vector<int> lo(width, 0), hi(width, labels.count - 1), sel(width);
     for (int y = t; y < height; y += num_threads) {
       const uchar* mask_row = ref_mask.ptr<uchar>(y);
       const float* theta_row = ref_theta.ptr<float>(y);
@@ -221,6 +234,17 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
         if (mask_row[x]) columns[count++] = x;
       }
       if (count == 0) continue;
+      int row_lo = 0, row_hi = labels.count - 1;
+      if (!band_lo.empty()) {
+        row_lo = labels.count;
+        row_hi = -1;
+        for (int i = 0; i < count; ++i) {
+          lo[i] = std::max(0, band_lo.at<int>(y, columns[i]));
+          hi[i] = std::min(labels.count - 1, band_hi.at<int>(y, columns[i]));
+          row_lo = std::min(row_lo, lo[i]);
+          row_hi = std::max(row_hi, hi[i]);
+        }
+      }
       for (int i = 0; i < count; ++i) {
         const int x = columns[i];
         for (int l = 0; l < num_levels; ++l) {
@@ -249,7 +273,12 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
           pair_weight[at] = axis_weight[v] * transversal;
         }
       }
-      for (int k = 0; k < labels.count; ++k) {
+      for (int k = row_lo; k <= row_hi; ++k) {
+        int num_sel = 0;
+        for (int i = 0; i < count; ++i) {
+          if (band_lo.empty() || (k >= lo[i] && k <= hi[i])) sel[num_sel++] = i;
+        }
+        if (num_sel == 0) continue;
         const float u = inverse_depth[k];
         for (int v = 0; v < num_views; ++v) {
           const SweepView& view = views[v];
@@ -261,7 +290,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
           const float* dy = &dir_y[static_cast<size_t>(v) * width];
           const float* dz = &dir_z[static_cast<size_t>(v) * width];
           // Projection (vectorised): normalised coordinates, then pixels.
-          for (int i = 0; i < count; ++i) {
+          for (int j = 0; j < num_sel; ++j) {
+            const int i = sel[j];
             const float hz = oz + dz[i];
             const float inv = hz > 1e-6f ? 1.0f / hz : 0.0f;
             inside[i] = hz > 1e-6f ? 1.0f : 0.0f;
@@ -269,7 +299,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
             py[i] = (oy + dy[i]) * inv;
           }
           if (view.has_distortion) {
-            for (int i = 0; i < count; ++i) {
+            for (int j = 0; j < num_sel; ++j) {
+              const int i = sel[j];
               double dpx, dpy;
               if (!view.Project(px[i], py[i], 1.0, &dpx, &dpy)) continue;
               px[i] = static_cast<float>((dpx - cam.cx) / cam.fx);
@@ -279,7 +310,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
           const float fx = static_cast<float>(cam.fx), fy = static_cast<float>(cam.fy);
           const float cx = static_cast<float>(cam.cx), cy = static_cast<float>(cam.cy);
           const float x_max = cam.width - 0.5f, y_max = cam.height - 0.5f;
-          for (int i = 0; i < count; ++i) {
+          for (int j = 0; j < num_sel; ++j) {
+            const int i = sel[j];
             px[i] = fx * px[i] + cx;
             py[i] = fy * py[i] + cy;
             const bool in_image = px[i] >= -0.5f && py[i] >= -0.5f && px[i] < x_max && py[i] < y_max;
@@ -287,7 +319,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
             sum[i] = 0.0f;
           }
           const cv::Mat& view_mask = pyramids[adjacent[v]].levels[0].mask;
-          for (int i = 0; i < count; ++i) {
+          for (int j = 0; j < num_sel; ++j) {
+            const int i = sel[j];
             if (inside[i] == 0.0f) continue;
             if (!view_mask.at<uchar>(NearestPixel(py[i]), NearestPixel(px[i]))) inside[i] = 0.0f;
           }
@@ -306,7 +339,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
             const float* rre = &ref_values[(2 * l) * width];
             const float* rim = &ref_values[(2 * l + 1) * width];
             const float lambda = level_weight[l];
-            for (int i = 0; i < count; ++i) {
+            for (int j = 0; j < num_sel; ++j) {
+              const int i = sel[j];
               if (inside[i] == 0.0f) continue;  // costs the truncation anyway
               const float sx = std::clamp(px[i] * scale, 0.0f, max_x);
               const float sy = std::clamp(py[i] * scale, 0.0f, max_y);
@@ -327,11 +361,15 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
             }
           }
           float* out = &view_cost[static_cast<size_t>(v) * width];
-          for (int i = 0; i < count; ++i) out[i] = inside[i] != 0.0f ? sum[i] : truncation;
+          for (int j = 0; j < num_sel; ++j) {
+            const int i = sel[j];
+            out[i] = inside[i] != 0.0f ? sum[i] : truncation;
+          }
         }
         // Best views per pixel.
         float* cost_row = cost_data + k * slice + static_cast<size_t>(y) * width;
-        for (int i = 0; i < count; ++i) {
+        for (int j = 0; j < num_sel; ++j) {
+          const int i = sel[j];
           for (int v = 0; v < num_views; ++v) {
             costs[v] = view_cost[static_cast<size_t>(v) * width + i];
             weights[v] = pair_weight[static_cast<size_t>(v) * width + i];

@@ -37,6 +37,7 @@
 #include "core/orientation/orientation_field.h"
 #include "core/stereo/cost_volume.h"
 #include "core/stereo/depth_labels.h"
+#include "core/stereo/label_band.h"
 
 namespace hair4d {
 
@@ -72,10 +73,13 @@ struct OrientationCostOptions {
 // orientation pyramid of `cameras[i]` (level 0 at the camera's resolution).
 // Throws MismatchError on mismatched counts, sizes or indices, or when a
 // pyramid has fewer levels than options.level_weights.
+// With a non-empty `band` only the labels inside each pixel's band are computed
+// (the work scales with the band); every other entry of the volume is T_d.
 MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
                                     const std::vector<OrientationPyramid>& pyramids,
                                     int reference, const DepthLabels& labels,
-                                    const OrientationCostOptions& options);
+                                    const OrientationCostOptions& options,
+                                    const LabelBand& band = LabelBand());
 
 // ψ_rj in radians, in (−π/2, π/2] (see above), evaluated around the point of
 // the reference principal ray at depth_m. Orientations θ_j ≈ θ_r + ψ_rj.

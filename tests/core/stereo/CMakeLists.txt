@@ -4,3 +4,5 @@ hair4d_add_test(NAME stereo_label_range_test SRCS label_range_test.cc DEPS hair4
 hair4d_add_test(NAME stereo_orientation_cost_test SRCS orientation_cost_test.cc DEPS hair4d_stereo)
 hair4d_add_test(NAME stereo_ncc_cost_test SRCS ncc_cost_test.cc DEPS hair4d_stereo)
 hair4d_add_test(NAME stereo_aggregation_test SRCS aggregation_test.cc DEPS hair4d_stereo)
+hair4d_add_test(NAME stereo_label_band_test SRCS label_band_test.cc DEPS hair4d_stereo)
+hair4d_add_test(NAME stereo_frame_stereo_propagation_test SRCS frame_stereo_propagation_test.cc DEPS hair4d_stereo)

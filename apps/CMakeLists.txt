@@ -10,3 +10,7 @@ target_link_libraries(hair4d PRIVATE hair4d_synth)
 # hair4d calibrate (core/calib)
 target_sources(hair4d PRIVATE calibrate_command.cc)
 target_link_libraries(hair4d PRIVATE hair4d_calib)
+
+# hair4d masks (core/masks)
+target_sources(hair4d PRIVATE masks_command.cc)
+target_link_libraries(hair4d PRIVATE hair4d_masks)

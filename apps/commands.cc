@@ -2,6 +2,7 @@
 
 #include "apps/calibrate_command.h"
 #include "apps/eval_command.h"
+#include "apps/masks_command.h"
 #include "apps/reconstruct_command.h"
 #include "apps/synth_command.h"
 #include "apps/track_command.h"
@@ -11,6 +12,7 @@ namespace hair4d::apps {
 void AddAllCommands(CLI::App& root, CommandRun* run) {
   AddSynthCommand(root, run);
   AddCalibrateCommand(root, run);
+  AddMasksCommand(root, run);
   AddReconstructCommand(root, run);
   AddTrackCommand(root, run);
   AddRunCommand(root, run);

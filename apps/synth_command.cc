@@ -24,6 +24,8 @@ struct SynthArgs {
   double noise = 0.0;
   bool motion_blur = false;
   std::string video;
+  bool plates = false;
+  bool no_masks = false;
   bool quiet = false;
 };
 
@@ -57,6 +59,8 @@ int RunSynth(const SynthArgs& args) {
   options.render.noise_sigma = args.noise;
   options.motion_blur = args.motion_blur;
   options.video = ParseVideo(args.video);
+  options.background_plates = args.plates;
+  options.masks_in_groundtruth = args.no_masks;
   options.Validate();
 
   Progress progress("synth", options.frames, args.quiet);
@@ -109,6 +113,12 @@ void AddSynthCommand(CLI::App& root, CommandRun* run) {
                   "Write colour as OUT/<cam>.mp4 (mp4v) or .avi (MJPG) instead of PNG folders; "
                   "masks and ground truth stay files")
       ->check(CLI::IsMember({"mp4", "avi"}));
+  app->add_flag("--plates", args->plates,
+                "Also write OUT/plates/<cam>.png: the empty scene without head and hair (a clean "
+                "background plate, for `hair4d masks`)");
+  app->add_flag("--no-masks", args->no_masks,
+                "Write the true hair masks to OUT/groundtruth/masks/ instead of OUT/masks/, so the "
+                "capture has no masks, like a lab's");
   app->add_flag("--quiet", args->quiet, "No progress output on stderr");
   app->footer(
       "Writes OUT/rig.json, OUT/<cam>/<frame>.png, OUT/masks/<cam>/<frame>.png (255 = hair),\n"

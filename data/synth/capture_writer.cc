@@ -24,6 +24,7 @@ using nlohmann::json;
 namespace {
 
 constexpr int kSceneFormatVersion = 1;
+constexpr uint32_t kPlateSeedSalt = 0x5a17e5u;  // plates get noise of their own
 
 template <typename T>
 std::string Str(const T& v) {
@@ -70,6 +71,11 @@ struct FramePaths {
   }
 };
 
+// Where the hair masks of the capture go.
+fs::path MaskFolder(const SynthCaptureOptions& o) {
+  return o.masks_in_groundtruth ? o.out_dir / "groundtruth" / "masks" : o.out_dir / "masks";
+}
+
 FramePaths PathsOf(const SynthCaptureOptions& o, const Rig& rig, int frame) {
   FramePaths p;
   const fs::path& out = o.out_dir;
@@ -78,7 +84,7 @@ FramePaths PathsOf(const SynthCaptureOptions& o, const Rig& rig, int frame) {
   for (const Camera& cam : rig.cameras) {
     if (o.video == VideoFormat::kNone) p.color.push_back(out / cam.name / png);
     if (o.rig == RigPreset::kCheckerboard) continue;
-    p.mask.push_back(out / "masks" / cam.name / png);
+    p.mask.push_back(MaskFolder(o) / cam.name / png);
     p.depth.push_back(out / "groundtruth" / "depth" / cam.name / exr);
     p.orientation.push_back(out / "groundtruth" / "orientation" / cam.name / exr);
   }
@@ -331,6 +337,9 @@ std::string SceneJson(const SynthCaptureOptions& o) {
                  {"motion_blur_subframes", o.motion_blur ? o.motion_blur_subframes : 1},
                  {"shutter_fraction", o.motion_blur ? o.shutter_fraction : 0.0}};
   j["video"] = o.video == VideoFormat::kNone ? "none" : VideoExtension(o.video).substr(1);
+  // Keys only when set, so captures made before these options still resume.
+  if (o.background_plates && o.rig != RigPreset::kCheckerboard) j["background_plates"] = "plates/<cam>.png";
+  if (o.masks_in_groundtruth && o.rig != RigPreset::kCheckerboard) j["masks"] = "groundtruth/masks";
   return j.dump(2) + "\n";
 }
 
@@ -373,7 +382,7 @@ SynthCaptureSummary WriteSynthCapture(const SynthCaptureOptions& o, const SynthP
   for (const Camera& cam : rig.cameras) {
     if (o.video == VideoFormat::kNone) EnsureWritableDirectory(o.out_dir / cam.name);
     if (o.rig == RigPreset::kCheckerboard) continue;
-    EnsureWritableDirectory(o.out_dir / "masks" / cam.name);
+    EnsureWritableDirectory(MaskFolder(o) / cam.name);
     EnsureWritableDirectory(o.out_dir / "groundtruth" / "depth" / cam.name);
     EnsureWritableDirectory(o.out_dir / "groundtruth" / "orientation" / cam.name);
   }
@@ -421,6 +430,15 @@ SynthCaptureSummary WriteSynthCapture(const SynthCaptureOptions& o, const SynthP
     return summary;
   }
 
+  if (o.background_plates) {
+    EnsureWritableDirectory(o.out_dir / "plates");
+    ForEachCamera(cams, o.render.threads, [&](int c) {
+      const fs::path plate = o.out_dir / "plates" / (rig.cameras[c].name + ".png");
+      if (!Exists(plate))
+        WriteImage(plate, RenderBackgroundPlate(rig.cameras[c], o.render,
+                                                MixSeed(seed ^ kPlateSeedSalt, static_cast<uint32_t>(c))));
+    });
+  }
   const HairModel model = GenerateHair(o.hair);
   StrandSimulator simulator(model, o.motion, o.dynamics, rig.frame_rate_hz);
   for (int f = 0; f < o.frames; ++f) {

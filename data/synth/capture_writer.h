@@ -19,6 +19,12 @@
 //        point in every frame); field data frame, time_s
 //   <out>/groundtruth/scene.json            seed, presets, strand count, head
 //        ellipsoid, motion and dynamics parameters, image size, mask rule
+//   <out>/plates/<cam>.png                  with background_plates: the background
+//                                           plate, the scene without head and hair
+//                                           (RenderBackgroundPlate), for `hair4d masks`
+//   with masks_in_groundtruth, the hair masks go to <out>/groundtruth/masks/<cam>/
+//   instead of <out>/masks/<cam>/, so the capture looks like a lab's (no masks) and
+//   estimated masks can be scored against them
 //   checkerboard rig instead: colour streams and
 //   <out>/groundtruth/board/<frame:06d>.json  board pose, corners in world and per
 //        camera in pixels (see WriteSynthCapture)
@@ -60,6 +66,8 @@ struct SynthCaptureOptions {
   int motion_blur_subframes = 5;   // odd, [3, 15]; spread over the shutter
   double shutter_fraction = 0.4;   // open shutter as a share of the frame interval, (0, 1]
   VideoFormat video = VideoFormat::kNone;
+  bool background_plates = false;    // also write plates/<cam>.png (not with the checkerboard rig)
+  bool masks_in_groundtruth = false; // hair masks to groundtruth/masks/ instead of masks/
 
   void Validate() const;  // OptionsError naming the field, the value and the rule
 };

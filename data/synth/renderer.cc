@@ -706,6 +706,11 @@ std::vector<RenderedView> RenderHairViews(const Rig& rig, const HairModel& model
   return views;
 }
 
+cv::Mat RenderBackgroundPlate(const Camera& cam, const RenderOptions& options, uint32_t noise_seed) {
+  options.Validate();
+  return EncodeColor(BackgroundImage(cam), cam.width, cam.height, options.noise_sigma, noise_seed);
+}
+
 cv::Mat RenderBoardView(const Camera& cam, const Checkerboard& board,
                         const std::vector<Eigen::Isometry3d>& world_from_board,
                         const RenderOptions& options, uint32_t noise_seed) {

@@ -111,6 +111,12 @@ std::vector<RenderedView> RenderHairViews(const Rig& rig, const HairModel& model
                                           const std::vector<const PreparedFrame*>& subframes,
                                           const RenderOptions& options, uint32_t seed, int frame);
 
+// Background plate of `camera`: the scene without head and hair (what a lab
+// films with the empty rig before the subject sits down), exactly the backdrop
+// that RenderHairView composites behind the subject, with sensor noise from
+// `noise_seed`. CV_8UC3 BGR.
+cv::Mat RenderBackgroundPlate(const Camera& camera, const RenderOptions& options, uint32_t noise_seed);
+
 // Checkerboard scene: the board (world_from_board per subframe, averaged for
 // motion blur) in front of the background, lit by the key light. CV_8UC3 BGR.
 cv::Mat RenderBoardView(const Camera& camera, const Checkerboard& board,

@@ -222,6 +222,11 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
         dir_y(dir_x.size()), dir_z(dir_x.size()), pair_weight(dir_x.size()),
         view_cost(dir_x.size());
     std::vector<float> px(width), py(width), inside(width), sum(width);
+    // Plane Jacobian: per view v the reference tangent in camera v, [v * width + i];
+    // per pixel e^{2iθ_r}; per (k, v) the rotation ρ of each pixel.
+    std::vector<float> tan_x(options.plane_jacobian ? dir_x.size() : 0), tan_y(tan_x.size()),
+        tan_z(tan_x.size());
+    std::vector<float> ref_c2(width), ref_s2(width), rot_re(width), rot_im(width);
     std::vector<float> ref_values(static_cast<size_t>(num_levels) * 2 * width);
     std::vector<float> costs(num_views), weights(num_views);
     // Band of each row pixel i, and the pixels i whose band holds the label in work.
@@ -271,6 +276,16 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
             transversal = static_cast<float>(options.epipolar_eta + sin2);
           }
           pair_weight[at] = axis_weight[v] * transversal;
+          if (options.plane_jacobian) {
+            const double theta = theta_row[x];
+            const Eigen::Vector3d tangent = views[v].rotation *
+                Eigen::Vector3d(std::cos(theta) / ref.fx, std::sin(theta) / ref.fy, 0.0);
+            tan_x[at] = static_cast<float>(tangent.x());
+            tan_y[at] = static_cast<float>(tangent.y());
+            tan_z[at] = static_cast<float>(tangent.z());
+            ref_c2[i] = static_cast<float>(std::cos(2 * theta));
+            ref_s2[i] = static_cast<float>(std::sin(2 * theta));
+          }
         }
       }
       for (int k = row_lo; k <= row_hi; ++k) {
@@ -293,6 +308,26 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
           for (int j = 0; j < num_sel; ++j) {
             const int i = sel[j];
             const float hz = oz + dz[i];
+            if (options.plane_jacobian) {
+              // Image direction in v of the tangent at (hx, hy, hz) / z, then
+              // ρ = e^{2iθ_r} · conj(e^{2iθ'_v}).
+              const size_t at = static_cast<size_t>(v) * width + i;
+              const float hx = ox + dx[i], hy = oy + dy[i];
+              const float jx = static_cast<float>(cam.fx) * (tan_x[at] * hz - hx * tan_z[at]);
+              const float jy = static_cast<float>(cam.fy) * (tan_y[at] * hz - hy * tan_z[at]);
+              const float n2 = jx * jx + jy * jy;
+              if (n2 > 0.0f) {
+                const float c2 = (jx * jx - jy * jy) / n2, s2 = 2.0f * jx * jy / n2;
+                rot_re[i] = ref_c2[i] * c2 + ref_s2[i] * s2;
+                rot_im[i] = ref_s2[i] * c2 - ref_c2[i] * s2;
+              } else {
+                rot_re[i] = rho_re[v];
+                rot_im[i] = rho_im[v];
+              }
+            } else {
+              rot_re[i] = rho_re[v];
+              rot_im[i] = rho_im[v];
+            }
             const float inv = hz > 1e-6f ? 1.0f / hz : 0.0f;
             inside[i] = hz > 1e-6f ? 1.0f : 0.0f;
             px[i] = (ox + dx[i]) * inv;
@@ -355,8 +390,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
               const float bottom_im = p10[1] + ax * (p10[step_x + 1] - p10[1]);
               const float re = top_re + ay * (bottom_re - top_re);
               const float im = top_im + ay * (bottom_im - top_im);
-              const float dre = rre[i] - (rho_re[v] * re - rho_im[v] * im);
-              const float dim = rim[i] - (rho_re[v] * im + rho_im[v] * re);
+              const float dre = rre[i] - (rot_re[i] * re - rot_im[i] * im);
+              const float dim = rim[i] - (rot_re[i] * im + rot_im[i] * re);
               sum[i] += lambda * std::min(std::sqrt(dre * dre + dim * dim), truncation);
             }
           }

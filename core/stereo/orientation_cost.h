@@ -18,7 +18,14 @@
 // principal ray at the middle label's depth, projected into view j, and the
 // two measured rotations are averaged in doubled angle (CameraRoll). It is
 // exact for a pure rotation about the optical axes and a first-order
-// correction otherwise; the per-(p,k) homography Jacobian is not used.
+// correction otherwise.
+//
+// With plane_jacobian (the default) ρ is per (p, k, j) instead: the strand is
+// taken to lie in the reference's fronto-parallel plane at z_k, its 3D tangent
+// is R_rᵀ(cos θ_r/f_x, sin θ_r/f_y, 0) (θ_r the level-0 reference orientation),
+// and the Jacobian of the projection into j at X(p, k) maps it to the predicted
+// orientation θ'_j; ρ = e^{−2i(θ'_j − θ_r)}. Lens distortion is ignored in that
+// Jacobian (not in the sample positions).
 //
 // Pair weight w_rj(p) = exp(−α_rj²/2σ²) · (η + sin²(θ_r(p) − φ_epi,j(p))): α_rj
 // the angle between the optical axes, θ_r the level-0 reference orientation
@@ -61,6 +68,9 @@ struct OrientationCostOptions {
   double epipolar_eta = 1.0;
   bool epipolar_weighting = true;            // false: transversality factor 1 (ablation)
   bool roll_compensation = true;             // false: ρ_rj = 1 (ablation)
+  // true: ρ per (p, k, j) from the Jacobian of the homography of the fronto-parallel
+  // plane at z_k (see above), overriding roll_compensation; false: one roll per pair.
+  bool plane_jacobian = true;
   int views_kept = 2;                        // best adjacent views per (p, k); [1, 16], capped at
                                              // the number of adjacent views
   int num_threads = 2;                       // worker threads over rows; [1, 64]

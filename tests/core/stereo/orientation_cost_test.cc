@@ -104,6 +104,7 @@ TEST(OrientationCost, RollCompensationKeepsMinimumWhenCameraTurnsAboutItsAxis) {
   OrientationCostOptions options;
   options.adjacent_views = {1, 2};  // the rolled view must count
   options.views_kept = 2;
+  options.plane_jacobian = false;  // one roll per pair
   const MatchingCost a = ComputeOrientationCost(upright.cameras, upright.pyramids, 0,
                                                 upright.labels, options);
   const MatchingCost b = ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0,
@@ -117,6 +118,93 @@ TEST(OrientationCost, RollCompensationKeepsMinimumWhenCameraTurnsAboutItsAxis) {
   const MatchingCost c = ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0,
                                                 rolled.labels, options);
   EXPECT_LT(ShareAtLabel(c.volume, c.valid, kTrueLabel, kLabelTolerance), share_rolled - 0.2);
+  // The per-(p, k) plane Jacobian compensates the roll as well.
+  options.plane_jacobian = true;
+  const MatchingCost d = ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0,
+                                                rolled.labels, options);
+  EXPECT_NEAR(ShareAtLabel(d.volume, d.valid, kTrueLabel, kLabelTolerance), share_rolled, 0.1);
+}
+
+// One-level orientation field of `camera` seeing the plane z = depth_m (world =
+// reference frame) covered by strands with the 3D tangent (cos φ, sin φ, 0),
+// φ = 0.3 + 3·X_x: the exact projected orientation per pixel, confidence 1.
+OrientationPyramid AnalyticPlanePyramid(const Camera& camera, double depth_m) {
+  OrientationField f;
+  f.re.create(camera.height, camera.width, CV_32F);
+  f.im.create(camera.height, camera.width, CV_32F);
+  f.theta.create(camera.height, camera.width, CV_32F);
+  f.confidence = cv::Mat(camera.height, camera.width, CV_32F, cv::Scalar(1));
+  f.mask = cv::Mat(camera.height, camera.width, CV_8U, cv::Scalar(255));
+  const Eigen::Vector3d centre = camera.Center();
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) {
+      const Eigen::Vector3d ray = camera.BackProject(Eigen::Vector2d(x, y), 1.0) - centre;
+      const Eigen::Vector3d point = centre + ray * ((depth_m - centre.z()) / ray.z());
+      const double phi = 0.3 + 3.0 * point.x();
+      const Eigen::Vector3d tangent(std::cos(phi), std::sin(phi), 0);
+      const Eigen::Vector2d d = *camera.Project(point + 1e-5 * tangent) -
+                                *camera.Project(point - 1e-5 * tangent);
+      double theta = std::atan2(d.y(), d.x());
+      if (theta < 0) theta += M_PI;
+      f.theta.at<float>(y, x) = static_cast<float>(theta);
+      f.re.at<float>(y, x) = static_cast<float>(std::cos(2 * theta));
+      f.im.at<float>(y, x) = static_cast<float>(std::sin(2 * theta));
+    }
+  }
+  OrientationPyramid pyramid;
+  pyramid.levels.push_back(f);
+  return pyramid;
+}
+
+TEST(OrientationCost, PlaneJacobianMatchesStrandsUnderStrongPerspective) {
+  // Reference and one strongly convergent view (~45°) of a fronto-parallel strand
+  // plane: one roll per pair cannot follow the perspective change of the projected
+  // orientations across the image, the per-(p, k) plane Jacobian can.
+  constexpr double kDepth_m = 0.6;
+  constexpr double kMaxMeanCostJacobian = 0.02;  // bilinear sampling of a smooth field
+  constexpr double kMinMeanCostRoll = 0.1;       // measured 0.26 (Jacobian: 6e-5)
+  const Eigen::Vector3d target(0, 0, kDepth_m);
+  const Eigen::Vector3d up(0, -1, 0);
+  const std::vector<Camera> cameras = {
+      LookAtCamera("ref", kWidth, kHeight, kFocal_px, Eigen::Vector3d::Zero(), target, up),
+      LookAtCamera("side", kWidth, kHeight, kFocal_px, Eigen::Vector3d(0.5, -0.25, 0.1), target,
+                   up)};
+  const std::vector<OrientationPyramid> pyramids = {AnalyticPlanePyramid(cameras[0], kDepth_m),
+                                                    AnalyticPlanePyramid(cameras[1], kDepth_m)};
+  DepthLabels labels;  // label 20 (the middle one in inverse depth) at the plane
+  labels.depth_max_m = 0.8;
+  labels.count = 41;
+  labels.depth_min_m = 1.0 / (2.0 / kDepth_m - 1.0 / labels.depth_max_m);
+  const int true_label = 20;
+  ASSERT_NEAR(labels.Depth(true_label), kDepth_m, 1e-9);
+  OrientationCostOptions options;
+  options.level_weights = {1};
+  options.epipolar_weighting = false;
+  auto mean_cost_at_truth = [&](bool plane_jacobian) {
+    options.plane_jacobian = plane_jacobian;
+    const MatchingCost cost = ComputeOrientationCost(cameras, pyramids, 0, labels, options);
+    double sum = 0;
+    int count = 0;
+    for (int y = 0; y < kHeight; ++y) {
+      for (int x = 0; x < kWidth; ++x) {
+        const auto in_side = cameras[1].Project(cameras[0].BackProject(Eigen::Vector2d(x, y), kDepth_m));
+        if (!in_side || in_side->x() < 1 || in_side->y() < 1 || in_side->x() > kWidth - 2 ||
+            in_side->y() > kHeight - 2) {
+          continue;
+        }
+        sum += cost.volume.at(true_label, y, x);
+        ++count;
+      }
+    }
+    EXPECT_GT(count, kWidth * kHeight / 4);
+    return sum / std::max(count, 1);
+  };
+  const double jacobian = mean_cost_at_truth(true);
+  const double roll = mean_cost_at_truth(false);
+  std::cout << "mean cost at the true depth: plane Jacobian " << jacobian << ", roll " << roll
+            << "\n";
+  EXPECT_LT(jacobian, kMaxMeanCostJacobian);
+  EXPECT_GT(roll, kMinMeanCostRoll);
 }
 
 TEST(CameraRoll, TurningAboutTheOpticalAxisAddsTheAngle) {

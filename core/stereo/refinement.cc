@@ -41,6 +41,10 @@ void RefinementOptions::Validate() const {
     throw OptionsError("RefinementOptions.max_label_jump",
                        std::to_string(max_label_jump) + " must be >= 0");
   }
+  if (margin_exclusion_labels < 1) {
+    throw OptionsError("RefinementOptions.margin_exclusion_labels",
+                       std::to_string(margin_exclusion_labels) + " must be >= 1");
+  }
 }
 
 void CleanupOptions::Validate() const {
@@ -50,6 +54,10 @@ void CleanupOptions::Validate() const {
   if (!(min_curvature >= 0.0)) {
     throw OptionsError("CleanupOptions.min_curvature",
                        std::to_string(min_curvature) + " must be >= 0");
+  }
+  if (min_margin && !std::isfinite(*min_margin)) {
+    throw OptionsError("CleanupOptions.min_margin", std::to_string(*min_margin) +
+                                                        " must be finite");
   }
   if (!(full_confidence_curvature > 0.0)) {
     throw OptionsError("CleanupOptions.full_confidence_curvature",
@@ -89,6 +97,8 @@ RefinedLabels RefineLabels(const RefinementOptions& options, const CostVolume& c
   cv::Mat data(height, width, CV_32F, cv::Scalar(kNaN));  // k + δ
   out.curvature = cv::Mat::zeros(height, width, CV_32F);
   out.cost = cv::Mat(height, width, CV_32F, cv::Scalar(kNaN));
+  out.margin = cv::Mat(height, width, CV_32F, cv::Scalar(kNaN));
+  const int exclusion = options.margin_exclusion_labels;
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       if (!valid_mask.empty() && !valid_mask.at<uint8_t>(y, x)) continue;
@@ -114,6 +124,11 @@ RefinedLabels RefineLabels(const RefinementOptions& options, const CostVolume& c
       data.at<float>(y, x) = static_cast<float>(k) + delta;
       out.curvature.at<float>(y, x) = curvature;
       out.cost.at<float>(y, x) = c0;
+      float runner_up = std::numeric_limits<float>::infinity();
+      for (int j = 0; j < num_labels; ++j) {
+        if (std::abs(j - k) > exclusion) runner_up = std::min(runner_up, cost.at(j, y, x));
+      }
+      out.margin.at<float>(y, x) = runner_up - c0;
     }
   }
 
@@ -165,6 +180,7 @@ DepthMap MakeDepthMap(const CleanupOptions& options, const RefinedLabels& refine
   CheckSize(refined.labels, "refined.labels", CV_32F, width, height);
   CheckSize(refined.curvature, "refined.curvature", CV_32F, width, height);
   CheckSize(refined.cost, "refined.cost", CV_32F, width, height);
+  CheckSize(refined.margin, "refined.margin", CV_32F, width, height);
   if (camera.width != width || camera.height != height) {
     throw MismatchError("camera " + camera.name,
                         "size " + std::to_string(camera.width) + "x" +
@@ -183,6 +199,10 @@ DepthMap MakeDepthMap(const CleanupOptions& options, const RefinedLabels& refine
         label = kNaN;
       } else if (refined.curvature.at<float>(y, x) < options.min_curvature) {
         ++s.dropped_curvature;
+        label = kNaN;
+      } else if (options.min_margin && !refined.margin.empty() &&
+                 !(refined.margin.at<float>(y, x) >= *options.min_margin)) {
+        ++s.dropped_margin;
         label = kNaN;
       }
     }

@@ -11,7 +11,9 @@
 //    where q runs over valid neighbours whose integer label is within τ of k_p.
 // 3. Fractional labels become depth through DepthLabels::Depth; pixels whose cost
 //    is high, whose curvature is tiny, or that sit in tiny connected components are
-//    dropped. CheckCrossView drops pixels that another view's depth map contradicts.
+//    dropped, and so are those whose cost minimum is not distinct: another label more
+//    than a few labels away costs less than min_margin more (a margin, or ratio, test
+//    as in Hirschmüller & Scharstein's confidence measures). CheckCrossView drops pixels that another view's depth map contradicts.
 //
 // Conventions: label maps are CV_32S (integer) or CV_32F (fractional, NaN invalid);
 // depth is z along the optical axis in metres, NaN invalid; pixel (x, y) is the
@@ -36,6 +38,9 @@ struct RefinementOptions {
   double smoothing_weight = 0.2;
   // τ: neighbours whose integer labels differ by more are not blended, labels; >= 0.
   int max_label_jump = 4;
+  // Labels on each side of k_p left out of the runner-up cost of RefinedLabels::margin,
+  // labels; >= 1.
+  int margin_exclusion_labels = 4;
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;
@@ -45,6 +50,10 @@ struct RefinedLabels {
   cv::Mat labels;     // CV_32F fractional labels after blending, NaN outside the mask
   cv::Mat curvature;  // CV_32F parabola curvature a >= 0 (0 at range ends, non-minima)
   cv::Mat cost;       // CV_32F cost C(p, k_p) at the integer label
+  // CV_32F distinctiveness min_{|k − k_p| > exclusion} C(p, k) − C(p, k_p), cost units
+  // (negative where the MRF chose a label that is not the pixel's own best; +inf when no
+  // label lies outside the exclusion), NaN outside the mask.
+  cv::Mat margin;
 };
 
 // Parabola fit and blending. `labels` CV_32S from SolveMrf (kInvalidLabel pixels
@@ -59,6 +68,10 @@ struct CleanupOptions {
   std::optional<double> max_cost = 0.8;
   // Drop pixels whose curvature is below this, cost units per label²; >= 0.
   double min_curvature = 1e-3;
+  // Drop pixels whose RefinedLabels::margin is below this (a second, distant depth fits
+  // about as well: layer ambiguity), cost units; nullopt = keep all (and an empty margin
+  // map is not checked).
+  std::optional<double> min_margin;
   // Curvature at which confidence reaches 1 (confidence = min(1, a / this)); > 0.
   double full_confidence_curvature = 0.5;
   // Drop 4-connected components smaller than this, pixels; >= 1 (1 keeps all).
@@ -74,6 +87,7 @@ struct CleanupSummary {
   int input_px = 0;            // pixels with a refined label
   int dropped_cost = 0;        // cost above max_cost
   int dropped_curvature = 0;   // curvature below min_curvature
+  int dropped_margin = 0;      // margin below min_margin
   int dropped_component = 0;   // in a component below min_component_px
   int valid_px = 0;            // pixels left with a depth
 };

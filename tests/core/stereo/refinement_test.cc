@@ -170,6 +170,36 @@ TEST(Refinement, DropsHighCostAndFlatCurvatureAndConvertsDepth) {
   EXPECT_FLOAT_EQ(d.confidence.at<float>(5, 3), 0.5f);  // 0.25 / 0.5
 }
 
+TEST(Refinement, MarginIsRunnerUpCostBeyondExclusionAndDropsAmbiguousPixels) {
+  // Quadratic cost around label 10 everywhere; pixel (1, 1) also has a second,
+  // distant minimum at label 25 only 0.01 above its best.
+  constexpr int kLabels = 32;
+  constexpr float kCurvature = 0.02f;
+  QuadraticProblem q = Quadratic(cv::Mat(4, 4, CV_32F, cv::Scalar(10.0f)), kLabels, kCurvature);
+  q.cost.at(25, 1, 1) = 0.01f;
+  RefinementOptions options;
+  options.margin_exclusion_labels = 4;
+  const RefinedLabels r = RefineLabels(options, q.cost, q.labels, cv::Mat(), EdgeWeights{});
+  // Runner-up of a plain pixel: label 10 ± 5, cost 0.02 · 25 = 0.5.
+  EXPECT_NEAR(r.margin.at<float>(0, 0), kCurvature * 25, 1e-6);
+  EXPECT_NEAR(r.margin.at<float>(1, 1), 0.01, 1e-6);
+
+  CleanupOptions cleanup;
+  cleanup.min_component_px = 1;
+  cleanup.min_margin = 0.1;
+  CleanupSummary summary;
+  const DepthMap d =
+      MakeDepthMap(cleanup, r, DepthLabels{0.5, 1.5, kLabels}, TestCamera(4, 4), &summary);
+  EXPECT_EQ(summary.dropped_margin, 1);
+  EXPECT_TRUE(std::isnan(d.depth_m.at<float>(1, 1)));
+  EXPECT_EQ(summary.valid_px, 15);
+  // Without the threshold nothing is dropped for its margin.
+  cleanup.min_margin.reset();
+  MakeDepthMap(cleanup, r, DepthLabels{0.5, 1.5, kLabels}, TestCamera(4, 4), &summary);
+  EXPECT_EQ(summary.dropped_margin, 0);
+  EXPECT_EQ(summary.valid_px, 16);
+}
+
 // Depth map of the plane n·X = n·X0 seen by `camera` (every pixel hits it).
 DepthMap PlaneDepth(const Camera& camera, const Eigen::Vector3d& n, const Eigen::Vector3d& x0) {
   DepthMap d;
@@ -221,12 +251,21 @@ TEST(Refinement, OptionsValidationNamesFieldValueAndRule) {
   r.max_label_jump = -2;
   EXPECT_NE(Message([&] { r.Validate(); }).find("RefinementOptions.max_label_jump: -2"),
             std::string::npos);
+  r = RefinementOptions();
+  r.margin_exclusion_labels = 0;
+  EXPECT_NE(Message([&] { r.Validate(); })
+                .find("RefinementOptions.margin_exclusion_labels: 0 must be >= 1"),
+            std::string::npos);
   CleanupOptions c;
   c.max_cost = 0.0;
   EXPECT_NE(Message([&] { c.Validate(); }).find("CleanupOptions.max_cost: 0"), std::string::npos);
   c = CleanupOptions();
   c.min_curvature = -1.0;
   EXPECT_NE(Message([&] { c.Validate(); }).find("CleanupOptions.min_curvature: -1"),
+            std::string::npos);
+  c = CleanupOptions();
+  c.min_margin = std::numeric_limits<double>::infinity();
+  EXPECT_NE(Message([&] { c.Validate(); }).find("CleanupOptions.min_margin: inf must be finite"),
             std::string::npos);
   c = CleanupOptions();
   c.full_confidence_curvature = 0.0;

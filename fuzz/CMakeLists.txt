@@ -2,8 +2,9 @@
 # - HAIR4D_FUZZ=ON (clang, scripts/fuzz.sh): libFuzzer executables <name>_fuzzer;
 #   the whole build is instrumented with -fsanitize=fuzzer-no-link,address,undefined.
 # - Otherwise: <name>_replay, the same entry point with a plain main() that replays
-#   the committed seed corpus fuzz/corpus/<name>/, registered as the ctest
-#   fuzz_<name>_corpus, so the targets build and pass in every normal build.
+#   the committed seed corpus fuzz/corpus/<name>/ (and fuzz/regressions/<name>/),
+#   registered as the ctest fuzz_<name>_corpus, so the targets build and pass in
+#   every normal build.
 
 add_library(hair4d_fuzz_support STATIC fuzz_support.cc)
 target_include_directories(hair4d_fuzz_support PUBLIC ${PROJECT_SOURCE_DIR})
@@ -18,8 +19,13 @@ function(hair4d_add_fuzz_target)
   elseif(HAIR4D_BUILD_TESTS)
     add_executable(${ARG_NAME}_replay ${ARG_SRCS} replay_main.cc)
     target_link_libraries(${ARG_NAME}_replay PRIVATE ${ARG_DEPS} hair4d_fuzz_support)
-    add_test(NAME fuzz_${ARG_NAME}_corpus
-             COMMAND ${ARG_NAME}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${ARG_NAME})
+    # fuzz/regressions/<name>/: inputs of bugs found by fuzzing, too large to seed
+    # the fuzzer with (they would raise libFuzzer's input size limit).
+    set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${ARG_NAME})
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${ARG_NAME})
+      list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${ARG_NAME})
+    endif()
+    add_test(NAME fuzz_${ARG_NAME}_corpus COMMAND ${ARG_NAME}_replay ${inputs})
   endif()
 endfunction()
 

@@ -1,5 +1,6 @@
 #include "core/io/rig_json.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -19,7 +20,23 @@ std::string CameraSubject(const std::string& source, const std::string& camera) 
   return source + ": camera '" + camera + "'";
 }
 
+// Nesting depth of arrays and objects, counting at most `limit` levels (so the
+// recursion stays shallow whatever the input).
+int NestingDepth(const json& value, int limit) {
+  if (limit == 0 || !value.is_structured()) return 0;
+  int deepest = 0;
+  for (const json& child : value) deepest = std::max(deepest, NestingDepth(child, limit - 1));
+  return deepest + 1;
+}
+
+// A short excerpt of `value` for messages. dump() recurses once per nesting
+// level, so a deeply nested value (found by fuzz/rig_json_fuzzer.cc: 100,000
+// nested arrays overflow the stack) is shown as "[...]" or "{...}".
 std::string Describe(const json& value) {
+  constexpr int kMaxDumpedDepth = 8;
+  if (NestingDepth(value, kMaxDumpedDepth + 1) > kMaxDumpedDepth) {
+    return value.is_array() ? "[...]" : "{...}";
+  }
   std::string s = value.dump();
   if (s.size() > 40) s = s.substr(0, 37) + "...";
   return s;

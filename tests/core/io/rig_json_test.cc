@@ -271,6 +271,22 @@ TEST(RigJson, WrongArrayLengths) {
   EXPECT_EQ(ParseJsonError(j), Cam0("field 't' must be an array of 3 numbers (got 0.5)"));
 }
 
+// Found by fuzz/rig_json_fuzzer.cc: the message excerpt used to dump() the
+// value, recursing once per level until the stack overflowed.
+TEST(RigJson, DeeplyNestedFieldIsAnErrorNotAStackOverflow) {
+  constexpr int kDepth = 200000;
+  std::string text = SampleJson().dump();
+  const std::string k = "\"K\":";
+  const size_t at = text.find(k);
+  ASSERT_NE(at, std::string::npos);
+  const size_t end = text.find(']', at);
+  text.replace(at + k.size(), end + 1 - (at + k.size()),
+               std::string(kDepth, '[') + std::string(kDepth, ']'));
+  EXPECT_EQ(ParseError(text), Cam0("field 'K' must be an array of 4 numbers (got [...])"));
+  EXPECT_EQ(ParseError(text.replace(at + k.size(), 2 * kDepth, "[[[1]]]")),
+            Cam0("field 'K' must be an array of 4 numbers (got [[[1]]])"));
+}
+
 TEST(RigJson, ValidateRigInMemoryUsesSameRules) {
   Rig rig = SampleRig();
   rig.cameras[2].t.x() = std::numeric_limits<double>::infinity();

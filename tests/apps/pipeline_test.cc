@@ -237,6 +237,10 @@ TEST_F(Pipeline, ResumingWithOtherOptionsIsRefusedAndKeepsTheOutputs) {
   ExpectError(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --lambda 0.3 --capture " +
                                 capture_.string() + " --out " + out.string())),
               "different options");
+  // Label propagation is an option of the run too.
+  ExpectError(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --no-propagation --capture " +
+                                capture_.string() + " --out " + out.string())),
+              "different options");
   EXPECT_EQ(Snapshot(out), before);
 }
 
@@ -321,6 +325,15 @@ TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRu
   // Frame 0 was finished before the kill and is not redone.
   EXPECT_EQ(r.output.find("4 reconstructed now"), std::string::npos) << r.output;
   EXPECT_TRUE(before.count("depth/cam0/000000.exr"));
+  // Frames after the first were propagated from the previous depth map on disk.
+  EXPECT_TRUE(run["options"]["propagation"].get<bool>());
+  EXPECT_FALSE(run["frames"]["0"]["views"]["cam0"]["propagated"].get<bool>());
+  for (int f = 1; f < kFrames; ++f) {
+    const auto& view = run["frames"][std::to_string(f)]["views"]["cam0"];
+    EXPECT_TRUE(view["propagated"].get<bool>()) << f;
+    EXPECT_GT(view["predicted_pixels"].get<int>(), 0) << f;
+    EXPECT_LT(view["label_work_share"].get<double>(), 1.0) << f;
+  }
 
   // Same outputs as the uninterrupted run.
   for (int f = 0; f < kFrames; ++f) {

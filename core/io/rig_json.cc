@@ -30,8 +30,8 @@ int NestingDepth(const json& value, int limit) {
 }
 
 // A short excerpt of `value` for messages. dump() recurses once per nesting
-// level, so a deeply nested value (found by fuzz/rig_json_fuzzer.cc: 100,000
-// nested arrays overflow the stack) is shown as "[...]" or "{...}".
+// level, so a deeply nested value (100,000 nested arrays overflowed the stack;
+// found with the rig.json fuzz target, docs/FUZZING.md) is shown as "[...]" or "{...}".
 std::string Describe(const json& value) {
   constexpr int kMaxDumpedDepth = 8;
   if (NestingDepth(value, kMaxDumpedDepth + 1) > kMaxDumpedDepth) {

@@ -271,8 +271,8 @@ TEST(RigJson, WrongArrayLengths) {
   EXPECT_EQ(ParseJsonError(j), Cam0("field 't' must be an array of 3 numbers (got 0.5)"));
 }
 
-// Found by fuzz/rig_json_fuzzer.cc: the message excerpt used to dump() the
-// value, recursing once per level until the stack overflowed.
+// Found with the rig.json fuzz target (docs/FUZZING.md): the message excerpt
+// used to dump() the value, recursing once per level until the stack overflowed.
 TEST(RigJson, DeeplyNestedFieldIsAnErrorNotAStackOverflow) {
   constexpr int kDepth = 200000;
   std::string text = SampleJson().dump();

@@ -86,8 +86,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (int f = 0; f < reader.frame_count(); ++f) {
       try {
         const hair4d::FrameSet set = reader.Read(f);
-        if (set.images.size() != reader.rig().cameras.size() || set.images[0].cols != camera.width ||
-            set.images[0].rows != camera.height || set.images[0].type() != CV_8UC3) {
+        if (set.images.size() != reader.rig().cameras.size() ||
+            set.images[0].cols != camera.width || set.images[0].rows != camera.height ||
+            set.images[0].type() != CV_8UC3) {
           hair4d::fuzz::Fail("Read returned a frame of the wrong size or type");
         }
       } catch (const hair4d::Error&) {

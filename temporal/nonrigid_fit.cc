@@ -2,6 +2,9 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -34,6 +37,9 @@ void NonRigidFitOptions::Validate() const {
   }
   if (max_solver_iterations < 1 || max_solver_iterations > 200) {
     fail("max_solver_iterations", std::to_string(max_solver_iterations), "must be in [1, 200]");
+  }
+  if (fit_vertex_stride < 1 || fit_vertex_stride > 16) {
+    fail("fit_vertex_stride", std::to_string(fit_vertex_stride), "must be in [1, 16]");
   }
   if (!(max_distance_m > 0)) fail("max_distance_m", std::to_string(max_distance_m), "must be > 0");
   if (!(max_normal_angle_deg > 0 && max_normal_angle_deg <= 180)) {
@@ -136,12 +142,34 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
                               const std::vector<std::array<int, 3>>& triangles,
                               const SurfaceSamples& target, const NonRigidFitOptions& options) {
   options.Validate();
+  if (vertices.empty() || target.points.empty()) {
+    NonRigidFitResult result;
+    result.vertices = vertices;
+    result.base_vertices = vertices;
+    result.vertex_residual_m.assign(vertices.size(), std::numeric_limits<double>::quiet_NaN());
+    result.summary.unmatched_share = vertices.empty() ? 0.0 : 1.0;
+    return result;
+  }
+  const DeformationGraph graph(vertices, options.graph);
+  return FitGraph(graph, triangles, target, options, graph.IdentityParameters());
+}
+
+NonRigidFitResult FitGraph(const DeformationGraph& graph,
+                           const std::vector<std::array<int, 3>>& triangles,
+                           const SurfaceSamples& target, const NonRigidFitOptions& options,
+                           std::vector<NodeParameters> initial) {
+  options.Validate();
+  assert(static_cast<int>(initial.size()) == graph.num_nodes());
   const auto start = std::chrono::steady_clock::now();
+  const std::vector<Eigen::Vector3d>& vertices = graph.rest_vertices();
+  std::vector<NodeParameters> params = std::move(initial);
   NonRigidFitResult result;
-  result.vertices = vertices;
-  result.base_vertices = vertices;
+  result.summary.num_nodes = graph.num_nodes();
   result.vertex_residual_m.assign(vertices.size(), std::numeric_limits<double>::quiet_NaN());
   if (vertices.empty() || target.points.empty()) {
+    result.vertices = graph.DeformAll(params);
+    result.base_vertices = result.vertices;
+    result.parameters = std::move(params);
     result.summary.unmatched_share = vertices.empty() ? 0.0 : 1.0;
     return result;
   }
@@ -149,10 +177,6 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
   target_points.reserve(target.points.size());
   for (const auto& p : target.points) target_points.push_back(p.cast<float>());
   const NearestNeighbors3d index(target_points);
-
-  const DeformationGraph graph(vertices, options.graph);
-  std::vector<NodeParameters> params = graph.IdentityParameters();
-  result.summary.num_nodes = graph.num_nodes();
 
   for (size_t stage = 0; stage < options.rigid_weights.size(); ++stage) {
     for (int iteration = 0; iteration < options.icp_iterations; ++iteration) {
@@ -163,7 +187,8 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
 
       ceres::Problem problem;
       for (auto& p : params) problem.AddParameterBlock(p.data(), 12);
-      for (const Correspondence& c : correspondences) {
+      for (size_t ci = 0; ci < correspondences.size(); ci += options.fit_vertex_stride) {
+        const Correspondence& c = correspondences[ci];
         internal::FitResidual residual;
         residual.rest = vertices[c.vertex];
         residual.point = target.points[c.target];
@@ -209,6 +234,7 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
 
   result.vertices = graph.DeformAll(params);
   result.base_vertices = result.vertices;
+  result.parameters = params;
   const std::vector<Eigen::Vector3d> normals = VertexNormals(result.vertices, triangles);
   const auto correspondences =
       FindCorrespondences(result.vertices, normals, target, index, options);
@@ -235,6 +261,56 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
   result.summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+void RigidAlignOptions::Validate() const {
+  if (iterations < 1 || iterations > 200) {
+    throw OptionsError("RigidAlignOptions.iterations", std::to_string(iterations) + " must be in [1, 200]");
+  }
+  if (!(max_distance_m > 0)) {
+    throw OptionsError("RigidAlignOptions.max_distance_m", std::to_string(max_distance_m) + " must be > 0");
+  }
+  if (!(trim_share > 0 && trim_share <= 1)) {
+    throw OptionsError("RigidAlignOptions.trim_share", std::to_string(trim_share) + " must be in (0, 1]");
+  }
+}
+
+Eigen::Isometry3d RigidAlign(const std::vector<Eigen::Vector3d>& vertices,
+                             const SurfaceSamples& target, const RigidAlignOptions& options) {
+  options.Validate();
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  if (vertices.empty() || target.points.empty()) return motion;
+  std::vector<Eigen::Vector3f> target_points;
+  target_points.reserve(target.points.size());
+  for (const auto& p : target.points) target_points.push_back(p.cast<float>());
+  const NearestNeighbors3d index(target_points);
+  std::vector<Eigen::Vector3f> queries(vertices.size());
+  for (int iteration = 0; iteration < options.iterations; ++iteration) {
+    for (size_t v = 0; v < vertices.size(); ++v) queries[v] = (motion * vertices[v]).cast<float>();
+    const auto nearest = index.Nearest(queries);
+    std::vector<std::pair<float, int>> pairs;
+    for (size_t v = 0; v < vertices.size(); ++v) {
+      if (nearest[v].index >= 0 && nearest[v].distance_m <= options.max_distance_m) {
+        pairs.emplace_back(nearest[v].distance_m, static_cast<int>(v));
+      }
+    }
+    if (pairs.size() < 3) break;
+    const size_t keep = std::max<size_t>(3, static_cast<size_t>(options.trim_share * pairs.size()));
+    std::nth_element(pairs.begin(), pairs.begin() + (keep - 1), pairs.end());
+    Eigen::Matrix3Xd from(3, keep), to(3, keep);
+    for (size_t i = 0; i < keep; ++i) {
+      const int v = pairs[i].second;
+      from.col(i) = motion * vertices[v];
+      to.col(i) = target.points[nearest[v].index];
+    }
+    const Eigen::Isometry3d step(Eigen::umeyama(from, to, false));
+    motion = step * motion;
+    if (step.translation().norm() < 1e-7 &&
+        Eigen::AngleAxisd(step.rotation()).angle() < 1e-6) {
+      break;
+    }
+  }
+  return motion;
 }
 
 }  // namespace hair4d

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <vector>
 
@@ -33,7 +34,12 @@ struct NonRigidFitOptions {
   double point_weight = 0.1;   // point-to-point weight per vertex; >= 0
   double plane_weight = 1.0;   // point-to-plane weight per vertex; >= 0
   int icp_iterations = 1;      // correspondence updates per stage; [1, 50]
-  int max_solver_iterations = 10;  // Ceres iterations per correspondence set; [1, 200]
+  int max_solver_iterations = 5;   // Ceres iterations per correspondence set; [1, 200]
+  // Every n-th matched vertex (in vertex order) becomes a residual of the graph
+  // solve; the detail step and the residuals still use every vertex. A graph
+  // node carries ~100 vertices at 2 mm edges and 1 cm spacing, so 2-4 keeps it
+  // well determined and cuts the solve (J^T J) by that factor; [1, 16].
+  int fit_vertex_stride = 2;
   double max_distance_m = 0.01;    // reject pairs farther apart, metres; > 0
   double max_normal_angle_deg = 60.0;  // reject pairs whose normals differ more; (0, 180]
   bool detail_step = true;             // per-vertex step along the normal at the end
@@ -53,6 +59,7 @@ struct NonRigidFitSummary {
 };
 
 struct NonRigidFitResult {
+  std::vector<NodeParameters> parameters;      // the graph's node parameters after the fit
   std::vector<Eigen::Vector3d> vertices;       // graph deformation plus the detail step
   std::vector<Eigen::Vector3d> base_vertices;  // graph deformation only (smooth)
   // Point-to-plane distance of each vertex to its correspondence after the fit,
@@ -69,6 +76,31 @@ std::vector<Eigen::Vector3d> VertexNormals(const std::vector<Eigen::Vector3d>& v
 NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
                               const std::vector<std::array<int, 3>>& triangles,
                               const SurfaceSamples& target, const NonRigidFitOptions& options);
+
+// Fits the rest vertices of `graph` (a mesh with `triangles`) to `target`,
+// starting from node parameters `initial` (one per node; e.g. a
+// constant-velocity extrapolation of the previous frames'). The graph and its
+// vertex weights are reused, so a tracker builds them once per template, and
+// the stiffness terms hold the template's own shape, not the last frame's.
+NonRigidFitResult FitGraph(const DeformationGraph& graph,
+                           const std::vector<std::array<int, 3>>& triangles,
+                           const SurfaceSamples& target, const NonRigidFitOptions& options,
+                           std::vector<NodeParameters> initial);
+
+struct RigidAlignOptions {
+  int iterations = 20;            // ICP iterations; [1, 200]
+  double max_distance_m = 0.05;   // ignore pairs farther apart, metres; > 0
+  double trim_share = 0.8;        // keep this share of the closest pairs per iteration; (0, 1]
+  // Throws OptionsError naming the field, value and rule.
+  void Validate() const;
+};
+
+// Rigid point-to-point ICP (Besl and McKay 1992, trimmed; Kabsch/Umeyama step):
+// the motion that brings `vertices` onto `target`. Identity when nothing pairs.
+// Used to re-register a template at a key-frame after a jump too large for the
+// non-rigid fit's correspondence radius.
+Eigen::Isometry3d RigidAlign(const std::vector<Eigen::Vector3d>& vertices,
+                             const SurfaceSamples& target, const RigidAlignOptions& options);
 
 // Ceres cost functors, exposed for the gradient check in tests.
 namespace internal {

@@ -21,7 +21,7 @@ void SequenceTrackerOptions::Validate() const {
     fail("keyframe_max_unmatched", keyframe_max_unmatched, "must be in (0, 1]");
   }
   if (!(keyframe_max_edge_stretch > 1)) fail("keyframe_max_edge_stretch", keyframe_max_edge_stretch, "must be > 1");
-  if (!(id_transfer_distance_m > 0)) fail("id_transfer_distance_m", id_transfer_distance_m, "must be > 0");
+  reregister_align.Validate();
 }
 
 SequenceTracker::SequenceTracker(const SequenceTrackerOptions& options) : options_(options) {
@@ -51,38 +51,24 @@ std::vector<Eigen::Vector3f> ToFloat(const std::vector<Eigen::Vector3d>& points)
 
 }  // namespace
 
+void SequenceTracker::SetRest(const std::vector<Eigen::Vector3d>& rest) {
+  template_.vertices = rest;
+  template_edges_m_ = EdgeLengths(template_.vertices, template_.triangles);
+  graph_ = std::make_unique<DeformationGraph>(template_.vertices, options_.fit.graph);
+  params_ = graph_->IdentityParameters();
+  previous_params_.clear();
+  previous_ = rest;
+}
+
 TrackedFrame SequenceTracker::StartTemplate(int frame,
                                             const std::vector<Eigen::Vector3d>& surface_vertices,
-                                            const std::vector<std::array<int, 3>>& surface_triangles,
-                                            const std::string& reason) {
+                                            const std::vector<std::array<int, 3>>& surface_triangles) {
   TemplateMesh fresh = BuildTemplate(surface_vertices, surface_triangles, options_.template_options);
   if (fresh.vertices.empty()) return TrackedFrame{};
-
-  // Carry ids over from the vertices tracked so far (one-to-one, nearest first).
-  std::vector<int> ids(fresh.vertices.size(), -1);
-  if (!previous_.empty()) {
-    const NearestNeighbors3d old_index(ToFloat(previous_));
-    const auto nearest = old_index.Nearest(ToFloat(fresh.vertices));
-    std::vector<int> order(fresh.vertices.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    std::sort(order.begin(), order.end(),
-              [&](int a, int b) { return nearest[a].distance_m < nearest[b].distance_m; });
-    std::vector<char> taken(previous_.size(), 0);
-    for (int i : order) {
-      const auto& n = nearest[i];
-      if (n.index < 0 || n.distance_m > options_.id_transfer_distance_m || taken[n.index]) continue;
-      taken[n.index] = 1;
-      ids[i] = template_.vertex_ids[n.index];
-    }
-  }
-  for (int& id : ids) {
-    if (id < 0) id = next_id_++;
-  }
-  fresh.vertex_ids = ids;
   template_ = std::move(fresh);
-  template_edges_m_ = EdgeLengths(template_.vertices, template_.triangles);
+  SetRest(template_.vertices);
   ++key_frames_;
-  ++segment_;
+  segment_ = 0;
 
   TrackedFrame out;
   out.frame = frame;
@@ -91,10 +77,54 @@ TrackedFrame SequenceTracker::StartTemplate(int frame,
   out.vertices = template_.vertices;
   out.vertex_residual_m.assign(out.vertices.size(), 0.0);
   out.key_frame = true;
+  out.key_frame_reason = "first frame";
+  out.segment = segment_;
+  return out;
+}
+
+namespace {
+
+int MatchedCount(const std::vector<Eigen::Vector3d>& vertices, const NearestNeighbors3d& index,
+                 double max_distance_m) {
+  int n = 0;
+  for (const auto& nn : index.Nearest(ToFloat(vertices))) {
+    if (nn.index >= 0 && nn.distance_m <= max_distance_m) ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target,
+                                         const std::string& reason) {
+  // Start from the last good pose; take the rigid alignment only where it
+  // brings more vertices within the fit's correspondence radius (a jump), so a
+  // key-frame for a slowly growing residual does not slide the template.
+  std::vector<Eigen::Vector3d> start = previous_;
+  const Eigen::Isometry3d motion = RigidAlign(start, target, options_.reregister_align);
+  std::vector<Eigen::Vector3d> moved(start.size());
+  for (size_t i = 0; i < start.size(); ++i) moved[i] = motion * start[i];
+  {
+    const NearestNeighbors3d index(ToFloat(target.points));
+    if (MatchedCount(moved, index, options_.fit.max_distance_m) >
+        MatchedCount(start, index, options_.fit.max_distance_m)) {
+      start = std::move(moved);
+    }
+  }
+  const NonRigidFitResult fit = FitNonRigid(start, template_.triangles, target, options_.fit);
+  SetRest(fit.base_vertices);
+  ++key_frames_;
+
+  TrackedFrame out;
+  out.frame = frame;
+  out.vertices = fit.vertices;
+  out.triangles = template_.triangles;
+  out.vertex_ids = template_.vertex_ids;
+  out.vertex_residual_m = fit.vertex_residual_m;
+  out.key_frame = true;
   out.key_frame_reason = reason;
   out.segment = segment_;
-  previous_ = out.vertices;
-  before_previous_.clear();
+  out.fit = fit.summary;
   return out;
 }
 
@@ -102,14 +132,14 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
                                     const std::vector<std::array<int, 3>>& surface_triangles,
                                     const SurfaceSamples& target) {
   if (surface_triangles.empty() || target.points.empty()) return TrackedFrame{};
-  if (template_.vertices.empty()) {
-    return StartTemplate(frame, surface_vertices, surface_triangles, "first frame");
+  if (template_.vertices.empty()) return StartTemplate(frame, surface_vertices, surface_triangles);
+  std::vector<NodeParameters> initial = params_;
+  if (options_.constant_velocity && previous_params_.size() == params_.size()) {
+    for (size_t j = 0; j < initial.size(); ++j) {
+      for (int k = 0; k < 12; ++k) initial[j][k] += params_[j][k] - previous_params_[j][k];
+    }
   }
-  std::vector<Eigen::Vector3d> start = previous_;
-  if (options_.constant_velocity && before_previous_.size() == previous_.size()) {
-    for (size_t i = 0; i < start.size(); ++i) start[i] += previous_[i] - before_previous_[i];
-  }
-  const NonRigidFitResult fit = FitNonRigid(start, template_.triangles, target, options_.fit);
+  NonRigidFitResult fit = FitGraph(*graph_, template_.triangles, target, options_.fit, std::move(initial));
   // Quality and the state use the smooth graph deformation: the per-vertex
   // detail step is output only, so its noise does not accumulate over frames.
   const double stretch =
@@ -123,12 +153,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
   } else if (stretch > options_.keyframe_max_edge_stretch) {
     reason = "edge stretch " + std::to_string(stretch);
   }
-  if (!reason.empty()) {
-    previous_ = fit.base_vertices;  // ids carry over from where the template got to
-    TrackedFrame out = StartTemplate(frame, surface_vertices, surface_triangles, reason);
-    out.fit = fit.summary;
-    return out;
-  }
+  if (!reason.empty()) return ReRegister(frame, target, reason);
 
   TrackedFrame out;
   out.frame = frame;
@@ -139,14 +164,15 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
   out.segment = segment_;
   out.fit = fit.summary;
   out.edge_stretch_p95 = stretch;
-  before_previous_ = previous_;
+  previous_params_ = std::move(params_);
+  params_ = std::move(fit.parameters);
   previous_ = fit.base_vertices;
   return out;
 }
 
 namespace {
 constexpr uint32_t kTrackerStateMagic = 0x48345452;  // "RT4H"
-constexpr uint32_t kTrackerStateVersion = 1;
+constexpr uint32_t kTrackerStateVersion = 2;
 }  // namespace
 
 namespace internal {
@@ -188,10 +214,9 @@ std::string SequenceTracker::SaveState() const {
   w.PutVector(template_.vertices);
   w.PutVector(template_.triangles);
   w.PutVector(template_.vertex_ids);
-  w.PutVector(template_edges_m_);
+  w.PutVector(params_);
+  w.PutVector(previous_params_);
   w.PutVector(previous_);
-  w.PutVector(before_previous_);
-  w.Put<int32_t>(next_id_);
   w.Put<int32_t>(key_frames_);
   w.Put<int32_t>(segment_);
   return w.bytes();
@@ -204,12 +229,23 @@ void SequenceTracker::LoadState(const std::string& bytes, const std::string& sou
   template_.vertices = r.GetPoints();
   template_.triangles = r.GetVector<std::array<int, 3>>();
   template_.vertex_ids = r.GetVector<int>();
-  template_edges_m_ = r.GetVector<double>();
-  previous_ = r.GetPoints();
-  before_previous_ = r.GetPoints();
-  next_id_ = r.Get<int32_t>();
+  std::vector<NodeParameters> params = r.GetVector<NodeParameters>();
+  std::vector<NodeParameters> previous_params = r.GetVector<NodeParameters>();
+  std::vector<Eigen::Vector3d> previous = r.GetPoints();
   key_frames_ = r.Get<int32_t>();
   segment_ = r.Get<int32_t>();
+  graph_.reset();
+  if (!template_.vertices.empty()) {
+    SetRest(template_.vertices);  // the graph is a deterministic function of the rest shape
+    if (params.size() != params_.size() ||
+        (!previous_params.empty() && previous_params.size() != params_.size()) ||
+        previous.size() != template_.vertices.size()) {
+      throw FormatError(source, "tracking state does not match its template");
+    }
+  }
+  params_ = std::move(params);
+  previous_params_ = std::move(previous_params);
+  previous_ = std::move(previous);
 }
 
 }  // namespace hair4d

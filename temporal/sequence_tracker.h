@@ -1,19 +1,26 @@
 // Frame-to-frame tracking of one template through a sequence (ALGORITHM.md
-// §8.2–8.3). The first frame's surface becomes the template; every later frame
-// starts from a constant-velocity prediction of the previous two and is fitted
-// to the frame's depth samples (temporal/nonrigid_fit.h). Topology never
-// changes while the template lives, so vertex i is the same piece of hair.
+// §8.2–8.3). The first frame's surface becomes the template, and its
+// deformation graph is built once on it: every later frame starts from a
+// constant-velocity extrapolation of the node parameters of the previous two
+// frames and is fitted to the frame's depth samples (temporal/nonrigid_fit.h
+// FitGraph), so the stiffness terms hold the template's own shape rather than
+// the last frame's (no accumulation of per-frame stretch). Topology never
+// changes: every output frame has the template's vertices, triangles and ids,
+// so vertex i is the same piece of hair throughout the sequence.
 //
 // Drift control: when the fit residual, the share of vertices without a
-// correspondence, or the mesh quality (edge stretch against the template's own
-// edges) crosses its bound, the frame becomes a key-frame: a new template is
-// built from its surface and each new vertex takes the id of the nearest
-// tracked vertex within `id_transfer_distance_m` (one-to-one), new ids
-// otherwise. Key-frames are marked in the output. Metres; compute only.
+// correspondence, or the mesh quality (edge stretch against the template's
+// rest edges) crosses its bound, the frame becomes a key-frame. The template
+// is re-registered, not rebuilt: the last good pose is aligned rigidly to the
+// frame (trimmed ICP, kept only when it matches more vertices) and fitted with
+// a fresh graph, and that fit becomes the new rest shape (rest edges, graph).
+// Vertex count, triangles and ids are carried unchanged; key-frames are marked
+// in the output and the segment number stays the same. Metres; compute only.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,7 +35,7 @@ struct SequenceTrackerOptions {
   double keyframe_max_residual_m = 0.002;   // mean fit residual bound, metres; > 0
   double keyframe_max_unmatched = 0.35;     // share of unmatched vertices bound; (0, 1]
   double keyframe_max_edge_stretch = 2.0;   // p95 of edge length / template edge length; > 1
-  double id_transfer_distance_m = 0.003;    // id carry-over radius at a key-frame, metres; > 0
+  RigidAlignOptions reregister_align;       // rigid pre-alignment at a key-frame
   bool constant_velocity = true;            // predict from the last two frames
 
   // Throws OptionsError naming the field, value and rule.
@@ -41,8 +48,9 @@ struct TrackedFrame {
   std::vector<std::array<int, 3>> triangles;
   std::vector<int> vertex_ids;
   std::vector<double> vertex_residual_m;  // NaN where unmatched
-  bool key_frame = false;   // a template was (re)built at this frame
+  bool key_frame = false;   // the template was built (first frame) or re-registered here
   int segment = 0;          // number of the template: topology is constant within a segment
+                            // (one template per tracker, so 0 for every frame)
   std::string key_frame_reason;  // empty, "first frame", or the bound that was crossed
   NonRigidFitSummary fit;
   double edge_stretch_p95 = 1.0;
@@ -77,14 +85,17 @@ class SequenceTracker {
 
  private:
   TrackedFrame StartTemplate(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
-                             const std::vector<std::array<int, 3>>& surface_triangles,
-                             const std::string& reason);
+                             const std::vector<std::array<int, 3>>& surface_triangles);
+  TrackedFrame ReRegister(int frame, const SurfaceSamples& target, const std::string& reason);
+  // Makes `rest` the template's rest shape: rest edges, graph, identity parameters.
+  void SetRest(const std::vector<Eigen::Vector3d>& rest);
 
   SequenceTrackerOptions options_;
-  TemplateMesh template_;
+  TemplateMesh template_;                 // vertices = the current rest shape
   std::vector<double> template_edges_m_;  // rest edge lengths, EdgeLengths order
-  std::vector<Eigen::Vector3d> previous_, before_previous_;
-  int next_id_ = 0;
+  std::unique_ptr<DeformationGraph> graph_;  // built on template_.vertices
+  std::vector<NodeParameters> params_, previous_params_;  // last two frames' graph parameters
+  std::vector<Eigen::Vector3d> previous_;    // last frame's smooth (graph-only) vertices
   int key_frames_ = 0;
   int segment_ = -1;
 };

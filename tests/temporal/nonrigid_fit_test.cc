@@ -126,6 +126,48 @@ TEST(FitNonRigid, TracksASmoothBend) {
   EXPECT_EQ(fit.vertices.size(), patch.vertices.size());
 }
 
+TEST(FitGraph, ContinuesFromGivenParametersOnTheSameGraph) {
+  // Two steps of a growing bend on one graph built on the rest patch: the
+  // second fit starts from the first's parameters, as the tracker does.
+  constexpr double kMaxMedianError_m = 0.7e-3;
+  const Patch patch = MakePatch();
+  auto bend = [](double amount) {
+    return [amount](const Eigen::Vector3d& p) -> Eigen::Vector3d {
+      return {p.x(), p.y() + 0.001 * amount, p.z() + 0.003 * amount * (p.x() / 0.04) * (p.x() / 0.04)};
+    };
+  };
+  const NonRigidFitOptions options;
+  const DeformationGraph graph(patch.vertices, options.graph);
+  const NonRigidFitResult one =
+      FitGraph(graph, patch.triangles, DenseTarget(bend(1)), options, graph.IdentityParameters());
+  ASSERT_EQ(static_cast<int>(one.parameters.size()), graph.num_nodes());
+  const NonRigidFitResult two =
+      FitGraph(graph, patch.triangles, DenseTarget(bend(2)), options, one.parameters);
+  std::vector<Eigen::Vector3d> truth;
+  for (const auto& v : patch.vertices) truth.push_back(bend(2)(v));
+  EXPECT_LT(MedianInnerError(two.vertices, truth), kMaxMedianError_m)
+      << "from the rest patch " << MedianInnerError(patch.vertices, truth);
+  // The parameters returned reproduce the smooth vertices.
+  EXPECT_LT((graph.DeformAll(two.parameters)[500] - two.base_vertices[500]).norm(), 1e-12);
+}
+
+TEST(RigidAlign, RecoversATranslationBeyondTheFitRadius) {
+  // Point-to-point ICP slides slowly along a surface; its job is only to bring
+  // the template within the non-rigid fit's radius (1 cm), which refines it.
+  constexpr double kMaxError_m = 1e-3;
+  const Patch patch = MakePatch();
+  const Eigen::Vector3d shift(0.004, 0.002, 0.015);
+  const Eigen::Isometry3d motion =
+      RigidAlign(patch.vertices,
+                 DenseTarget([&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return p + shift; }),
+                 RigidAlignOptions{});
+  // Translation error plus the rotation error's effect 4 cm from the centre.
+  EXPECT_LT((motion.translation() - shift).norm() +
+                (motion.linear() - Eigen::Matrix3d::Identity()).norm() * 0.04,
+            kMaxError_m)
+      << motion.translation().transpose();
+}
+
 TEST(FitNonRigid, NoTargetLeavesTheTemplateAndReportsAllUnmatched) {
   const Patch patch = MakePatch();
   const NonRigidFitResult fit =
@@ -146,6 +188,22 @@ TEST(NonRigidFitOptions, ValidateNamesTheField) {
   options = NonRigidFitOptions{};
   options.smooth_weights = {1.0};
   EXPECT_THROW(options.Validate(), OptionsError);
+  options = NonRigidFitOptions{};
+  options.fit_vertex_stride = 0;
+  try {
+    options.Validate();
+    FAIL() << "expected OptionsError";
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("fit_vertex_stride"), std::string::npos) << e.what();
+  }
+  RigidAlignOptions align;
+  align.trim_share = 0;
+  try {
+    align.Validate();
+    FAIL() << "expected OptionsError";
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("trim_share"), std::string::npos) << e.what();
+  }
 }
 
 TEST(DeformationGraph, NodesAreSpacedAndWeightsSumToOne) {

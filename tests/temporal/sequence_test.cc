@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "core/util/error.h"
 #include "temporal/sequence_tracker.h"
 #include "temporal/trajectory_filter.h"
 
@@ -84,26 +85,64 @@ TEST(SequenceTracker, FollowsARigidMotionWithConstantTopologyAndLittleDrift) {
   EXPECT_EQ(tracker.key_frames(), 1);
 }
 
-TEST(SequenceTracker, AJumpStartsAKeyFrameAndIdsCarryOverWhereSurfacesMeet) {
+TEST(SequenceTracker, AJumpMakesAKeyFrameThatKeepsTopologyAndIdsAndReRegisters) {
+  constexpr double kMaxMedianError_m = 1e-3;
   SequenceTracker tracker{SequenceTrackerOptions{}};
   const Surface a = MovedSheet(Eigen::Isometry3d::Identity());
   const TrackedFrame t0 = tracker.Track(0, a.vertices, a.triangles, a.samples);
+  // 2.5 cm along the normal and 4 mm sideways: beyond the fit's 1 cm
+  // correspondence radius, so every vertex is unmatched.
+  const Eigen::Vector3d jump(0.004, 0, 0.025);
   Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
-  far.translate(Eigen::Vector3d(0.03, 0, 0));  // half the sheet width: cannot be tracked
+  far.translate(jump);
   const Surface b = MovedSheet(far);
   const TrackedFrame t1 = tracker.Track(1, b.vertices, b.triangles, b.samples);
   EXPECT_TRUE(t1.key_frame);
-  EXPECT_FALSE(t1.key_frame_reason.empty());
-  EXPECT_EQ(t1.segment, t0.segment + 1);
-  // Some ids are carried over (the sheets overlap), others are new.
-  int carried = 0, fresh = 0;
-  const int max_old_id = *std::max_element(t0.vertex_ids.begin(), t0.vertex_ids.end());
-  for (int id : t1.vertex_ids) (id <= max_old_id ? carried : fresh)++;
-  EXPECT_GT(carried, 0);
-  EXPECT_GT(fresh, 0);
-  std::vector<int> sorted = t1.vertex_ids;
-  std::sort(sorted.begin(), sorted.end());
-  EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "ids must be unique";
+  EXPECT_NE(t1.key_frame_reason.find("unmatched"), std::string::npos) << t1.key_frame_reason;
+  EXPECT_EQ(t1.segment, t0.segment);
+  EXPECT_EQ(t1.vertices.size(), t0.vertices.size());
+  EXPECT_EQ(t1.triangles, t0.triangles);
+  EXPECT_EQ(t1.vertex_ids, t0.vertex_ids);
+  std::vector<double> errors;
+  for (size_t v = 0; v < t0.vertices.size(); ++v) {
+    if (std::abs(t0.vertices[v].x()) > 0.02 || std::abs(t0.vertices[v].y()) > 0.02) continue;
+    errors.push_back((t1.vertices[v] - (t0.vertices[v] + jump)).norm());
+  }
+  ASSERT_GT(errors.size(), 100u);
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  EXPECT_LT(errors[errors.size() / 2], kMaxMedianError_m);
+  EXPECT_LT(t1.fit.unmatched_share, 0.1);
+  // Tracking goes on from the re-registered template, without another key-frame.
+  far.translate(Eigen::Vector3d(0.0005, 0, 0));
+  const Surface c = MovedSheet(far);
+  const TrackedFrame t2 = tracker.Track(2, c.vertices, c.triangles, c.samples);
+  EXPECT_FALSE(t2.key_frame) << t2.key_frame_reason;
+  EXPECT_EQ(t2.triangles, t0.triangles);
+  EXPECT_EQ(tracker.key_frames(), 2);
+}
+
+TEST(SequenceTracker, ResumedFromItsStateGivesTheSameFrames) {
+  SequenceTracker straight{SequenceTrackerOptions{}};
+  SequenceTracker first_half{SequenceTrackerOptions{}};
+  std::vector<TrackedFrame> expected;
+  std::string state;
+  for (int f = 0; f < 5; ++f) {
+    const Surface s = MovedSheet(MotionAt(f));
+    expected.push_back(straight.Track(f, s.vertices, s.triangles, s.samples));
+    if (f < 3) {
+      first_half.Track(f, s.vertices, s.triangles, s.samples);
+      state = first_half.SaveState();
+    }
+  }
+  SequenceTracker resumed{SequenceTrackerOptions{}};
+  resumed.LoadState(state, "state.bin");
+  for (int f = 3; f < 5; ++f) {
+    const Surface s = MovedSheet(MotionAt(f));
+    const TrackedFrame t = resumed.Track(f, s.vertices, s.triangles, s.samples);
+    EXPECT_EQ(t.vertices, expected[f].vertices) << "frame " << f;
+    EXPECT_EQ(t.vertex_ids, expected[f].vertex_ids);
+  }
+  EXPECT_THROW(resumed.LoadState(state.substr(0, state.size() / 2), "cut.bin"), FormatError);
 }
 
 TEST(SequenceTracker, FrameWithoutSurfaceIsEmptyAndKeepsTheState) {

@@ -18,8 +18,8 @@ namespace hair4d {
 
 struct TrajectoryFilterOptions {
   int radius_frames = 2;        // window half-width; [0, 10]; 0 disables the filter
-  double sigma_time_frames = 1.0;  // σ_t, frames; > 0
-  double sigma_range_m = 0.001;    // σ_r, metres; > 0
+  double sigma_time_frames = 2.0;  // σ_t, frames; > 0
+  double sigma_range_m = 0.004;    // σ_r, metres; > 0 (above the tracked noise, below real detail)
 
   // Throws OptionsError naming the field, value and rule.
   void Validate() const;

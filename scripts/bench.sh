@@ -2,6 +2,7 @@
 # The project's benchmark entry point (speed and memory are measured here, not in tests).
 #   scripts/bench.sh            Google Benchmarks + the full pipeline on 640x480 synthetic captures
 #   scripts/bench.sh --micro    Google Benchmarks only
+#   scripts/bench.sh --pipeline the full pipeline only
 # Environment: HAIR4D_BENCH_FRAMES (default 10) frames per capture, HAIR4D_BENCH_DIR
 # (default build/bench) for data and results.
 set -euo pipefail
@@ -15,7 +16,7 @@ frames="${HAIR4D_BENCH_FRAMES:-10}"
 mkdir -p "$dir"
 echo "bench: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, $(free -g | awk '/Mem/ {print $2}') GiB"
 
-for b in synth_render_bench orientation_bench cost_bench stereo_mrf_bench; do
+[ "${1:-}" = "--pipeline" ] || for b in synth_render_bench orientation_bench cost_bench stereo_mrf_bench; do
   [ -x "$build/tests/bench/$b" ] || continue
   echo "== $b"
   "$build/tests/bench/$b" --benchmark_out="$dir/$b.json" --benchmark_out_format=json

@@ -20,10 +20,11 @@ using nlohmann::json;
 namespace {
 
 void PrintSequenceSummary(const fs::path& out, const SequenceWriter& writer) {
-  std::printf("  sequence     %s/sequence/hair_NNNNNN.vtp (one template, same topology per segment)\n",
+  std::printf("  sequence     %s/sequence/hair_NNNNNN.vtp (one template: same vertices and triangles"
+              " in every frame)\n",
               out.c_str());
   std::printf("  time series  %s  (ParaView: File > Open, then Play)\n", writer.PvdPath().c_str());
-  std::printf("  key-frames   %d (template (re)starts; marked in field data 'key_frame')\n",
+  std::printf("  key-frames   %d (frame 0 and re-registrations; field data 'key_frame')\n",
               writer.key_frames());
 }
 

@@ -21,7 +21,10 @@
 namespace hair4d::apps {
 
 struct TrackArgs {
-  double node_spacing_m = 0.01;
+  // 20 mm, not DeformationGraphOptions' (and ALGORITHM.md's) 10 mm: on the 10-frame 640x480
+  // captures of docs/BENCHMARKS.md it tracks 1.4-1.7x faster (back rig 3.01 -> 1.77 s/frame)
+  // with lower jitter and the same mesh accuracy and displacement error (within 2%).
+  double node_spacing_m = 0.02;
   double template_edge_m = 0.002;
   int filter_radius = 2;
   int sample_stride = 2;

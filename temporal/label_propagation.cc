@@ -14,10 +14,7 @@ namespace hair4d {
 namespace {
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
-  if (ok) return;
-  std::ostringstream text;
-  text << value;
-  throw OptionsError("DepthWarpOptions." + field, "value " + text.str() + " violates rule: " + rule);
+  RequireOption(ok, "DepthWarpOptions", field, value, rule);
 }
 
 cv::Mat Grey(const cv::Mat& image) {

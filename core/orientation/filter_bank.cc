@@ -14,11 +14,7 @@ namespace hair4d {
 namespace {
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
-  if (ok) return;
-  std::ostringstream value_text;
-  value_text << value;
-  throw OptionsError("FilterBankOptions." + field,
-                     "value " + value_text.str() + " violates rule: " + rule);
+  RequireOption(ok, "FilterBankOptions", field, value, rule);
 }
 
 // Runs fn(t) for t = 0..num_threads-1, on threads when num_threads > 1.

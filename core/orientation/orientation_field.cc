@@ -12,11 +12,7 @@ namespace hair4d {
 namespace {
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
-  if (ok) return;
-  std::ostringstream value_text;
-  value_text << value;
-  throw OptionsError("OrientationFieldOptions." + field,
-                     "value " + value_text.str() + " violates rule: " + rule);
+  RequireOption(ok, "OrientationFieldOptions", field, value, rule);
 }
 
 // CV_8U mask of the image size, 255 = hair; all hair when `mask` is empty.

@@ -14,11 +14,7 @@ namespace hair4d {
 namespace {
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
-  if (ok) return;
-  std::ostringstream value_text;
-  value_text << value;
-  throw OptionsError("AggregationOptions." + field,
-                     "value " + value_text.str() + " violates rule: " + rule);
+  RequireOption(ok, "AggregationOptions", field, value, rule);
 }
 
 void CheckPlane(const cv::Mat& plane, const std::string& name, int width, int height, int type) {

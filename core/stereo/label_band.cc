@@ -12,10 +12,7 @@ namespace hair4d {
 namespace {
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
-  if (ok) return;
-  std::ostringstream text;
-  text << value;
-  throw OptionsError("LabelPropagationOptions." + field, "value " + text.str() + " violates rule: " + rule);
+  RequireOption(ok, "LabelPropagationOptions", field, value, rule);
 }
 
 }  // namespace

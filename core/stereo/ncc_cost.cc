@@ -19,11 +19,7 @@ using internal::NearestPixel;
 using internal::SweepView;
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
-  if (ok) return;
-  std::ostringstream value_text;
-  value_text << value;
-  throw OptionsError("NccCostOptions." + field,
-                     "value " + value_text.str() + " violates rule: " + rule);
+  RequireOption(ok, "NccCostOptions", field, value, rule);
 }
 
 cv::Mat BinaryMask(const std::vector<cv::Mat>& masks, size_t i, const Camera& camera) {

@@ -20,11 +20,7 @@ using internal::NearestPixel;
 using internal::SweepView;
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
-  if (ok) return;
-  std::ostringstream value_text;
-  value_text << value;
-  throw OptionsError("OrientationCostOptions." + field,
-                     "value " + value_text.str() + " violates rule: " + rule);
+  RequireOption(ok, "OrientationCostOptions", field, value, rule);
 }
 
 // Bilinear (re, im) of a level at (x, y), coordinates clamped to the level.

@@ -3,6 +3,7 @@
 // prints it as "error: <what>: <reason>". Programmer bugs use assert instead.
 #pragma once
 
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -45,5 +46,15 @@ class MismatchError : public Error {
  public:
   using Error::Error;
 };
+
+// Options validation: throws OptionsError("<options>.<field>", "value <value> violates rule:
+// <rule>") unless `ok`; the Options structs' Validate() use it.
+inline void RequireOption(bool ok, const std::string& options, const std::string& field,
+                          double value, const std::string& rule) {
+  if (ok) return;
+  std::ostringstream value_text;
+  value_text << value;
+  throw OptionsError(options + "." + field, "value " + value_text.str() + " violates rule: " + rule);
+}
 
 }  // namespace hair4d

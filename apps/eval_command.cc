@@ -1,6 +1,7 @@
 #include "apps/eval_command.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -195,6 +196,19 @@ json ScoreSequence(const fs::path& out, const fs::path& truth_dir, const Rig& ri
   progress.Finish();
   const DisplacementScores d = ScoreDisplacement(first_vertices, vertex_paths.back(),
                                                  truth_paths.front(), truth_paths.back());
+  // The displacement error split along the reference camera's axis (depth)
+  // and across it (image plane): image tracks see the second, depth maps the first.
+  std::vector<double> error_depth, error_across;
+  {
+    const Camera& camera = rig.cameras[0];
+    for (size_t i = 0; i < first_vertices.size() && i < vertex_paths.back().size(); ++i) {
+      const Eigen::Vector3d dv = (vertex_paths.back()[i] - first_vertices[i]).cast<double>();
+      const Eigen::Vector3d dt = (truth_paths.back()[i] - truth_paths.front()[i]).cast<double>();
+      const Eigen::Vector3d e = camera.R * (dv - dt);
+      error_depth.push_back(std::abs(e.z()) * 1e3);
+      error_across.push_back(e.head<2>().norm() * 1e3);
+    }
+  }
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x;
@@ -209,6 +223,10 @@ json ScoreSequence(const fs::path& out, const fs::path& truth_dir, const Rig& ri
       {"displacement_error_median_mm", d.median_error_mm},
       {"displacement_error_p90_mm", d.p90_error_mm},
       {"true_motion_median_mm", d.median_true_motion_mm},
+      {"tracked_motion_median_mm", d.median_tracked_motion_mm},
+      {"followed_share_median", d.median_followed_share},
+      {"displacement_error_depth_median_mm", MedianOf(error_depth)},
+      {"displacement_error_across_median_mm", MedianOf(error_across)},
       {"vertex_to_truth_median_mm", d.median_match_distance_mm},
       {"jitter_mm", MeanJitter(vertex_paths) * 1e3},
       {"jitter_truth_mm", MeanJitter(truth_paths) * 1e3},
@@ -219,8 +237,11 @@ json ScoreSequence(const fs::path& out, const fs::path& truth_dir, const Rig& ri
   std::printf("\nsequence: %zu frames, topology constant: %s (%d segment%s)\n", frames.size(),
               constant ? "yes" : "no", segments, segments == 1 ? "" : "s");
   std::printf("  displacement error after %zu frames: median %.2f mm, p90 %.2f mm (true motion "
-              "median %.2f mm)\n",
-              segment_end - 1, d.median_error_mm, d.p90_error_mm, d.median_true_motion_mm);
+              "median %.2f mm, tracked %.2f mm; share of the true motion followed: median %.2f)\n",
+              segment_end - 1, d.median_error_mm, d.p90_error_mm, d.median_true_motion_mm,
+              d.median_tracked_motion_mm, d.median_followed_share);
+  std::printf("    along %s's axis (depth) median %.2f mm, across it median %.2f mm\n", ref.c_str(),
+              MedianOf(error_depth), MedianOf(error_across));
   std::printf("  jitter: %.3f mm tracked, %.3f mm truth, %.3f mm independent per-frame meshes\n",
               result["jitter_mm"].get<double>(), result["jitter_truth_mm"].get<double>(),
               result["jitter_independent_mm"].get<double>());

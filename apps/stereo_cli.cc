@@ -177,7 +177,7 @@ ExrHeader HeaderFor(const Camera& camera, int frame, const std::string& kind) {
 ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
   FrameResult result;
   Timer read_timer;
-  const FrameSet set = capture_->Read(frame);
+  FrameSet set = capture_->Read(frame);
   json seconds = {{"read", read_timer.ElapsedSeconds()}};
   stereo_->SetFrame(set.images, set.masks);
   seconds["orientation"] = stereo_->orientation_seconds();
@@ -286,6 +286,7 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
   seconds["mesh"] = mesh_timer.ElapsedSeconds();
   previous_images_ = set.images;
   previous_frame_ = frame;
+  result.frames = std::move(set);
   double total = 0;
   for (auto it = seconds.begin(); it != seconds.end(); ++it) total += it->get<double>();
   seconds["total"] = total;

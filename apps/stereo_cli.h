@@ -69,6 +69,7 @@ class ReconstructionWriter {
     PolyData mesh;
     nlohmann::json figures;       // for run.json
     std::vector<std::string> warnings;
+    FrameSet frames;              // the capture's images (and masks) of the frame
   };
   // Reconstructs `frame` and writes its outputs. With propagation on, the
   // prediction comes from frame − 1's depth map in OUT when it exists (the file,

@@ -2,9 +2,11 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "core/util/error.h"
 #include "core/util/file_util.h"
+#include "core/util/timer.h"
 #include "temporal/state_codec.h"
 
 namespace hair4d::apps {
@@ -21,6 +23,7 @@ SequenceTrackerOptions TrackerOptions(const TrackArgs& args) {
   o.fit.graph.node_spacing_m = args.node_spacing_m;
   o.template_options.edge_m = args.template_edge_m;
   o.fit.num_threads = args.threads;
+  o.fit.ray_weight = args.ray_weight;
   o.Validate();
   return o;
 }
@@ -47,20 +50,34 @@ void AddTrackOptions(CLI::App* app, TrackArgs* args) {
   app->add_option("--sample-stride", args->sample_stride,
                   "Depth pixels used as fitting targets: every n-th in x and y (1-16)")
       ->check(CLI::Range(1, 16));
+  app->add_flag("!--no-image-tracks", args->image_tracks,
+                "Fit to the depth samples only: no viewing rays from image tracks of the vertices");
+  app->add_flag("!--no-key-anchor", args->key_anchor,
+                "Chain image tracks frame to frame only: no re-track from the key frame");
+  app->add_option("--ray-weight", args->ray_weight,
+                  "Weight of a viewing ray against a depth sample's point-to-plane term (0-100)")
+      ->check(CLI::Range(0.0, 100.0));
 }
 
 json TrackArgsJson(const TrackArgs& a) {
   return {{"node_spacing_m", a.node_spacing_m},
           {"template_edge_m", a.template_edge_m},
           {"filter_radius", a.filter_radius},
-          {"sample_stride", a.sample_stride}};
+          {"sample_stride", a.sample_stride},
+          {"image_tracks", a.image_tracks},
+          {"ray_weight", a.ray_weight},
+          {"key_anchor", a.key_anchor}};
 }
 
-SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const TrackArgs& args)
+SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const TrackArgs& args,
+                               CaptureReader* capture)
     : dir_(out / "sequence"),
       frame_rate_hz_(frame_rate_hz),
       tracker_(TrackerOptions(args)),
-      filter_(FilterOptions(args)) {
+      filter_(FilterOptions(args)),
+      capture_(capture),
+      image_tracks_(args.image_tracks && capture != nullptr),
+      key_anchor_(args.key_anchor) {
   sample_options_.stride_px = args.sample_stride;
   EnsureWritableDirectory(dir_);
   const fs::path state_path = dir_ / "tracker_state.bin";
@@ -143,14 +160,74 @@ void SequenceWriter::SaveState() const {
   WriteFileAtomically(dir_ / "tracker_state.bin", w.bytes());
 }
 
-json SequenceWriter::Process(int frame, const std::vector<DepthMap>& depths, const PolyData& mesh) {
+SequenceWriter::GreyFrame SequenceWriter::ReadGrey(int frame, const FrameSet* frames) const {
+  FrameSet read;
+  if (frames == nullptr) {
+    read = capture_->Read(frame);
+    frames = &read;
+  }
+  GreyFrame out;
+  out.frame = frame;
+  for (const cv::Mat& image : frames->images) {
+    cv::Mat grey;
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    out.grey.push_back(grey);
+  }
+  out.masks = frames->masks;
+  return out;
+}
+
+std::vector<RayConstraint> SequenceWriter::ImageTracks(int frame, const FrameSet* frames,
+                                                       json* figures) {
+  if (!image_tracks_) return {};
+  Timer timer;
+  GreyFrame current = ReadGrey(frame, frames);
+  std::vector<RayConstraint> rays;
+  // Tracks start at the template's pose of frame − 1: only when that frame was tracked.
+  if (!tracker_.last_vertices().empty() && last_frame_ && *last_frame_ == frame - 1) {
+    if (previous_grey_.frame != frame - 1) previous_grey_ = ReadGrey(frame - 1, nullptr);
+    const int key = tracker_.rest_frame();
+    if (key_anchor_ && key >= 0 && key_grey_.frame != key) {
+      key_grey_ = key == frame - 1 ? previous_grey_ : ReadGrey(key, nullptr);
+    }
+    std::vector<TrackView> views;
+    const Rig& rig = capture_->rig();
+    for (size_t c = 0; c < rig.cameras.size(); ++c) {
+      TrackView view;
+      view.camera = rig.cameras[c];
+      view.previous_grey = previous_grey_.grey[c];
+      view.grey = current.grey[c];
+      if (!previous_grey_.masks.empty()) view.previous_mask = previous_grey_.masks[c];
+      if (key_anchor_ && key_grey_.frame == key) {
+        view.key_grey = key_grey_.grey[c];
+        if (!key_grey_.masks.empty()) view.key_mask = key_grey_.masks[c];
+      }
+      views.push_back(std::move(view));
+    }
+    ImageTrackSummary summary;
+    rays = TrackVertexRays(tracker_.last_vertices(), tracker_.triangles(), views, track_options_,
+                           &summary, key_anchor_ ? &tracker_.rest_vertices() : nullptr);
+    (*figures)["image_tracks"] = {{"candidates", summary.candidates},
+                                  {"visible", summary.visible},
+                                  {"rays", summary.tracked},
+                                  {"anchored", summary.anchored}};
+  }
+  previous_grey_ = std::move(current);
+  (*figures)["image_track_seconds"] = timer.ElapsedSeconds();
+  return rays;
+}
+
+json SequenceWriter::Process(int frame, const std::vector<DepthMap>& depths, const PolyData& mesh,
+                             const FrameSet* frames) {
+  json track_figures = json::object();
+  const std::vector<RayConstraint> rays = ImageTracks(frame, frames, &track_figures);
   SurfaceSamples target;
   for (const DepthMap& d : depths) {
     SurfaceSamples s = SampleDepthMap(d, sample_options_);
     target.points.insert(target.points.end(), s.points.begin(), s.points.end());
     target.normals.insert(target.normals.end(), s.normals.begin(), s.normals.end());
   }
-  TrackedFrame tracked = tracker_.Track(frame, mesh.points, mesh.triangles, target);
+  TrackedFrame tracked = tracker_.Track(frame, mesh.points, mesh.triangles, target, rays);
   json figures = {{"tracked", !tracked.vertices.empty()},
                   {"vertices", tracked.vertices.size()},
                   {"key_frame", tracked.key_frame},
@@ -160,6 +237,7 @@ json SequenceWriter::Process(int frame, const std::vector<DepthMap>& depths, con
                   {"fit_unmatched_share", tracked.fit.unmatched_share},
                   {"fit_seconds", tracked.fit.seconds},
                   {"edge_stretch_p95", tracked.edge_stretch_p95}};
+  figures.update(track_figures);
   if (!tracked.vertices.empty()) {
     for (const TrackedFrame& ready : filter_.Push(std::move(tracked))) Emit(ready);
     if (!entries_.empty()) WritePvd(PvdPath(), entries_);

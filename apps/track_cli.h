@@ -12,9 +12,11 @@
 #include <vector>
 
 #include "apps/command.h"
+#include "core/io/capture_reader.h"
 #include "core/io/vtk_polydata.h"
 #include "core/stereo/depth_map.h"
 #include "temporal/depth_samples.h"
+#include "temporal/image_tracks.h"
 #include "temporal/sequence_tracker.h"
 #include "temporal/trajectory_filter.h"
 
@@ -29,6 +31,9 @@ struct TrackArgs {
   int filter_radius = 2;
   int sample_stride = 2;
   int threads = 2;
+  bool image_tracks = true;   // viewing rays from Lucas-Kanade tracks of the vertices
+  bool key_anchor = true;     // re-track from the key frame against drift
+  double ray_weight = 1.0;    // NonRigidFitOptions::ray_weight
 };
 
 void AddTrackOptions(CLI::App* app, TrackArgs* args);
@@ -37,15 +42,21 @@ nlohmann::json TrackArgsJson(const TrackArgs& args);
 class SequenceWriter {
  public:
   // `out`: the folder that gets sequence/. Restores the resume state when one
-  // exists (throws FormatError naming it when it is corrupt).
-  SequenceWriter(const std::filesystem::path& out, double frame_rate_hz, const TrackArgs& args);
+  // exists (throws FormatError naming it when it is corrupt). `capture` (may
+  // be null: no image tracks) gives the images for image tracks; it must
+  // outlive the writer.
+  SequenceWriter(const std::filesystem::path& out, double frame_rate_hz, const TrackArgs& args,
+                 CaptureReader* capture);
 
   // Last frame fed to the tracker by an earlier run, if any.
   std::optional<int> last_tracked_frame() const { return last_frame_; }
 
   // Tracks `frame` (frames must come in increasing order) and writes every
-  // frame the filter releases. Returns figures for the run report.
-  nlohmann::json Process(int frame, const std::vector<DepthMap>& depths, const PolyData& mesh);
+  // frame the filter releases. `frames`: the capture's images of `frame` when
+  // the caller has them (else they are read from the capture). Returns
+  // figures for the run report.
+  nlohmann::json Process(int frame, const std::vector<DepthMap>& depths, const PolyData& mesh,
+                         const FrameSet* frames = nullptr);
   // Writes the frames still held by the filter and the final .pvd.
   void Finish();
 
@@ -56,12 +67,25 @@ class SequenceWriter {
  private:
   void Emit(const TrackedFrame& frame);
   void SaveState() const;
+  // Grey images and masks of `frame`, from `frames` or read from the capture.
+  struct GreyFrame {
+    int frame = -1;
+    std::vector<cv::Mat> grey, masks;
+  };
+  GreyFrame ReadGrey(int frame, const FrameSet* frames) const;
+  std::vector<RayConstraint> ImageTracks(int frame, const FrameSet* frames, nlohmann::json* figures);
 
   std::filesystem::path dir_;
   double frame_rate_hz_;
   SequenceTracker tracker_;
   TrajectoryFilter filter_;
   DepthSampleOptions sample_options_;
+  CaptureReader* capture_;
+  bool image_tracks_;
+  bool key_anchor_;
+  ImageTrackOptions track_options_;
+  GreyFrame previous_grey_;  // the last frame's, for the next frame's image tracks
+  GreyFrame key_grey_;       // the tracker's key frame's, to anchor the image tracks
   std::optional<int> last_frame_;
   std::vector<PvdEntry> entries_;
   TrackedFrame last_written_;  // for velocities

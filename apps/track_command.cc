@@ -66,7 +66,18 @@ int RunTrack(const TrackCommandArgs& args) {
   if (references.empty()) throw IoError((recon / "depth").string(), "holds no depth maps of rig cameras");
 
   RunJournal journal(recon, "track", {{"track", TrackArgsJson(args.track)}}, "track.json");
-  SequenceWriter writer(recon, rig.frame_rate_hz, args.track);
+  // Image tracks need the capture's images; without them the fit uses the depth only.
+  std::optional<CaptureReader> images;
+  if (args.track.image_tracks) {
+    try {
+      images = CaptureReader::Open(capture);
+    } catch (const Error& e) {
+      const std::string w = std::string("no image tracks: ") + e.what();
+      journal.AddWarning(w);
+      Warn(w);
+    }
+  }
+  SequenceWriter writer(recon, rig.frame_rate_hz, args.track, images ? &*images : nullptr);
   Progress progress("track", range.size(), args.quiet);
   Timer timer;
   int done = 0, tracked = 0;
@@ -118,7 +129,7 @@ int RunAll(const RunCommandArgs& args) {
   options["capture"] = fs::absolute(args.capture).string();
   options["track"] = TrackArgsJson(args.track);
   RunJournal journal(args.out, "run", options);
-  SequenceWriter sequence(args.out, capture.rig().frame_rate_hz, args.track);
+  SequenceWriter sequence(args.out, capture.rig().frame_rate_hz, args.track, &capture);
   if (!args.quiet) Info(capture.Describe());
 
   Progress progress("run", range.size(), args.quiet);
@@ -130,6 +141,7 @@ int RunAll(const RunCommandArgs& args) {
     json figures;
     std::vector<DepthMap> depths;
     PolyData mesh;
+    FrameSet images;  // empty when read back: the sequence writer reads them itself
     if (journal.IsFinished(f, recon.Outputs(f))) {
       // Reconstructed before a kill, not yet tracked: read it back.
       figures = journal.root()["frames"][std::to_string(f)];
@@ -146,11 +158,12 @@ int RunAll(const RunCommandArgs& args) {
       figures = result.figures;
       depths = std::move(result.depth);
       mesh = std::move(result.mesh);
+      images = std::move(result.frames);
       ++computed;
     }
     if (!tracked) {
       Timer track_timer;
-      figures["track"] = sequence.Process(f, depths, mesh);
+      figures["track"] = sequence.Process(f, depths, mesh, images.images.empty() ? nullptr : &images);
       figures["seconds"]["track"] = track_timer.ElapsedSeconds();
     }
     journal.RecordFrame(f, figures);

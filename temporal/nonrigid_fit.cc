@@ -45,6 +45,8 @@ void NonRigidFitOptions::Validate() const {
   if (!(max_normal_angle_deg > 0 && max_normal_angle_deg <= 180)) {
     fail("max_normal_angle_deg", std::to_string(max_normal_angle_deg), "must be in (0, 180]");
   }
+  if (!(ray_weight >= 0)) fail("ray_weight", std::to_string(ray_weight), "must be >= 0");
+  if (!(ray_loss_m > 0)) fail("ray_loss_m", std::to_string(ray_loss_m), "must be > 0");
   if (!(max_detail_m >= 0)) fail("max_detail_m", std::to_string(max_detail_m), "must be >= 0");
   if (num_threads < 1 || num_threads > 64) {
     fail("num_threads", std::to_string(num_threads), "must be in [1, 64]");
@@ -68,41 +70,67 @@ std::vector<Eigen::Vector3d> VertexNormals(const std::vector<Eigen::Vector3d>& v
 
 namespace internal {
 
-FitCost::FitCost(FitResidual residual) : r_(std::move(residual)) {
-  set_num_residuals(4);
-  for (size_t i = 0; i < r_.nodes.size(); ++i) mutable_parameter_block_sizes()->push_back(12);
+LinearVertexCost::LinearVertexCost(Eigen::Matrix<double, Eigen::Dynamic, 3> S,
+                                   Eigen::Vector3d point, Eigen::Vector3d rest,
+                                   std::vector<Eigen::Vector3d> nodes, std::vector<double> weights)
+    : S_(std::move(S)),
+      point_(std::move(point)),
+      rest_(std::move(rest)),
+      nodes_(std::move(nodes)),
+      weights_(std::move(weights)) {
+  set_num_residuals(static_cast<int>(S_.rows()));
+  for (size_t i = 0; i < nodes_.size(); ++i) mutable_parameter_block_sizes()->push_back(12);
 }
 
-bool FitCost::Evaluate(double const* const* parameters, double* residuals,
-                       double** jacobians) const {
+bool LinearVertexCost::Evaluate(double const* const* parameters, double* residuals,
+                                double** jacobians) const {
   Eigen::Vector3d moved = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < r_.nodes.size(); ++i) {
+  for (size_t i = 0; i < nodes_.size(); ++i) {
     double one[3];
-    ApplyNode(parameters[i], r_.rest.data(), r_.nodes[i].data(), one);
-    moved += r_.weights[i] * Eigen::Vector3d(one[0], one[1], one[2]);
+    ApplyNode(parameters[i], rest_.data(), nodes_[i].data(), one);
+    moved += weights_[i] * Eigen::Vector3d(one[0], one[1], one[2]);
   }
-  const Eigen::Vector3d diff = moved - r_.point;
-  for (int k = 0; k < 3; ++k) residuals[k] = r_.sqrt_point_weight * diff[k];
-  residuals[3] = r_.sqrt_plane_weight * r_.normal.dot(diff);
+  const int rows = static_cast<int>(S_.rows());
+  Eigen::Map<Eigen::VectorXd>(residuals, rows) = S_ * (moved - point_);
   if (jacobians == nullptr) return true;
-  for (size_t i = 0; i < r_.nodes.size(); ++i) {
-    double* J = jacobians[i];  // 4 x 12, row-major
+  for (size_t i = 0; i < nodes_.size(); ++i) {
+    double* J = jacobians[i];  // rows x 12, row-major
     if (J == nullptr) continue;
-    std::fill(J, J + 48, 0.0);
-    const Eigen::Vector3d d = r_.rest - r_.nodes[i];
-    const double w = r_.weights[i];
-    for (int row = 0; row < 3; ++row) {
-      // d v'_row / d A[row][c] = w d_c ;  d v'_row / d t[row] = w
-      for (int c = 0; c < 3; ++c) {
-        J[row * 12 + 3 * row + c] = r_.sqrt_point_weight * w * d[c];
-        J[3 * 12 + 3 * row + c] = r_.sqrt_plane_weight * r_.normal[row] * w * d[c];
+    std::fill(J, J + rows * 12, 0.0);
+    const Eigen::Vector3d d = rest_ - nodes_[i];
+    const double w = weights_[i];
+    // d v'_k / d A[k][c] = w d_c ;  d v'_k / d t[k] = w
+    for (int r = 0; r < rows; ++r) {
+      for (int k = 0; k < 3; ++k) {
+        const double s = S_(r, k) * w;
+        for (int c = 0; c < 3; ++c) J[r * 12 + 3 * k + c] = s * d[c];
+        J[r * 12 + 9 + k] = s;
       }
-      J[row * 12 + 9 + row] = r_.sqrt_point_weight * w;
-      J[3 * 12 + 9 + row] = r_.sqrt_plane_weight * r_.normal[row] * w;
     }
   }
   return true;
 }
+
+namespace {
+
+Eigen::Matrix<double, Eigen::Dynamic, 3> FitMatrix(const FitResidual& r) {
+  Eigen::Matrix<double, Eigen::Dynamic, 3> S(4, 3);
+  S.topRows<3>() = r.sqrt_point_weight * Eigen::Matrix3d::Identity();
+  S.row(3) = r.sqrt_plane_weight * r.normal.transpose();
+  return S;
+}
+
+}  // namespace
+
+FitCost::FitCost(const FitResidual& r)
+    : LinearVertexCost(FitMatrix(r), r.point, r.rest, r.nodes, r.weights) {}
+
+RayCost::RayCost(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                 double sqrt_weight, Eigen::Vector3d rest, std::vector<Eigen::Vector3d> nodes,
+                 std::vector<double> weights)
+    : LinearVertexCost(sqrt_weight * (Eigen::Matrix3d::Identity() -
+                                      direction.normalized() * direction.normalized().transpose()),
+                       origin, std::move(rest), std::move(nodes), std::move(weights)) {}
 
 }  // namespace internal
 
@@ -140,7 +168,8 @@ std::vector<Correspondence> FindCorrespondences(const std::vector<Eigen::Vector3
 
 NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
                               const std::vector<std::array<int, 3>>& triangles,
-                              const SurfaceSamples& target, const NonRigidFitOptions& options) {
+                              const SurfaceSamples& target, const NonRigidFitOptions& options,
+                              const std::vector<RayConstraint>& rays) {
   options.Validate();
   if (vertices.empty() || target.points.empty()) {
     NonRigidFitResult result;
@@ -151,13 +180,14 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
     return result;
   }
   const DeformationGraph graph(vertices, options.graph);
-  return FitGraph(graph, triangles, target, options, graph.IdentityParameters());
+  return FitGraph(graph, triangles, target, options, graph.IdentityParameters(), rays);
 }
 
 NonRigidFitResult FitGraph(const DeformationGraph& graph,
                            const std::vector<std::array<int, 3>>& triangles,
                            const SurfaceSamples& target, const NonRigidFitOptions& options,
-                           std::vector<NodeParameters> initial) {
+                           std::vector<NodeParameters> initial,
+                           const std::vector<RayConstraint>& rays) {
   options.Validate();
   assert(static_cast<int>(initial.size()) == graph.num_nodes());
   const auto start = std::chrono::steady_clock::now();
@@ -202,7 +232,24 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
           residual.weights.push_back(graph.VertexWeights(c.vertex)[i]);
           blocks.push_back(params[j].data());
         }
-        problem.AddResidualBlock(new internal::FitCost(std::move(residual)), nullptr, blocks);
+        problem.AddResidualBlock(new internal::FitCost(residual), nullptr, blocks);
+      }
+      if (options.ray_weight > 0) {
+        const double sqrt_ray_weight = std::sqrt(options.ray_weight);
+        for (const RayConstraint& ray : rays) {
+          if (ray.vertex < 0 || ray.vertex >= static_cast<int>(vertices.size())) continue;
+          std::vector<Eigen::Vector3d> nodes;
+          std::vector<double*> blocks;
+          for (int j : graph.VertexNodes(ray.vertex)) {
+            nodes.push_back(graph.nodes()[j]);
+            blocks.push_back(params[j].data());
+          }
+          problem.AddResidualBlock(
+              new internal::RayCost(ray.origin, ray.direction, sqrt_ray_weight,
+                                    vertices[ray.vertex], std::move(nodes),
+                                    graph.VertexWeights(ray.vertex)),
+              new ceres::HuberLoss(sqrt_ray_weight * options.ray_loss_m), blocks);
+        }
       }
       const double rigid_scale =
           std::sqrt(options.rigid_weights[stage]) * options.graph.node_spacing_m;
@@ -256,6 +303,7 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
   }
   result.summary.unmatched_share =
       1.0 - static_cast<double>(correspondences.size()) / vertices.size();
+  result.summary.rays = options.ray_weight > 0 ? static_cast<int>(rays.size()) : 0;
   result.summary.mean_residual_m =
       correspondences.empty() ? 0.0 : residual_sum / correspondences.size();
   result.summary.seconds =

@@ -15,6 +15,7 @@
 #include <ceres/cost_function.h>
 
 #include "temporal/deformation_graph.h"
+#include "temporal/image_tracks.h"
 
 namespace hair4d {
 
@@ -42,6 +43,12 @@ struct NonRigidFitOptions {
   int fit_vertex_stride = 2;
   double max_distance_m = 0.01;    // reject pairs farther apart, metres; > 0
   double max_normal_angle_deg = 60.0;  // reject pairs whose normals differ more; (0, 180]
+  // Viewing rays of image tracks (temporal/image_tracks.h), in every stage:
+  // weight per ray (residual in metres; >= 0) and the Huber scale of its
+  // robust loss (metres; > 0), so a ray from a wrong track pulls at most
+  // linearly.
+  double ray_weight = 1.0;
+  double ray_loss_m = 0.001;
   bool detail_step = true;             // per-vertex step along the normal at the end
   double max_detail_m = 0.002;         // bound of that step, metres; >= 0
   int num_threads = 2;                 // Ceres threads; [1, 64]
@@ -55,6 +62,7 @@ struct NonRigidFitSummary {
   double unmatched_share = 0.0;   // vertices without an accepted correspondence, [0,1]
   int num_nodes = 0;
   int solver_iterations = 0;      // Ceres iterations, summed
+  int rays = 0;                   // viewing rays of image tracks used
   double seconds = 0.0;
 };
 
@@ -73,9 +81,11 @@ std::vector<Eigen::Vector3d> VertexNormals(const std::vector<Eigen::Vector3d>& v
                                            const std::vector<std::array<int, 3>>& triangles);
 
 // Fits the mesh (`vertices`, `triangles`) to `target`, starting at `vertices`.
+// `rays` (optional) are image tracks of the vertices into the frame of `target`.
 NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
                               const std::vector<std::array<int, 3>>& triangles,
-                              const SurfaceSamples& target, const NonRigidFitOptions& options);
+                              const SurfaceSamples& target, const NonRigidFitOptions& options,
+                              const std::vector<RayConstraint>& rays = {});
 
 // Fits the rest vertices of `graph` (a mesh with `triangles`) to `target`,
 // starting from node parameters `initial` (one per node; e.g. a
@@ -85,7 +95,8 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
 NonRigidFitResult FitGraph(const DeformationGraph& graph,
                            const std::vector<std::array<int, 3>>& triangles,
                            const SurfaceSamples& target, const NonRigidFitOptions& options,
-                           std::vector<NodeParameters> initial);
+                           std::vector<NodeParameters> initial,
+                           const std::vector<RayConstraint>& rays = {});
 
 struct RigidAlignOptions {
   int iterations = 20;            // ICP iterations; [1, 200]
@@ -130,16 +141,37 @@ struct FitResidual {
   }
 };
 
-// The same fit residual with analytic Jacobians (what FitNonRigid uses; the
-// residual is linear in the node parameters, so they are exact and cheap).
-class FitCost : public ceres::CostFunction {
+// A residual S·(v' − p) of one vertex, linear in the node parameters, with
+// analytic Jacobians (exact and cheap): S is rows×3, p a point, v' blended
+// from the vertex's node blocks as in FitResidual.
+class LinearVertexCost : public ceres::CostFunction {
  public:
-  explicit FitCost(FitResidual residual);
+  LinearVertexCost(Eigen::Matrix<double, Eigen::Dynamic, 3> S, Eigen::Vector3d point,
+                   Eigen::Vector3d rest, std::vector<Eigen::Vector3d> nodes,
+                   std::vector<double> weights);
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;
 
  private:
-  FitResidual r_;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> S_;
+  Eigen::Vector3d point_, rest_;
+  std::vector<Eigen::Vector3d> nodes_;
+  std::vector<double> weights_;
+};
+
+// The fit residual as a LinearVertexCost (what FitGraph uses):
+// S = [sqrt(w_point)·I; sqrt(w_plane)·nᵀ].
+class FitCost : public LinearVertexCost {
+ public:
+  explicit FitCost(const FitResidual& residual);
+};
+
+// Distance of the moved vertex from a viewing ray (temporal/image_tracks.h):
+// sqrt(w)·(I − d dᵀ)(v' − o), 3 residuals of rank 2, metres.
+class RayCost : public LinearVertexCost {
+ public:
+  RayCost(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double sqrt_weight,
+          Eigen::Vector3d rest, std::vector<Eigen::Vector3d> nodes, std::vector<double> weights);
 };
 
 // E_rigid of one node: columns of A orthonormal (6 residuals), scaled.

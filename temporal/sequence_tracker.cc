@@ -67,6 +67,7 @@ TrackedFrame SequenceTracker::StartTemplate(int frame,
   if (fresh.vertices.empty()) return TrackedFrame{};
   template_ = std::move(fresh);
   SetRest(template_.vertices);
+  rest_frame_ = frame;
   ++key_frames_;
   segment_ = 0;
 
@@ -96,6 +97,7 @@ int MatchedCount(const std::vector<Eigen::Vector3d>& vertices, const NearestNeig
 }  // namespace
 
 TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target,
+                                         const std::vector<RayConstraint>& rays,
                                          const std::string& reason) {
   // Start from the last good pose; take the rigid alignment only where it
   // brings more vertices within the fit's correspondence radius (a jump), so a
@@ -111,8 +113,9 @@ TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target
       start = std::move(moved);
     }
   }
-  const NonRigidFitResult fit = FitNonRigid(start, template_.triangles, target, options_.fit);
+  const NonRigidFitResult fit = FitNonRigid(start, template_.triangles, target, options_.fit, rays);
   SetRest(fit.base_vertices);
+  rest_frame_ = frame;
   ++key_frames_;
 
   TrackedFrame out;
@@ -130,7 +133,8 @@ TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target
 
 TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
                                     const std::vector<std::array<int, 3>>& surface_triangles,
-                                    const SurfaceSamples& target) {
+                                    const SurfaceSamples& target,
+                                    const std::vector<RayConstraint>& rays) {
   if (surface_triangles.empty() || target.points.empty()) return TrackedFrame{};
   if (template_.vertices.empty()) return StartTemplate(frame, surface_vertices, surface_triangles);
   std::vector<NodeParameters> initial = params_;
@@ -139,7 +143,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
       for (int k = 0; k < 12; ++k) initial[j][k] += params_[j][k] - previous_params_[j][k];
     }
   }
-  NonRigidFitResult fit = FitGraph(*graph_, template_.triangles, target, options_.fit, std::move(initial));
+  NonRigidFitResult fit = FitGraph(*graph_, template_.triangles, target, options_.fit, std::move(initial), rays);
   // Quality and the state use the smooth graph deformation: the per-vertex
   // detail step is output only, so its noise does not accumulate over frames.
   const double stretch =
@@ -153,7 +157,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
   } else if (stretch > options_.keyframe_max_edge_stretch) {
     reason = "edge stretch " + std::to_string(stretch);
   }
-  if (!reason.empty()) return ReRegister(frame, target, reason);
+  if (!reason.empty()) return ReRegister(frame, target, rays, reason);
 
   TrackedFrame out;
   out.frame = frame;
@@ -172,7 +176,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
 
 namespace {
 constexpr uint32_t kTrackerStateMagic = 0x48345452;  // "RT4H"
-constexpr uint32_t kTrackerStateVersion = 2;
+constexpr uint32_t kTrackerStateVersion = 3;  // 3: NonRigidFitSummary.rays, rest_frame
 }  // namespace
 
 namespace internal {
@@ -219,6 +223,7 @@ std::string SequenceTracker::SaveState() const {
   w.PutVector(previous_);
   w.Put<int32_t>(key_frames_);
   w.Put<int32_t>(segment_);
+  w.Put<int32_t>(rest_frame_);
   return w.bytes();
 }
 
@@ -234,6 +239,7 @@ void SequenceTracker::LoadState(const std::string& bytes, const std::string& sou
   std::vector<Eigen::Vector3d> previous = r.GetPoints();
   key_frames_ = r.Get<int32_t>();
   segment_ = r.Get<int32_t>();
+  rest_frame_ = r.Get<int32_t>();
   graph_.reset();
   if (!template_.vertices.empty()) {
     SetRest(template_.vertices);  // the graph is a deterministic function of the rest shape

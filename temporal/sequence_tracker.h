@@ -69,11 +69,22 @@ class SequenceTracker {
   explicit SequenceTracker(const SequenceTrackerOptions& options);
 
   // Processes the next frame: `surface_*` is its per-frame mesh (templates are
-  // built from it), `target` its oriented samples. A frame with no surface
-  // returns an empty TrackedFrame and leaves the state unchanged.
+  // built from it), `target` its oriented samples, `rays` (optional) image
+  // tracks of last_vertices() into this frame (temporal/image_tracks.h). A
+  // frame with no surface returns an empty TrackedFrame and leaves the state
+  // unchanged.
   TrackedFrame Track(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
                      const std::vector<std::array<int, 3>>& surface_triangles,
-                     const SurfaceSamples& target);
+                     const SurfaceSamples& target, const std::vector<RayConstraint>& rays = {});
+
+  // The template's smooth (graph-only) vertices at the last tracked frame, in
+  // template vertex order; empty before the first frame. Image tracks start here.
+  const std::vector<Eigen::Vector3d>& last_vertices() const { return previous_; }
+  const std::vector<std::array<int, 3>>& triangles() const { return template_.triangles; }
+  // The rest shape (the pose at the last key-frame) and that key-frame's number
+  // (-1 before the first frame): image tracks are anchored there.
+  const std::vector<Eigen::Vector3d>& rest_vertices() const { return template_.vertices; }
+  int rest_frame() const { return rest_frame_; }
 
   int key_frames() const { return key_frames_; }
 
@@ -86,7 +97,8 @@ class SequenceTracker {
  private:
   TrackedFrame StartTemplate(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
                              const std::vector<std::array<int, 3>>& surface_triangles);
-  TrackedFrame ReRegister(int frame, const SurfaceSamples& target, const std::string& reason);
+  TrackedFrame ReRegister(int frame, const SurfaceSamples& target,
+                          const std::vector<RayConstraint>& rays, const std::string& reason);
   // Makes `rest` the template's rest shape: rest edges, graph, identity parameters.
   void SetRest(const std::vector<Eigen::Vector3d>& rest);
 
@@ -98,6 +110,7 @@ class SequenceTracker {
   std::vector<Eigen::Vector3d> previous_;    // last frame's smooth (graph-only) vertices
   int key_frames_ = 0;
   int segment_ = -1;
+  int rest_frame_ = -1;
 };
 
 }  // namespace hair4d

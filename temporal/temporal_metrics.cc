@@ -34,19 +34,23 @@ DisplacementScores ScoreDisplacement(const std::vector<Eigen::Vector3f>& first_v
                                      const std::vector<Eigen::Vector3f>& first_truth,
                                      const std::vector<Eigen::Vector3f>& last_truth) {
   DisplacementScores scores;
-  std::vector<double> error, motion, match;
+  std::vector<double> error, motion, match, tracked, followed;
   for (size_t i = 0; i < first_vertices.size() && i < last_vertices.size(); ++i) {
     const Eigen::Vector3f dv = last_vertices[i] - first_vertices[i];
     const Eigen::Vector3f dt = last_truth[i] - first_truth[i];
     error.push_back((dv - dt).norm() * 1e3);
     motion.push_back(dt.norm() * 1e3);
     match.push_back((first_vertices[i] - first_truth[i]).norm() * 1e3);
+    tracked.push_back(dv.norm() * 1e3);
+    if (dt.norm() > 1e-3f) followed.push_back(dv.dot(dt) / dt.squaredNorm());
   }
   scores.vertices = static_cast<int>(error.size());
   scores.median_error_mm = Quantile(error, 0.5);
   scores.p90_error_mm = Quantile(error, 0.9);
   scores.median_true_motion_mm = Quantile(motion, 0.5);
   scores.median_match_distance_mm = Quantile(match, 0.5);
+  scores.median_tracked_motion_mm = Quantile(tracked, 0.5);
+  scores.median_followed_share = followed.empty() ? 0.0 : Quantile(followed, 0.5);
   return scores;
 }
 

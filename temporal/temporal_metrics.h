@@ -26,6 +26,10 @@ struct DisplacementScores {
   double median_error_mm = 0;        // |Δvertex − Δtrue| after the last frame
   double p90_error_mm = 0;
   double median_true_motion_mm = 0;  // |Δtrue| of the matched samples, for scale
+  double median_tracked_motion_mm = 0;  // |Δvertex|
+  // Share of the true motion the vertices followed: Δvertex·Δtrue / |Δtrue|²
+  // (1 = all of it, 0 = stood still), median over samples that moved > 1 mm.
+  double median_followed_share = 0;
   double median_match_distance_mm = 0;  // vertex to its sample in the first frame
 };
 

@@ -126,6 +126,40 @@ TEST(FitNonRigid, TracksASmoothBend) {
   EXPECT_EQ(fit.vertices.size(), patch.vertices.size());
 }
 
+TEST(FitNonRigid, ViewingRaysFixTheSlideTheDepthCannotSee) {
+  // A flat patch slides 3 mm within its own plane: the depth samples of the
+  // moved patch are the same plane, so a point-to-plane fit cannot see the
+  // motion. Rays from a camera at the origin through each vertex's true new
+  // position (perfect image tracks of every 3rd vertex) fix it.
+  Patch patch = MakePatch();
+  for (auto& v : patch.vertices) v.z() = 0.8;
+  const Eigen::Vector3d slide(0.003, 0.001, 0.0);
+  std::vector<Eigen::Vector3d> truth;
+  for (const auto& v : patch.vertices) truth.push_back(v + slide);
+  SurfaceSamples target;
+  for (int r = -100; r <= 100; ++r) {
+    for (int c = -100; c <= 100; ++c) {
+      target.points.push_back({c * 0.0005, r * 0.0005, 0.8});
+      target.normals.push_back(Eigen::Vector3d::UnitZ());
+    }
+  }
+  std::vector<RayConstraint> rays;
+  for (size_t v = 0; v < truth.size(); v += 3) {
+    rays.push_back({static_cast<int>(v), Eigen::Vector3d::Zero(), truth[v].normalized()});
+  }
+  const NonRigidFitOptions options;
+  const NonRigidFitResult depth_only = FitNonRigid(patch.vertices, patch.triangles, target, options);
+  const NonRigidFitResult with_rays = FitNonRigid(patch.vertices, patch.triangles, target, options, rays);
+  EXPECT_GT(MedianInnerError(depth_only.vertices, truth), 2.5e-3);
+  EXPECT_LT(MedianInnerError(with_rays.vertices, truth), 0.3e-3)
+      << "depth only " << MedianInnerError(depth_only.vertices, truth);
+  EXPECT_EQ(with_rays.summary.rays, static_cast<int>(rays.size()));
+
+  NonRigidFitOptions off = options;
+  off.ray_weight = 0;
+  EXPECT_EQ(FitNonRigid(patch.vertices, patch.triangles, target, off, rays).vertices, depth_only.vertices);
+}
+
 TEST(FitGraph, ContinuesFromGivenParametersOnTheSameGraph) {
   // Two steps of a growing bend on one graph built on the rest patch: the
   // second fit starts from the first's parameters, as the tracker does.
@@ -258,6 +292,25 @@ TEST(CostFunctors, PassGradientCheck) {
   internal::FitCost analytic(*fit);
   ceres::GradientChecker analytic_checker(&analytic, no_manifolds, numeric);
   EXPECT_TRUE(analytic_checker.Probe(blocks.data(), 1e-6, &results)) << results.error_log;
+
+  // The viewing-ray residual: analytic Jacobians against numeric ones, and
+  // its value is the moved vertex's distance from the ray.
+  const Eigen::Vector3d origin(0.05, -0.02, 0.0), direction = Eigen::Vector3d(0.1, 0.05, 1).normalized();
+  internal::RayCost ray(origin, direction, 2.0, fit->rest, fit->nodes, fit->weights);
+  ceres::GradientChecker ray_checker(&ray, no_manifolds, numeric);
+  EXPECT_TRUE(ray_checker.Probe(blocks.data(), 1e-6, &results)) << results.error_log;
+  double ray_residual[3];
+  ASSERT_TRUE(ray.Evaluate(blocks.data(), ray_residual, nullptr));
+  Eigen::Vector3d moved = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 2; ++i) {
+    double one[3];
+    ApplyNode(params[i].data(), fit->rest.data(), fit->nodes[i].data(), one);
+    moved += fit->weights[i] * Eigen::Vector3d(one[0], one[1], one[2]);
+  }
+  const Eigen::Vector3d off = moved - origin;
+  const double distance = (off - off.dot(direction) * direction).norm();
+  EXPECT_NEAR(Eigen::Vector3d(ray_residual[0], ray_residual[1], ray_residual[2]).norm(),
+              2.0 * distance, 1e-12);
 
   ceres::AutoDiffCostFunction<internal::RigidResidual, 6, 12> rigid_cost(
       new internal::RigidResidual{0.5});

@@ -1,0 +1,147 @@
+#include "temporal/image_tracks.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "core/util/error.h"
+
+namespace hair4d {
+namespace {
+
+constexpr double kFocal_px = 500.0;
+constexpr double kPlaneDepth_m = 1.0;
+constexpr double kShiftX_px = 2.5, kShiftY_px = -1.25;  // image motion between the frames
+
+Camera TestCamera() {
+  Camera camera;
+  camera.name = "cam0";
+  camera.width = 320;
+  camera.height = 240;
+  camera.fx = camera.fy = kFocal_px;
+  camera.cx = 159.5;
+  camera.cy = 119.5;
+  return camera;  // at the origin, looking down +z
+}
+
+// A textured plane at z = 1 m seen fronto-parallel, and the same image moved
+// by (kShiftX_px, kShiftY_px): the plane slid sideways by shift · z / f.
+TrackView SlidingPlane() {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> grey(0, 255);
+  cv::Mat noise(240, 320, CV_8U);
+  for (int y = 0; y < noise.rows; ++y) {
+    for (int x = 0; x < noise.cols; ++x) noise.at<uint8_t>(y, x) = static_cast<uint8_t>(grey(rng));
+  }
+  TrackView view;
+  view.camera = TestCamera();
+  cv::GaussianBlur(noise, view.previous_grey, cv::Size(0, 0), 1.5);
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, kShiftX_px, 0, 1, kShiftY_px);
+  cv::warpAffine(view.previous_grey, view.grey, shift, view.previous_grey.size(), cv::INTER_LINEAR,
+                 cv::BORDER_REFLECT);
+  return view;
+}
+
+struct Mesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 3>> triangles;
+  void Append(const Mesh& other) {
+    const int offset = static_cast<int>(vertices.size());
+    vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
+    for (const auto& t : other.triangles) triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  }
+};
+
+// A grid on the plane z = depth, 1 cm apart (5 px at 1 m), triangulated.
+Mesh PlaneMesh(double depth_m) {
+  constexpr int kCols = 51, kRows = 37;
+  Mesh mesh;
+  for (int r = 0; r < kRows; ++r) {
+    for (int c = 0; c < kCols; ++c) mesh.vertices.push_back({-0.25 + 0.01 * c, -0.18 + 0.01 * r, depth_m});
+  }
+  for (int r = 0; r + 1 < kRows; ++r) {
+    for (int c = 0; c + 1 < kCols; ++c) {
+      const int i = r * kCols + c;
+      mesh.triangles.push_back({i, i + 1, i + kCols});
+      mesh.triangles.push_back({i + 1, i + kCols + 1, i + kCols});
+    }
+  }
+  return mesh;
+}
+
+double DistanceFromRay(const RayConstraint& ray, const Eigen::Vector3d& point) {
+  const Eigen::Vector3d off = point - ray.origin;
+  return (off - off.dot(ray.direction) * ray.direction).norm();
+}
+
+TEST(TrackVertexRays, RaysPassThroughTheSlidVertices) {
+  const TrackView view = SlidingPlane();
+  const Mesh plane = PlaneMesh(kPlaneDepth_m);
+  const std::vector<Eigen::Vector3d>& vertices = plane.vertices;
+  ImageTrackOptions options;
+  options.vertex_stride = 1;
+  ImageTrackSummary summary;
+  const std::vector<RayConstraint> rays =
+      TrackVertexRays(vertices, plane.triangles, {view}, options, &summary);
+  ASSERT_GT(rays.size(), vertices.size() / 2) << "candidates " << summary.candidates;
+  EXPECT_EQ(summary.tracked, static_cast<int>(rays.size()));
+  const Eigen::Vector3d slide(kShiftX_px * kPlaneDepth_m / kFocal_px,
+                              kShiftY_px * kPlaneDepth_m / kFocal_px, 0.0);
+  std::vector<double> moved_error, still_error;
+  for (const RayConstraint& ray : rays) {
+    moved_error.push_back(DistanceFromRay(ray, vertices[ray.vertex] + slide));
+    still_error.push_back(DistanceFromRay(ray, vertices[ray.vertex]));
+  }
+  std::sort(moved_error.begin(), moved_error.end());
+  std::sort(still_error.begin(), still_error.end());
+  const double pixel_m = kPlaneDepth_m / kFocal_px;
+  EXPECT_LT(moved_error[moved_error.size() / 2], 0.1 * pixel_m);
+  EXPECT_LT(moved_error[moved_error.size() * 9 / 10], 0.3 * pixel_m);
+  EXPECT_GT(still_error[still_error.size() / 10], 2.0 * pixel_m);  // the rays saw the motion
+}
+
+TEST(TrackVertexRays, HiddenOrMaskedVerticesGetNoRay) {
+  TrackView view = SlidingPlane();
+  // A second sheet 10 cm behind the first, which hides it from the camera.
+  Mesh mesh = PlaneMesh(kPlaneDepth_m);
+  const size_t front = mesh.vertices.size();
+  mesh.Append(PlaneMesh(kPlaneDepth_m + 0.1));
+  const std::vector<Eigen::Vector3d>& vertices = mesh.vertices;
+  ImageTrackOptions options;
+  options.vertex_stride = 1;
+  std::vector<RayConstraint> rays = TrackVertexRays(vertices, mesh.triangles, {view}, options);
+  ASSERT_FALSE(rays.empty());
+  for (const RayConstraint& ray : rays) EXPECT_LT(ray.vertex, static_cast<int>(front)) << "hidden vertex tracked";
+
+  // Not hair at t−1 on the left half: nothing is tracked there.
+  view.previous_mask = cv::Mat(240, 320, CV_8U, cv::Scalar(255));
+  view.previous_mask.colRange(0, 160).setTo(0);
+  rays = TrackVertexRays(vertices, mesh.triangles, {view}, options);
+  ASSERT_FALSE(rays.empty());
+  for (const RayConstraint& ray : rays) EXPECT_GE(vertices[ray.vertex].x(), -0.005);
+}
+
+TEST(TrackVertexRays, WrongImagesAndOptionsAreNamed) {
+  TrackView view = SlidingPlane();
+  view.grey = cv::Mat(100, 100, CV_8U, cv::Scalar(0));
+  try {
+    const Mesh plane = PlaneMesh(1.0);
+    TrackVertexRays(plane.vertices, plane.triangles, {view}, ImageTrackOptions{});
+    FAIL() << "expected MismatchError";
+  } catch (const MismatchError& e) {
+    EXPECT_NE(std::string(e.what()).find("cam0"), std::string::npos) << e.what();
+  }
+  ImageTrackOptions options;
+  options.window_px = 20;
+  try {
+    options.Validate();
+    FAIL() << "expected OptionsError";
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("window_px"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace hair4d

@@ -62,6 +62,26 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
       ->check(CLI::NonNegativeNumber);
   app->add_flag("--no-flow", args->no_flow,
                 "Propagate the previous depth at the same pixel (no optical flow)");
+  app->add_flag("--view-support", args->view_support,
+                "Clean-up: drop pixels whose depth no other view supports (its 3D point must land "
+                "on another view's hair mask with a per-view orientation cost <= "
+                "--view-support-max-cost)");
+  app->add_option("--view-support-max-cost", args->view_support_max_cost,
+                  "Largest per-view orientation cost that counts as support, (0, 2]")
+      ->check(CLI::Range(0.0, 2.0));
+  app->add_flag("--view-support-mask-only", args->view_support_mask_only,
+                "View support from the masks alone (no cost threshold)");
+  app->add_option("--view-support-min-views", args->view_support_min_views,
+                  "Supporting views a pixel needs, [1, 16]")
+      ->check(CLI::Range(1, 16));
+  app->add_option("--free-space-check", args->free_space_gap_mm,
+                  "With --all-references: drop pixels lying more than MM millimetres in front of "
+                  "the depth another reference view has at their projection (depth ordering); "
+                  "0 = off")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--free-space-min-views", args->free_space_min_views,
+                  "Other views whose free space a pixel must violate to be dropped, [1, 16]")
+      ->check(CLI::Range(1, 16));
   app->add_option("--threads", args->threads, "Worker threads, [1, 64]")->check(CLI::Range(1, 64));
 }
 
@@ -81,6 +101,10 @@ FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
   o.orientation_cost.epipolar_eta = args.epipolar_eta;
   o.propagation.max_speed_m_per_s = args.max_speed;
   o.propagation.temporal_weight = args.temporal_weight;
+  o.view_support.enabled = args.view_support;
+  o.view_support.max_view_cost =
+      args.view_support_mask_only ? std::nullopt : std::optional<double>(args.view_support_max_cost);
+  o.view_support.min_views = args.view_support_min_views;
   o.filter_bank.num_threads = o.orientation_cost.num_threads = o.ncc_cost.num_threads =
       o.aggregation.num_threads = args.threads;
   if (!args.depth_range.empty()) {
@@ -111,7 +135,12 @@ json StereoArgsJson(const StereoArgs& a) {
           {"lambda", a.lambda},         {"aggregation_radius", a.aggregation_radius},
           {"epipolar_eta", a.epipolar_eta}, {"propagation", !a.no_propagation},
           {"max_speed_m_per_s", a.max_speed}, {"temporal_weight", a.temporal_weight},
-          {"key_frame_interval", a.key_frame_interval}, {"flow", !a.no_flow}};
+          {"key_frame_interval", a.key_frame_interval}, {"flow", !a.no_flow},
+          {"view_support", a.view_support},
+          {"view_support_max_cost", a.view_support_mask_only ? json(nullptr) : json(a.view_support_max_cost)},
+          {"view_support_min_views", a.view_support_min_views},
+          {"free_space_gap_mm", a.free_space_gap_mm},
+          {"free_space_min_views", a.free_space_min_views}};
 }
 
 ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::path& out,
@@ -133,6 +162,13 @@ ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::pat
     }
     references_.push_back(*index);
   }
+  if (args.free_space_gap_mm > 0 && references_.size() < 2) {
+    throw OptionsError("--free-space-check",
+                       "needs the other views' depth maps: use it with --all-references");
+  }
+  FreeSpaceOptions free_space;
+  free_space.min_violated_views = args.free_space_min_views;
+  free_space.Validate();
   stereo_ = std::make_unique<FrameStereo>(rig, MakeStereoOptions(args));
   warp_options_.use_flow = !args.no_flow;
 }
@@ -197,10 +233,11 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
     }
   }
 
-  json views = json::object();
-  for (int r : references_) {
-    const Camera& camera = rig.cameras[r];
-    FrameStereoSummary summary;
+  std::vector<FrameStereoSummary> summaries(references_.size());
+  std::vector<DepthMap> depths(references_.size());
+  for (size_t i = 0; i < references_.size(); ++i) {
+    const int r = references_[i];
+    FrameStereoSummary& summary = summaries[i];
     DepthPrediction prediction;
     if (propagate && previous_frame_ == frame - 1 && fs::exists(DepthPath(r, frame - 1))) {
       Timer timer;
@@ -209,12 +246,39 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
                                        warp_options_);
       seconds["prediction"] = seconds.value("prediction", 0.0) + timer.ElapsedSeconds();
     }
-    DepthMap depth = stereo_->Reconstruct(r, &summary, prediction.empty() ? nullptr : &prediction);
+    depths[i] = stereo_->Reconstruct(r, &summary, prediction.empty() ? nullptr : &prediction);
     for (const auto& [stage, s] : summary.seconds) seconds[stage] = seconds.value(stage, 0.0) + s;
     if (!summary.warning.empty()) {
       result.warnings.push_back("frame " + std::to_string(frame) + ": " + summary.warning);
     }
+  }
 
+  // Depth-ordering clean-up across the reference views (view_support.h): each map is
+  // checked against the others as the stereo made them.
+  std::vector<FreeSpaceSummary> free_space(references_.size());
+  if (args_.free_space_gap_mm > 0) {
+    Timer timer;
+    const std::vector<DepthMap> unchecked = depths;
+    FreeSpaceOptions options;
+    options.min_gap_m = 1e-3 * args_.free_space_gap_mm;
+    options.min_violated_views = args_.free_space_min_views;
+    for (size_t i = 0; i < depths.size(); ++i) {
+      std::vector<const DepthMap*> others;
+      for (size_t o = 0; o < unchecked.size(); ++o) {
+        if (o != i) others.push_back(&unchecked[o]);
+      }
+      free_space[i] = CheckFreeSpace(options, others, &depths[i]);
+      summaries[i].valid_pixels -= free_space[i].dropped_px;
+    }
+    seconds["free_space"] = timer.ElapsedSeconds();
+  }
+
+  json views = json::object();
+  for (size_t i = 0; i < references_.size(); ++i) {
+    const int r = references_[i];
+    const Camera& camera = rig.cameras[r];
+    const FrameStereoSummary& summary = summaries[i];
+    DepthMap& depth = depths[i];
     DepthMapFile file;
     file.header = HeaderFor(camera, frame, "depth");
     file.header.units = "metres";
@@ -261,7 +325,10 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
                           {"label_work_share", summary.label_work_share},
                           {"prediction_error_p50_mm", summary.prediction_error_p50_mm},
                           {"prediction_error_p90_mm", summary.prediction_error_p90_mm},
-                          {"prediction_error_p99_mm", summary.prediction_error_p99_mm}};
+                          {"prediction_error_p99_mm", summary.prediction_error_p99_mm},
+                          {"support_dropped_pixels", summary.view_support.dropped_px},
+                          {"support_outside_mask_pixels", summary.view_support.outside_mask_px},
+                          {"free_space_dropped_pixels", free_space[i].dropped_px}};
     result.depth.push_back(std::move(depth));
   }
 

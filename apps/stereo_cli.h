@@ -40,6 +40,14 @@ struct StereoArgs {
   double temporal_weight = LabelPropagationOptions{}.temporal_weight;  // λ_t per label
   int key_frame_interval = 0;  // full label range every N frames (frame % N == 0); 0 = never
   bool no_flow = false;        // predict from the previous depth at the same pixel
+  // View-support test of the clean-up (core/stereo/view_support.h).
+  bool view_support = ViewSupportOptions{}.enabled;
+  double view_support_max_cost = ViewSupportOptions{}.max_view_cost.value_or(0.5);  // c_j units
+  bool view_support_mask_only = false;  // mask test only, no cost threshold
+  int view_support_min_views = ViewSupportOptions{}.min_views;
+  // Depth-ordering check across reference views (needs --all-references), mm; 0 = off.
+  double free_space_gap_mm = 0.0;
+  int free_space_min_views = FreeSpaceOptions{}.min_violated_views;
   int threads = 2;
 };
 

@@ -90,6 +90,7 @@ void FrameStereoOptions::Validate() const {
   }
   refinement.Validate();
   cleanup.Validate();
+  view_support.Validate();
   mask_estimate.Validate();
   if (min_hair_pixels < 1) {
     throw OptionsError("FrameStereoOptions.min_hair_pixels",
@@ -284,8 +285,13 @@ DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out
           ? RefineLabels(options_.refinement, cost.volume, label_map, cost.valid, terms.weights)
           : IntegerLabels(cost.volume, label_map, cost.valid, options_.cleanup.full_confidence_curvature);
   DepthMap depth = MakeDepthMap(options_.cleanup, refined, labels, camera, &summary.cleanup);
-  clock.Lap("refinement");
   summary.valid_pixels = summary.cleanup.valid_px;
+  if (options_.view_support.enabled) {
+    summary.view_support = CheckViewSupport(options_.view_support, options_.orientation_cost,
+                                            rig_.cameras, pyramids_, reference, &depth);
+    summary.valid_pixels -= summary.view_support.dropped_px;
+  }
+  clock.Lap("refinement");
   if (summary.propagated) {
     std::vector<float> errors_mm;
     for (int y = 0; y < depth.depth_m.rows; ++y) {

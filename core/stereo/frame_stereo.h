@@ -33,6 +33,7 @@
 #include "core/stereo/ncc_cost.h"
 #include "core/stereo/orientation_cost.h"
 #include "core/stereo/refinement.h"
+#include "core/stereo/view_support.h"
 
 namespace hair4d {
 
@@ -76,6 +77,9 @@ struct FrameStereoOptions {
   bool refine = true;          // sub-pixel parabola + Beeler blending; false = integer labels
   RefinementOptions refinement;
   CleanupOptions cleanup;
+  // Last step of the clean-up: drop pixels no adjacent view supports (view_support.h;
+  // adjacent views and per-view cost as in orientation_cost).
+  ViewSupportOptions view_support;
   MaskEstimateOptions mask_estimate;
   LabelPropagationOptions propagation;  // used when Reconstruct gets a prediction
   int min_hair_pixels = 100;   // fewer reference mask pixels = "no hair in view"; >= 1
@@ -104,6 +108,7 @@ struct FrameStereoSummary {
   double prediction_error_p99_mm = 0.0;
   MrfSummary mrf;
   CleanupSummary cleanup;
+  ViewSupportSummary view_support;  // all 0 when the test is off
   std::map<std::string, double> seconds;  // per stage
 };
 

@@ -102,6 +102,84 @@ double CameraRoll(const Camera& reference, const Camera& other, double depth_m) 
   return roll;
 }
 
+PairOrientationCost::PairOrientationCost(const Camera& reference,
+                                         const OrientationPyramid& reference_pyramid,
+                                         const Camera& view, const OrientationPyramid& view_pyramid,
+                                         const OrientationCostOptions& options)
+    : reference_(&reference),
+      reference_pyramid_(&reference_pyramid),
+      view_(&view),
+      view_pyramid_(&view_pyramid),
+      options_(options) {
+  options.Validate();
+  const int num_levels = static_cast<int>(options.level_weights.size());
+  const std::pair<const Camera*, const OrientationPyramid*> sides[] = {{&reference, &reference_pyramid},
+                                                                       {&view, &view_pyramid}};
+  for (const auto& [camera, pyramid] : sides) {
+    if (pyramid->num_levels() < num_levels || pyramid->levels[0].width() != camera->width ||
+        pyramid->levels[0].height() != camera->height) {
+      throw MismatchError("orientation pyramid of '" + camera->name + "'",
+                          "needs " + std::to_string(num_levels) + " levels with level 0 of " +
+                              std::to_string(camera->width) + "x" + std::to_string(camera->height) +
+                              ", has " + std::to_string(pyramid->num_levels()) + " levels");
+    }
+  }
+  double sum = 0;
+  for (double w : options.level_weights) sum += w;
+  for (double w : options.level_weights) level_weight_.push_back(w / sum);
+}
+
+std::optional<double> PairOrientationCost::Cost(const Eigen::Vector2d& pixel, double depth_m) const {
+  const Camera& ref = *reference_;
+  const Camera& view = *view_;
+  const Eigen::Vector3d point = ref.BackProject(pixel, depth_m);
+  const Eigen::Vector3d in_view = view.CamFromWorld(point);
+  if (!(in_view.z() > 1e-9)) return std::nullopt;
+  const Eigen::Vector2d sample = view.ProjectCam(in_view);
+  if (!(sample.x() >= -0.5 && sample.y() >= -0.5 && sample.x() < view.width - 0.5 &&
+        sample.y() < view.height - 0.5)) {
+    return std::nullopt;
+  }
+  const cv::Mat& view_mask = view_pyramid_->levels[0].mask;
+  if (!view_mask.at<uchar>(NearestPixel(sample.y()), NearestPixel(sample.x()))) return std::nullopt;
+
+  // ρ: plane-induced Jacobian at the point, or the pair's roll at this depth.
+  const int px = std::clamp(NearestPixel(pixel.x()), 0, ref.width - 1);
+  const int py = std::clamp(NearestPixel(pixel.y()), 0, ref.height - 1);
+  const double theta = reference_pyramid_->levels[0].theta.at<float>(py, px);
+  std::complex<double> rho(1, 0);
+  bool have_rho = false;
+  if (options_.plane_jacobian) {
+    const Eigen::Vector3d tangent = view.R * ref.R.transpose() *
+                                    Eigen::Vector3d(std::cos(theta) / ref.fx, std::sin(theta) / ref.fy, 0.0);
+    const double jx = view.fx * (tangent.x() * in_view.z() - in_view.x() * tangent.z());
+    const double jy = view.fy * (tangent.y() * in_view.z() - in_view.y() * tangent.z());
+    if (jx * jx + jy * jy > 0) {
+      rho = std::polar(1.0, 2 * theta) * std::conj(std::polar(1.0, 2 * std::atan2(jy, jx)));
+      have_rho = true;
+    }
+  }
+  if (!have_rho) {
+    const double roll = options_.roll_compensation ? CameraRoll(ref, view, depth_m) : 0.0;
+    rho = std::polar(1.0, -2 * roll);
+  }
+
+  double cost = 0;
+  for (size_t l = 0; l < level_weight_.size(); ++l) {
+    if (level_weight_[l] == 0) continue;
+    const float scale = 1.0f / static_cast<float>(1 << l);
+    float ref_re, ref_im, re, im;
+    SampleClamped(reference_pyramid_->levels[l], static_cast<float>(pixel.x()) * scale,
+                  static_cast<float>(pixel.y()) * scale, &ref_re, &ref_im);
+    SampleClamped(view_pyramid_->levels[l], static_cast<float>(sample.x()) * scale,
+                  static_cast<float>(sample.y()) * scale, &re, &im);
+    const std::complex<double> difference =
+        std::complex<double>(ref_re, ref_im) - rho * std::complex<double>(re, im);
+    cost += level_weight_[l] * std::min(std::abs(difference), options_.truncation);
+  }
+  return cost;
+}
+
 MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
                                     const std::vector<OrientationPyramid>& pyramids,
                                     int reference, const DepthLabels& labels,

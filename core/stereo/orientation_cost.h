@@ -37,7 +37,9 @@
 // invalid in MatchingCost::valid; aggregation and the MRF ignore them.
 #pragma once
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "core/geometry/camera.h"
@@ -90,6 +92,32 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
                                     int reference, const DepthLabels& labels,
                                     const OrientationCostOptions& options,
                                     const LabelBand& band = LabelBand());
+
+// The per-view term c_j(p, z) above for single (pixel, depth) queries of one pair
+// (reference r, view j), as ComputeOrientationCost evaluates it (same sampling, mask
+// rule, level weights, truncation and plane-Jacobian ρ). Without plane_jacobian the roll
+// ψ_rj is taken at the query depth (ComputeOrientationCost: at the middle label). Used by
+// the clean-up's view-support test (view_support.h). Keeps pointers to its arguments.
+class PairOrientationCost {
+ public:
+  // Throws OptionsError (options) / MismatchError (pyramid levels or sizes).
+  PairOrientationCost(const Camera& reference, const OrientationPyramid& reference_pyramid,
+                      const Camera& view, const OrientationPyramid& view_pyramid,
+                      const OrientationCostOptions& options);
+
+  // c_j in [0, T_d] for reference pixel `pixel` at depth `depth_m` (z, metres);
+  // nullopt where the point is behind view j, outside its image or off its level-0
+  // mask (nearest pixel) — where the cost volume charges T_d.
+  std::optional<double> Cost(const Eigen::Vector2d& pixel, double depth_m) const;
+
+ private:
+  const Camera* reference_;
+  const OrientationPyramid* reference_pyramid_;
+  const Camera* view_;
+  const OrientationPyramid* view_pyramid_;
+  OrientationCostOptions options_;
+  std::vector<double> level_weight_;  // normalised to sum 1
+};
 
 // ψ_rj in radians, in (−π/2, π/2] (see above), evaluated around the point of
 // the reference principal ray at depth_m. Orientations θ_j ≈ θ_r + ψ_rj.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -205,6 +206,49 @@ TEST(OrientationCost, PlaneJacobianMatchesStrandsUnderStrongPerspective) {
             << "\n";
   EXPECT_LT(jacobian, kMaxMeanCostJacobian);
   EXPECT_GT(roll, kMinMeanCostRoll);
+}
+
+TEST(PairOrientationCost, MatchesTheCostVolumeOfThatPairAlone) {
+  // Agreement between the scalar query and the vectorised volume (float arithmetic,
+  // one view, no best-views selection).
+  constexpr double kMaxDifference = 1e-3;
+  Scene scene = MakeScene();
+  // Part of view 2's mask cleared, so that the mask rule is compared as well.
+  scene.pyramids[2].levels[0].mask(cv::Rect(0, 0, kWidth / 2, kHeight)).setTo(0);
+  for (bool plane_jacobian : {true, false}) {
+    for (int j = 1; j <= 3; ++j) {
+      OrientationCostOptions options;
+      options.adjacent_views = {j};
+      options.views_kept = 1;
+      options.truncation = 0.9;
+      options.plane_jacobian = plane_jacobian;
+      options.roll_compensation = false;  // the volume takes the roll at the middle label
+      const MatchingCost cost =
+          ComputeOrientationCost(scene.cameras, scene.pyramids, 0, scene.labels, options);
+      const PairOrientationCost pair(scene.cameras[0], scene.pyramids[0], scene.cameras[j],
+                                     scene.pyramids[j], options);
+      int outside = 0, compared = 0;
+      for (int y = 3; y < kHeight; y += 7) {
+        for (int x = 2; x < kWidth; x += 9) {
+          for (int k = 0; k < scene.labels.count; k += 3) {
+            const std::optional<double> c = pair.Cost(Eigen::Vector2d(x, y), scene.labels.Depth(k));
+            if (!c) ++outside;
+            ++compared;
+            ASSERT_NEAR(c.value_or(options.truncation), cost.volume.at(k, y, x), kMaxDifference)
+                << "view " << j << " pixel " << x << "," << y << " label " << k;
+            if (c) {
+              ASSERT_GE(*c, 0.0);
+              ASSERT_LE(*c, options.truncation);
+            }
+          }
+        }
+      }
+      EXPECT_LT(outside, compared);
+      if (j == 2) {
+        EXPECT_GT(outside, compared / 10);  // the cleared half of its mask
+      }
+    }
+  }
 }
 
 TEST(CameraRoll, TurningAboutTheOpticalAxisAddsTheAngle) {

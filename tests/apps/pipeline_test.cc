@@ -229,6 +229,33 @@ TEST_F(Pipeline, NoHairInViewGivesAnEmptyDepthMapAndAWarning) {
   EXPECT_FALSE(run["warnings"].empty());
 }
 
+TEST_F(Pipeline, VisibilityTestsReportTheirDropsInRunJson) {
+  ExpectError(RunCommand(Hair4d("reconstruct --capture " + capture_.string() + " --out " +
+                                (local_.path() / "o").string() + " --free-space-check 40")),
+              "--free-space-check: needs the other views' depth maps");
+  const fs::path out = local_.path() / "visibility";
+  const CommandResult r = RunCommand(
+      Hair4d("reconstruct --quiet --frames 0:2 --all-references --free-space-check 40 "
+             "--view-support --capture " + capture_.string() + " --out " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
+  EXPECT_NE(run["options"].dump().find("\"free_space_gap_mm\":40"), std::string::npos)
+      << run["options"].dump();
+  for (const std::string frame : {"0", "1"}) {
+    EXPECT_TRUE(run["frames"][frame]["seconds"].contains("free_space"));
+    for (const std::string cam : {"cam0", "cam1", "cam2", "cam3"}) {
+      const nlohmann::json& view = run["frames"][frame]["views"][cam];
+      ASSERT_TRUE(view.contains("support_dropped_pixels")) << view.dump();
+      ASSERT_TRUE(view.contains("free_space_dropped_pixels")) << view.dump();
+      // valid_pixels counts what the file holds.
+      const DepthMapFile depth =
+          ReadDepthMap(out / "depth" / cam / FrameFileName(std::stoi(frame), ".exr"));
+      EXPECT_EQ(view["valid_pixels"].get<int>(), cv::countNonZero(depth.depth_m == depth.depth_m))
+          << cam;
+    }
+  }
+}
+
 TEST_F(Pipeline, ResumingWithOtherOptionsIsRefusedAndKeepsTheOutputs) {
   const fs::path out = local_.path() / "o";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --capture " + capture_.string() +

@@ -258,7 +258,11 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
   std::vector<FreeSpaceSummary> free_space(references_.size());
   if (args_.free_space_gap_mm > 0) {
     Timer timer;
-    const std::vector<DepthMap> unchecked = depths;
+    std::vector<DepthMap> unchecked = depths;  // deep copies: depths[i] is edited in place
+    for (DepthMap& map : unchecked) {
+      map.depth_m = map.depth_m.clone();
+      map.confidence = map.confidence.clone();
+    }
     FreeSpaceOptions options;
     options.min_gap_m = 1e-3 * args_.free_space_gap_mm;
     options.min_violated_views = args_.free_space_min_views;

@@ -33,7 +33,7 @@ struct TrackArgs {
   int threads = 2;
   bool image_tracks = true;   // viewing rays from Lucas-Kanade tracks of the vertices
   bool key_anchor = true;     // re-track from the key frame against drift
-  double ray_weight = 1.0;    // NonRigidFitOptions::ray_weight
+  double ray_weight = 10.0;   // NonRigidFitOptions::ray_weight
 };
 
 void AddTrackOptions(CLI::App* app, TrackArgs* args);

@@ -46,8 +46,10 @@ struct NonRigidFitOptions {
   // Viewing rays of image tracks (temporal/image_tracks.h), in every stage:
   // weight per ray (residual in metres; >= 0) and the Huber scale of its
   // robust loss (metres; > 0), so a ray from a wrong track pulls at most
-  // linearly.
-  double ray_weight = 1.0;
+  // linearly. 10: on the 100-frame front capture of docs/BENCHMARKS.md, 1 follows
+  // less of the motion; 100 pulls the mesh off the depth (fit residual 0.9 ->
+  // 1.4 mm) until the unmatched share forces a key-frame every frame.
+  double ray_weight = 10.0;
   double ray_loss_m = 0.001;
   bool detail_step = true;             // per-vertex step along the normal at the end
   double max_detail_m = 0.002;         // bound of that step, metres; >= 0

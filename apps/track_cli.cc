@@ -54,6 +54,9 @@ void AddTrackOptions(CLI::App* app, TrackArgs* args) {
                 "Fit to the depth samples only: no viewing rays from image tracks of the vertices");
   app->add_flag("!--no-key-anchor", args->key_anchor,
                 "Chain image tracks frame to frame only: no re-track from the key frame");
+  app->add_option("--ray-stride", args->ray_stride,
+                  "Image tracks of every n-th template vertex (1-64)")
+      ->check(CLI::Range(1, 64));
   app->add_option("--ray-weight", args->ray_weight,
                   "Weight of a viewing ray against a depth sample's point-to-plane term (0-100)")
       ->check(CLI::Range(0.0, 100.0));
@@ -66,7 +69,8 @@ json TrackArgsJson(const TrackArgs& a) {
           {"sample_stride", a.sample_stride},
           {"image_tracks", a.image_tracks},
           {"ray_weight", a.ray_weight},
-          {"key_anchor", a.key_anchor}};
+          {"key_anchor", a.key_anchor},
+          {"ray_stride", a.ray_stride}};
 }
 
 SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const TrackArgs& args,
@@ -78,6 +82,8 @@ SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const 
       capture_(capture),
       image_tracks_(args.image_tracks && capture != nullptr),
       key_anchor_(args.key_anchor) {
+  track_options_.vertex_stride = args.ray_stride;
+  track_options_.Validate();
   sample_options_.stride_px = args.sample_stride;
   EnsureWritableDirectory(dir_);
   const fs::path state_path = dir_ / "tracker_state.bin";

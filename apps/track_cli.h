@@ -34,6 +34,7 @@ struct TrackArgs {
   bool image_tracks = true;   // viewing rays from Lucas-Kanade tracks of the vertices
   bool key_anchor = true;     // re-track from the key frame against drift
   double ray_weight = 10.0;   // NonRigidFitOptions::ray_weight
+  int ray_stride = 6;         // ImageTrackOptions::vertex_stride
 };
 
 void AddTrackOptions(CLI::App* app, TrackArgs* args);

@@ -46,7 +46,7 @@ void NonRigidFitOptions::Validate() const {
     fail("max_normal_angle_deg", std::to_string(max_normal_angle_deg), "must be in (0, 180]");
   }
   if (!(ray_weight >= 0)) fail("ray_weight", std::to_string(ray_weight), "must be >= 0");
-  if (!(ray_loss_m > 0)) fail("ray_loss_m", std::to_string(ray_loss_m), "must be > 0");
+  if (!(ray_loss_m >= 0)) fail("ray_loss_m", std::to_string(ray_loss_m), "must be >= 0");
   if (!(max_detail_m >= 0)) fail("max_detail_m", std::to_string(max_detail_m), "must be >= 0");
   if (num_threads < 1 || num_threads > 64) {
     fail("num_threads", std::to_string(num_threads), "must be in [1, 64]");
@@ -248,7 +248,10 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
               new internal::RayCost(ray.origin, ray.direction, sqrt_ray_weight,
                                     vertices[ray.vertex], std::move(nodes),
                                     graph.VertexWeights(ray.vertex)),
-              new ceres::HuberLoss(sqrt_ray_weight * options.ray_loss_m), blocks);
+              options.ray_loss_m > 0
+                  ? new ceres::HuberLoss(sqrt_ray_weight * options.ray_loss_m)
+                  : nullptr,
+              blocks);
         }
       }
       const double rigid_scale =

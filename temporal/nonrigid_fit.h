@@ -45,8 +45,8 @@ struct NonRigidFitOptions {
   double max_normal_angle_deg = 60.0;  // reject pairs whose normals differ more; (0, 180]
   // Viewing rays of image tracks (temporal/image_tracks.h), in every stage:
   // weight per ray (residual in metres; >= 0) and the Huber scale of its
-  // robust loss (metres; > 0), so a ray from a wrong track pulls at most
-  // linearly. 10: on the 100-frame front capture of docs/BENCHMARKS.md, 1 follows
+  // robust loss (metres; >= 0, 0 = plain least squares), so a ray from a wrong
+  // track pulls at most linearly. 10: on the 100-frame front capture of docs/BENCHMARKS.md, 1 follows
   // less of the motion; 100 pulls the mesh off the depth (fit residual 0.9 ->
   // 1.4 mm) until the unmatched share forces a key-frame every frame.
   double ray_weight = 10.0;

@@ -8,6 +8,29 @@
 #include "core/util/error.h"
 
 namespace hair4d {
+namespace {
+
+// Visits every valid pixel of `depth` (counted in *checked); where `drop(x, y,
+// z)` is true the pixel is invalidated (depth NaN, confidence 0) and counted
+// in *dropped.
+template <typename Drop>
+void DropPixels(DepthMap* depth, int* checked, int* dropped, Drop drop) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int y = 0; y < depth->depth_m.rows; ++y) {
+    float* z = depth->depth_m.ptr<float>(y);
+    float* confidence = depth->confidence.empty() ? nullptr : depth->confidence.ptr<float>(y);
+    for (int x = 0; x < depth->depth_m.cols; ++x) {
+      if (!std::isfinite(z[x]) || !(z[x] > 0)) continue;
+      ++*checked;
+      if (!drop(x, y, z[x])) continue;
+      ++*dropped;
+      z[x] = nan;
+      if (confidence != nullptr) confidence[x] = 0.0f;
+    }
+  }
+}
+
+}  // namespace
 
 void ViewSupportOptions::Validate() const {
   if (max_view_cost) {
@@ -51,28 +74,19 @@ ViewSupportSummary CheckViewSupport(const ViewSupportOptions& options,
   for (int j : adjacent) {
     pairs.emplace_back(ref, pyramids[reference], cameras[j], pyramids[j], cost_options);
   }
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int y = 0; y < depth->depth_m.rows; ++y) {
-    float* z = depth->depth_m.ptr<float>(y);
-    float* confidence = depth->confidence.empty() ? nullptr : depth->confidence.ptr<float>(y);
-    for (int x = 0; x < depth->depth_m.cols; ++x) {
-      if (!std::isfinite(z[x]) || !(z[x] > 0)) continue;
-      ++summary.checked_px;
-      int supported = 0, in_mask = 0;
-      for (const PairOrientationCost& pair : pairs) {
-        const std::optional<double> cost = pair.Cost(Eigen::Vector2d(x, y), z[x]);
-        if (!cost) continue;
-        ++in_mask;
-        if (!options.max_view_cost || *cost <= *options.max_view_cost) ++supported;
-        if (supported >= options.min_views) break;
-      }
-      if (supported >= options.min_views) continue;
-      ++summary.dropped_px;
-      if (in_mask == 0) ++summary.outside_mask_px;
-      z[x] = nan;
-      if (confidence != nullptr) confidence[x] = 0.0f;
+  DropPixels(depth, &summary.checked_px, &summary.dropped_px, [&](int x, int y, float z) {
+    int supported = 0, in_mask = 0;
+    for (const PairOrientationCost& pair : pairs) {
+      const std::optional<double> cost = pair.Cost(Eigen::Vector2d(x, y), z);
+      if (!cost) continue;
+      ++in_mask;
+      if (!options.max_view_cost || *cost <= *options.max_view_cost) ++supported;
+      if (supported >= options.min_views) break;
     }
-  }
+    if (supported >= options.min_views) return false;
+    if (in_mask == 0) ++summary.outside_mask_px;
+    return true;
+  });
   return summary;
 }
 
@@ -94,30 +108,20 @@ FreeSpaceSummary CheckFreeSpace(const FreeSpaceOptions& options,
   }
   FreeSpaceSummary summary;
   const Camera& camera = depth->camera;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int y = 0; y < depth->depth_m.rows; ++y) {
-    float* z = depth->depth_m.ptr<float>(y);
-    float* confidence = depth->confidence.empty() ? nullptr : depth->confidence.ptr<float>(y);
-    for (int x = 0; x < depth->depth_m.cols; ++x) {
-      if (!std::isfinite(z[x]) || !(z[x] > 0)) continue;
-      ++summary.checked_px;
-      const Eigen::Vector3d point = camera.BackProject(Eigen::Vector2d(x, y), z[x]);
-      int violated = 0;
-      for (const DepthMap* other : others) {
-        const Eigen::Vector3d in_other = other->camera.CamFromWorld(point);
-        if (!(in_other.z() > 1e-9)) continue;
-        const Eigen::Vector2d pixel = other->camera.ProjectCam(in_other);
-        if (!other->camera.InImage(pixel)) continue;
-        const float other_z = other->depth_m.at<float>(static_cast<int>(std::floor(pixel.y() + 0.5)),
-                                                       static_cast<int>(std::floor(pixel.x() + 0.5)));
-        if (std::isfinite(other_z) && other_z - in_other.z() > options.min_gap_m) ++violated;
-      }
-      if (violated < options.min_violated_views) continue;
-      ++summary.dropped_px;
-      z[x] = nan;
-      if (confidence != nullptr) confidence[x] = 0.0f;
+  DropPixels(depth, &summary.checked_px, &summary.dropped_px, [&](int x, int y, float z) {
+    const Eigen::Vector3d point = camera.BackProject(Eigen::Vector2d(x, y), z);
+    int violated = 0;
+    for (const DepthMap* other : others) {
+      const Eigen::Vector3d in_other = other->camera.CamFromWorld(point);
+      if (!(in_other.z() > 1e-9)) continue;
+      const Eigen::Vector2d pixel = other->camera.ProjectCam(in_other);
+      if (!other->camera.InImage(pixel)) continue;
+      const float other_z = other->depth_m.at<float>(static_cast<int>(std::floor(pixel.y() + 0.5)),
+                                                     static_cast<int>(std::floor(pixel.x() + 0.5)));
+      if (std::isfinite(other_z) && other_z - in_other.z() > options.min_gap_m) ++violated;
     }
-  }
+    return violated >= options.min_violated_views;
+  });
   return summary;
 }
 

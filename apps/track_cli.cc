@@ -15,7 +15,9 @@ using nlohmann::json;
 
 namespace {
 
-constexpr uint32_t kWriterStateMagic = 0x48345357;  // "WS4H"
+// "WS4H" up to the anchor frame's addition; "WS4I" since.
+constexpr uint32_t kOldWriterStateMagic = 0x48345357;
+constexpr uint32_t kWriterStateMagic = 0x49345357;
 constexpr double kConfidenceResidual_m = 0.001;     // confidence = exp(-residual / this)
 
 SequenceTrackerOptions TrackerOptions(const TrackArgs& args) {
@@ -53,10 +55,22 @@ void AddTrackOptions(CLI::App* app, TrackArgs* args) {
   app->add_flag("!--no-image-tracks", args->image_tracks,
                 "Fit to the depth samples only: no viewing rays from image tracks of the vertices");
   app->add_flag("!--no-key-anchor", args->key_anchor,
-                "Chain image tracks frame to frame only: no re-track from the key frame");
+                "Chain image tracks frame to frame only: no re-track from an anchor frame");
   app->add_option("--ray-stride", args->ray_stride,
                   "Image tracks of every n-th template vertex (1-64)")
       ->check(CLI::Range(1, 64));
+  app->add_option("--key-agreement-px", args->key_agreement_px,
+                  "Keep a re-track from the key frame when it lands this close to the chained track, "
+                  "pixels (0.1-20)")
+      ->check(CLI::Range(0.1, 20.0));
+  app->add_option("--anchor-refresh", args->anchor_refresh,
+                  "Move the image tracks' anchor frame to the current frame when fewer than this "
+                  "share of the rays re-track from it (0 = never, up to 1)")
+      ->check(CLI::Range(0.0, 1.0));
+  app->add_option("--multiview-px", args->multiview_px,
+                  "Drop image tracks whose rays from different views miss each other by more than "
+                  "this, pixels (0 = keep all; up to 20)")
+      ->check(CLI::Range(0.0, 20.0));
   app->add_option("--ray-weight", args->ray_weight,
                   "Weight of a viewing ray against a depth sample's point-to-plane term (0-100)")
       ->check(CLI::Range(0.0, 100.0));
@@ -70,7 +84,10 @@ json TrackArgsJson(const TrackArgs& a) {
           {"image_tracks", a.image_tracks},
           {"ray_weight", a.ray_weight},
           {"key_anchor", a.key_anchor},
-          {"ray_stride", a.ray_stride}};
+          {"ray_stride", a.ray_stride},
+          {"multiview_px", a.multiview_px},
+          {"key_agreement_px", a.key_agreement_px},
+          {"anchor_refresh", a.anchor_refresh}};
 }
 
 SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const TrackArgs& args,
@@ -81,8 +98,11 @@ SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const 
       filter_(FilterOptions(args)),
       capture_(capture),
       image_tracks_(args.image_tracks && capture != nullptr),
-      key_anchor_(args.key_anchor) {
+      key_anchor_(args.key_anchor),
+      anchor_refresh_(args.anchor_refresh) {
   track_options_.vertex_stride = args.ray_stride;
+  track_options_.max_multiview_px = args.multiview_px;
+  track_options_.max_key_disagreement_px = args.key_agreement_px;
   track_options_.Validate();
   sample_options_.stride_px = args.sample_stride;
   EnsureWritableDirectory(dir_);
@@ -90,7 +110,13 @@ SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const 
   if (!fs::exists(state_path)) return;
   const std::string bytes = ReadFile(state_path);
   internal::StateReader r(bytes, state_path.string());
-  if (r.Get<uint32_t>() != kWriterStateMagic) {
+  const uint32_t magic = r.Get<uint32_t>();
+  if (magic == kOldWriterStateMagic) {
+    throw FormatError(state_path.string(),
+                      "tracking state of an older hair4d (no anchor frame); delete the sequence/ "
+                      "folder to track afresh");
+  }
+  if (magic != kWriterStateMagic) {
     throw FormatError(state_path.string(), "not a hair4d tracking state; delete it to start afresh");
   }
   last_frame_ = r.Get<int32_t>();
@@ -108,6 +134,8 @@ SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const 
     internal::StateReader lr(last, state_path.string());
     last_written_ = internal::GetTrackedFrame(&lr);
   }
+  anchor_frame_ = r.Get<int32_t>();
+  anchor_vertices_ = r.GetPoints();
 }
 
 fs::path SequenceWriter::FramePath(int frame) const {
@@ -163,6 +191,8 @@ void SequenceWriter::SaveState() const {
   internal::StateWriter last;
   if (!last_written_.vertices.empty()) internal::PutTrackedFrame(last_written_, &last);
   w.PutString(last.bytes());
+  w.Put<int32_t>(anchor_frame_);
+  w.PutVector(anchor_vertices_);
   WriteFileAtomically(dir_ / "tracker_state.bin", w.bytes());
 }
 
@@ -184,7 +214,7 @@ SequenceWriter::GreyFrame SequenceWriter::ReadGrey(int frame, const FrameSet* fr
 }
 
 std::vector<RayConstraint> SequenceWriter::ImageTracks(int frame, const FrameSet* frames,
-                                                       json* figures) {
+                                                       json* figures, ImageTrackSummary* summary) {
   if (!image_tracks_) return {};
   Timer timer;
   GreyFrame current = ReadGrey(frame, frames);
@@ -192,9 +222,10 @@ std::vector<RayConstraint> SequenceWriter::ImageTracks(int frame, const FrameSet
   // Tracks start at the template's pose of frame − 1: only when that frame was tracked.
   if (!tracker_.last_vertices().empty() && last_frame_ && *last_frame_ == frame - 1) {
     if (previous_grey_.frame != frame - 1) previous_grey_ = ReadGrey(frame - 1, nullptr);
-    const int key = tracker_.rest_frame();
-    if (key_anchor_ && key >= 0 && key_grey_.frame != key) {
-      key_grey_ = key == frame - 1 ? previous_grey_ : ReadGrey(key, nullptr);
+    const bool anchored = key_anchor_ && anchor_frame_ >= 0 &&
+                          anchor_vertices_.size() == tracker_.last_vertices().size();
+    if (anchored && key_grey_.frame != anchor_frame_) {
+      key_grey_ = anchor_frame_ == frame - 1 ? previous_grey_ : ReadGrey(anchor_frame_, nullptr);
     }
     std::vector<TrackView> views;
     const Rig& rig = capture_->rig();
@@ -204,19 +235,20 @@ std::vector<RayConstraint> SequenceWriter::ImageTracks(int frame, const FrameSet
       view.previous_grey = previous_grey_.grey[c];
       view.grey = current.grey[c];
       if (!previous_grey_.masks.empty()) view.previous_mask = previous_grey_.masks[c];
-      if (key_anchor_ && key_grey_.frame == key) {
+      if (anchored) {
         view.key_grey = key_grey_.grey[c];
         if (!key_grey_.masks.empty()) view.key_mask = key_grey_.masks[c];
       }
       views.push_back(std::move(view));
     }
-    ImageTrackSummary summary;
     rays = TrackVertexRays(tracker_.last_vertices(), tracker_.triangles(), views, track_options_,
-                           &summary, key_anchor_ ? &tracker_.rest_vertices() : nullptr);
-    (*figures)["image_tracks"] = {{"candidates", summary.candidates},
-                                  {"visible", summary.visible},
-                                  {"rays", summary.tracked},
-                                  {"anchored", summary.anchored}};
+                           summary, anchored ? &anchor_vertices_ : nullptr);
+    (*figures)["image_tracks"] = {{"candidates", summary->candidates},
+                                  {"visible", summary->visible},
+                                  {"rays", summary->tracked},
+                                  {"anchored", summary->anchored},
+                                  {"inconsistent", summary->inconsistent},
+                                  {"anchor_frame", anchored ? anchor_frame_ : -1}};
   }
   previous_grey_ = std::move(current);
   (*figures)["image_track_seconds"] = timer.ElapsedSeconds();
@@ -226,7 +258,8 @@ std::vector<RayConstraint> SequenceWriter::ImageTracks(int frame, const FrameSet
 json SequenceWriter::Process(int frame, const std::vector<DepthMap>& depths, const PolyData& mesh,
                              const FrameSet* frames) {
   json track_figures = json::object();
-  const std::vector<RayConstraint> rays = ImageTracks(frame, frames, &track_figures);
+  ImageTrackSummary track_summary;
+  const std::vector<RayConstraint> rays = ImageTracks(frame, frames, &track_figures, &track_summary);
   SurfaceSamples target;
   for (const DepthMap& d : depths) {
     SurfaceSamples s = SampleDepthMap(d, sample_options_);
@@ -245,6 +278,15 @@ json SequenceWriter::Process(int frame, const std::vector<DepthMap>& depths, con
                   {"edge_stretch_p95", tracked.edge_stretch_p95}};
   figures.update(track_figures);
   if (!tracked.vertices.empty()) {
+    // Anchor the image tracks here when there is no anchor yet, or when the
+    // anchor's images no longer re-track most rays (the hair changed its look).
+    if (key_anchor_ && image_tracks_ &&
+        (anchor_frame_ < 0 || anchor_vertices_.size() != tracker_.last_vertices().size() ||
+         (track_summary.tracked > 0 &&
+          track_summary.anchored < anchor_refresh_ * track_summary.tracked))) {
+      anchor_frame_ = frame;
+      anchor_vertices_ = tracker_.last_vertices();
+    }
     for (const TrackedFrame& ready : filter_.Push(std::move(tracked))) Emit(ready);
     if (!entries_.empty()) WritePvd(PvdPath(), entries_);
   }

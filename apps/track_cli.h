@@ -32,9 +32,15 @@ struct TrackArgs {
   int sample_stride = 2;
   int threads = 2;
   bool image_tracks = true;   // viewing rays from Lucas-Kanade tracks of the vertices
-  bool key_anchor = true;     // re-track from the key frame against drift
+  bool key_anchor = true;     // re-track from an anchor frame against drift
   double ray_weight = 10.0;   // NonRigidFitOptions::ray_weight
   int ray_stride = 6;         // ImageTrackOptions::vertex_stride
+  double multiview_px = 1.0;      // ImageTrackOptions::max_multiview_px (0 = off)
+  double key_agreement_px = 1.5;  // ImageTrackOptions::max_key_disagreement_px
+  // The anchor frame of the image tracks moves to the current frame when
+  // fewer than this share of its rays could be re-tracked from the anchor
+  // (0 = never: the first tracked frame anchors the whole sequence).
+  double anchor_refresh = 0.5;
 };
 
 void AddTrackOptions(CLI::App* app, TrackArgs* args);
@@ -74,7 +80,9 @@ class SequenceWriter {
     std::vector<cv::Mat> grey, masks;
   };
   GreyFrame ReadGrey(int frame, const FrameSet* frames) const;
-  std::vector<RayConstraint> ImageTracks(int frame, const FrameSet* frames, nlohmann::json* figures);
+  // Rays of the template into `frame`; `summary` (may be null) gets the counts.
+  std::vector<RayConstraint> ImageTracks(int frame, const FrameSet* frames, nlohmann::json* figures,
+                                         ImageTrackSummary* summary);
 
   std::filesystem::path dir_;
   double frame_rate_hz_;
@@ -86,7 +94,10 @@ class SequenceWriter {
   bool key_anchor_;
   ImageTrackOptions track_options_;
   GreyFrame previous_grey_;  // the last frame's, for the next frame's image tracks
-  GreyFrame key_grey_;       // the tracker's key frame's, to anchor the image tracks
+  GreyFrame key_grey_;       // the anchor frame's, to anchor the image tracks
+  double anchor_refresh_;
+  int anchor_frame_ = -1;                       // -1: none yet
+  std::vector<Eigen::Vector3d> anchor_vertices_;  // template (smooth) vertices there
   std::optional<int> last_frame_;
   std::vector<PvdEntry> entries_;
   TrackedFrame last_written_;  // for velocities

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <Eigen/Eigenvalues>
 #include <opencv2/video/tracking.hpp>
 
 #include "core/util/error.h"
@@ -106,11 +108,18 @@ Visibility SeenVertices(const std::vector<Eigen::Vector3d>& vertices,
   return out;
 }
 
-// Rays of one view; appends to `out`.
+// A ray with the view and the pixel it came from.
+struct TrackedRay {
+  RayConstraint ray;
+  int view = 0;
+  Eigen::Vector2d pixel;
+};
+
+// Rays of view `view_index`; appends to `out`.
 void TrackOneView(const std::vector<Eigen::Vector3d>& vertices,
                   const std::vector<std::array<int, 3>>& triangles,
                   const std::vector<Eigen::Vector3d>* key_vertices, const TrackView& view,
-                  const ImageTrackOptions& options, std::vector<RayConstraint>* out,
+                  int view_index, const ImageTrackOptions& options, std::vector<TrackedRay>* out,
                   ImageTrackSummary* summary) {
   const Camera& camera = view.camera;
   CheckImage(view.previous_grey, camera, "previous image");
@@ -168,13 +177,21 @@ void TrackOneView(const std::vector<Eigen::Vector3d>& vertices,
       guess.push_back(forward[i]);
     }
     if (!from.empty()) {
-      std::vector<uint8_t> key_ok;
+      std::vector<uint8_t> key_ok, key_back_ok;
       cv::calcOpticalFlowPyrLK(view.key_grey, view.grey, from, guess, key_ok, error, window,
                                options.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+      // The re-track must also hold up backwards (t to the key frame), or a
+      // patch that changed its look since the key frame could pull it away.
+      std::vector<cv::Point2f> key_back = from;
+      cv::calcOpticalFlowPyrLK(view.grey, view.key_grey, guess, key_back, key_back_ok, error,
+                               window, options.pyramid_levels, criteria,
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
       const double max_d2 = options.max_key_disagreement_px * options.max_key_disagreement_px;
       for (size_t k = 0; k < which.size(); ++k) {
         const cv::Point2f d = guess[k] - forward[which[k]];
-        if (key_ok[k] && d.x * d.x + d.y * d.y <= max_d2) {
+        const cv::Point2f fb = key_back[k] - from[k];
+        if (key_ok[k] && key_back_ok[k] && fb.x * fb.x + fb.y * fb.y <= max_fb2 &&
+            d.x * d.x + d.y * d.y <= max_d2) {
           forward[which[k]] = guess[k];
           ++summary->anchored;
         }
@@ -188,13 +205,76 @@ void TrackOneView(const std::vector<Eigen::Vector3d>& vertices,
     const Eigen::Vector2d landed(forward[i].x, forward[i].y);
     if (!camera.InImage(landed)) continue;
     const Eigen::Vector2d xy = camera.Normalize(landed);
-    RayConstraint ray;
-    ray.vertex = ids[i];
-    ray.origin = centre;
-    ray.direction = (camera.R.transpose() * Eigen::Vector3d(xy.x(), xy.y(), 1.0)).normalized();
-    out->push_back(ray);
-    ++summary->tracked;
+    TrackedRay tracked;
+    tracked.ray.vertex = ids[i];
+    tracked.ray.origin = centre;
+    tracked.ray.direction = (camera.R.transpose() * Eigen::Vector3d(xy.x(), xy.y(), 1.0)).normalized();
+    tracked.view = view_index;
+    tracked.pixel = landed;
+    out->push_back(tracked);
   }
+}
+
+// The point nearest to the rays (least squares over their perpendicular
+// distances); nullopt when they are close to parallel.
+std::optional<Eigen::Vector3d> Triangulate(const std::vector<const TrackedRay*>& rays) {
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const TrackedRay* r : rays) {
+    const Eigen::Matrix3d across =
+        Eigen::Matrix3d::Identity() - r->ray.direction * r->ray.direction.transpose();
+    a += across;
+    b += across * r->ray.origin;
+  }
+  // Two rays 1.5 degrees apart give a smallest eigenvalue of about 3e-4.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(a);
+  if (eigen.eigenvalues()[0] < 1e-4 * static_cast<double>(rays.size())) return std::nullopt;
+  return a.ldlt().solve(b);
+}
+
+// Multi-view consistency: the rays of one vertex from different views must
+// meet. Where they do not (one view followed another strand or layer), the
+// worst ray is dropped until the rest reproject within `max_px`; of two rays
+// that disagree neither can be trusted, so both go. A vertex that one view
+// tracks keeps its ray. Returns the kept rays; counts the dropped ones.
+std::vector<RayConstraint> ConsistentRays(std::vector<TrackedRay> rays, const std::vector<TrackView>& views,
+                                          double max_px, int* dropped) {
+  std::stable_sort(rays.begin(), rays.end(),
+                   [](const TrackedRay& a, const TrackedRay& b) { return a.ray.vertex < b.ray.vertex; });
+  std::vector<RayConstraint> out;
+  out.reserve(rays.size());
+  for (size_t begin = 0; begin < rays.size();) {
+    size_t end = begin;
+    while (end < rays.size() && rays[end].ray.vertex == rays[begin].ray.vertex) ++end;
+    std::vector<const TrackedRay*> group;
+    for (size_t i = begin; i < end; ++i) group.push_back(&rays[i]);
+    while (max_px > 0 && group.size() >= 2) {
+      const std::optional<Eigen::Vector3d> point = Triangulate(group);
+      if (!point) break;  // too close to parallel to tell
+      size_t worst = 0;
+      double worst_px = -1;
+      for (size_t k = 0; k < group.size(); ++k) {
+        const Camera& camera = views[group[k]->view].camera;
+        const Eigen::Vector3d in_cam = camera.CamFromWorld(*point);
+        const double px = in_cam.z() > 1e-6 ? (camera.ProjectCam(in_cam) - group[k]->pixel).norm()
+                                            : std::numeric_limits<double>::infinity();
+        if (px > worst_px) {
+          worst_px = px;
+          worst = k;
+        }
+      }
+      if (worst_px <= max_px) break;
+      if (group.size() == 2) {
+        group.clear();
+      } else {
+        group.erase(group.begin() + static_cast<long>(worst));
+      }
+    }
+    *dropped += static_cast<int>((end - begin) - group.size());
+    for (const TrackedRay* r : group) out.push_back(r->ray);
+    begin = end;
+  }
+  return out;
 }
 
 }  // namespace
@@ -210,6 +290,7 @@ void ImageTrackOptions::Validate() const {
   Require(zbuffer_cell_px >= 1 && zbuffer_cell_px <= 16, "zbuffer_cell_px", zbuffer_cell_px,
           "must be in [1, 16]");
   Require(margin_px >= 0 && margin_px <= 100, "margin_px", margin_px, "must be in [0, 100]");
+  Require(max_multiview_px >= 0, "max_multiview_px", max_multiview_px, "must be >= 0");
   Require(max_key_disagreement_px > 0, "max_key_disagreement_px", max_key_disagreement_px,
           "must be > 0");
 }
@@ -222,8 +303,13 @@ std::vector<RayConstraint> TrackVertexRays(const std::vector<Eigen::Vector3d>& v
                                            const std::vector<Eigen::Vector3d>* key_vertices) {
   options.Validate();
   ImageTrackSummary local;
-  std::vector<RayConstraint> rays;
-  for (const TrackView& view : views) TrackOneView(vertices, triangles, key_vertices, view, options, &rays, &local);
+  std::vector<TrackedRay> tracked;
+  for (size_t i = 0; i < views.size(); ++i) {
+    TrackOneView(vertices, triangles, key_vertices, views[i], static_cast<int>(i), options, &tracked, &local);
+  }
+  std::vector<RayConstraint> rays =
+      ConsistentRays(std::move(tracked), views, options.max_multiview_px, &local.inconsistent);
+  local.tracked = static_cast<int>(rays.size());
   if (summary != nullptr) *summary = local;
   return rays;
 }

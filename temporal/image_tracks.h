@@ -11,9 +11,13 @@
 // (or a second view) fix the rest; no depth of frame t is needed, so every
 // camera of the rig can contribute, not only the reference views.
 //
-// Chained tracks drift; where the vertex is also seen at the template's key
-// frame, the chained result is refined by tracking from the key-frame image
-// (started at the chained estimate) and kept when the two agree.
+// Chained tracks drift; where the vertex is also seen at an anchor frame (the
+// caller's choice, passed as the "key" images and vertices), the chained
+// result is refined by tracking from the anchor image (started at the chained
+// estimate) and kept when that re-track holds up backwards and agrees with
+// the chained one. Finally the rays of one vertex from several views must
+// meet (they are triangulated and must reproject within `max_multiview_px`):
+// a view whose patch followed another strand or layer loses its ray.
 //
 // A vertex is tracked in a view only when
 //   - it projects inside the image, `margin_px` from the border;
@@ -53,9 +57,13 @@ struct ImageTrackOptions {
   double visibility_tolerance_m = 0.004;  // depth slack of the self-occlusion test; > 0
   int zbuffer_cell_px = 2;                // z-buffer cell side; [1, 16]
   int margin_px = 10;                     // keep away from the image border; [0, 100]
-  // A re-track from the key frame replaces the chained one when they land
-  // this close, pixels; > 0.
+  // A re-track from the key (anchor) frame replaces the chained one when they
+  // land this close, pixels; > 0.
   double max_key_disagreement_px = 1.5;
+  // Rays of one vertex from several views must meet: after triangulating them,
+  // each must reproject within this many pixels, or the worst is dropped (both
+  // of two); 0 = no check; >= 0.
+  double max_multiview_px = 1.0;
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;
@@ -74,8 +82,9 @@ struct TrackView {
 struct ImageTrackSummary {
   int candidates = 0;   // (vertex, view) pairs tested
   int visible = 0;      // of those, visible at t−1
-  int tracked = 0;      // of those, tracked forward and back: the rays returned
-  int anchored = 0;     // of those, re-tracked from the key frame
+  int tracked = 0;      // of those, tracked forward and back, and consistent: the rays returned
+  int anchored = 0;     // tracks re-tracked from the key frame
+  int inconsistent = 0; // tracks dropped because the views' rays of their vertex do not meet
 };
 
 // Rays at frame t for the template mesh (`vertices` at t−1, world metres, and

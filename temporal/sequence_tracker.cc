@@ -20,6 +20,9 @@ void SequenceTrackerOptions::Validate() const {
   if (!(keyframe_max_unmatched > 0 && keyframe_max_unmatched <= 1)) {
     fail("keyframe_max_unmatched", keyframe_max_unmatched, "must be in (0, 1]");
   }
+  if (!(keyframe_unmatched_margin >= 0 && keyframe_unmatched_margin <= 1)) {
+    fail("keyframe_unmatched_margin", keyframe_unmatched_margin, "must be in [0, 1]");
+  }
   if (!(keyframe_max_edge_stretch > 1)) fail("keyframe_max_edge_stretch", keyframe_max_edge_stretch, "must be > 1");
   reregister_align.Validate();
 }
@@ -68,6 +71,7 @@ TrackedFrame SequenceTracker::StartTemplate(int frame,
   template_ = std::move(fresh);
   SetRest(template_.vertices);
   rest_frame_ = frame;
+  rest_unmatched_share_ = 0.0;
   ++key_frames_;
   segment_ = 0;
 
@@ -116,6 +120,7 @@ TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target
   const NonRigidFitResult fit = FitNonRigid(start, template_.triangles, target, options_.fit, rays);
   SetRest(fit.base_vertices);
   rest_frame_ = frame;
+  rest_unmatched_share_ = fit.summary.unmatched_share;
   ++key_frames_;
 
   TrackedFrame out;
@@ -152,7 +157,9 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
   std::string reason;
   if (fit.summary.mean_residual_m > options_.keyframe_max_residual_m) {
     reason = "fit residual " + std::to_string(fit.summary.mean_residual_m * 1e3) + " mm";
-  } else if (fit.summary.unmatched_share > options_.keyframe_max_unmatched) {
+  } else if (fit.summary.unmatched_share >
+             std::max(options_.keyframe_max_unmatched,
+                      rest_unmatched_share_ + options_.keyframe_unmatched_margin)) {
     reason = "unmatched share " + std::to_string(fit.summary.unmatched_share);
   } else if (stretch > options_.keyframe_max_edge_stretch) {
     reason = "edge stretch " + std::to_string(stretch);
@@ -176,7 +183,8 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
 
 namespace {
 constexpr uint32_t kTrackerStateMagic = 0x48345452;  // "RT4H"
-constexpr uint32_t kTrackerStateVersion = 3;  // 3: NonRigidFitSummary.rays, rest_frame
+// 3: NonRigidFitSummary.rays, rest_frame; 4: the last key-frame's unmatched share
+constexpr uint32_t kTrackerStateVersion = 4;
 }  // namespace
 
 namespace internal {
@@ -224,6 +232,7 @@ std::string SequenceTracker::SaveState() const {
   w.Put<int32_t>(key_frames_);
   w.Put<int32_t>(segment_);
   w.Put<int32_t>(rest_frame_);
+  w.Put<double>(rest_unmatched_share_);
   return w.bytes();
 }
 
@@ -240,6 +249,7 @@ void SequenceTracker::LoadState(const std::string& bytes, const std::string& sou
   key_frames_ = r.Get<int32_t>();
   segment_ = r.Get<int32_t>();
   rest_frame_ = r.Get<int32_t>();
+  rest_unmatched_share_ = r.Get<double>();
   graph_.reset();
   if (!template_.vertices.empty()) {
     SetRest(template_.vertices);  // the graph is a deterministic function of the rest shape

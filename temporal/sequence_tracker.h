@@ -10,7 +10,8 @@
 //
 // Drift control: when the fit residual, the share of vertices without a
 // correspondence, or the mesh quality (edge stretch against the template's
-// rest edges) crosses its bound, the frame becomes a key-frame. The template
+// rest edges) crosses its bound, the frame becomes a key-frame (the unmatched
+// bound sits at least a margin above the share the last key-frame reached). The template
 // is re-registered, not rebuilt: the last good pose is aligned rigidly to the
 // frame (trimmed ICP, kept only when it matches more vertices) and fitted with
 // a fresh graph, and that fit becomes the new rest shape (rest edges, graph).
@@ -34,6 +35,11 @@ struct SequenceTrackerOptions {
   NonRigidFitOptions fit;
   double keyframe_max_residual_m = 0.002;   // mean fit residual bound, metres; > 0
   double keyframe_max_unmatched = 0.35;     // share of unmatched vertices bound; (0, 1]
+  // ... raised to (the share the last key-frame's fit reached + this), so that
+  // a template that a re-registration cannot bring under the bound (depth maps
+  // covering less of the hair than the template) is not re-registered at
+  // every frame; [0, 1].
+  double keyframe_unmatched_margin = 0.1;
   double keyframe_max_edge_stretch = 2.0;   // p95 of edge length / template edge length; > 1
   RigidAlignOptions reregister_align;       // rigid pre-alignment at a key-frame
   bool constant_velocity = true;            // predict from the last two frames
@@ -111,6 +117,7 @@ class SequenceTracker {
   int key_frames_ = 0;
   int segment_ = -1;
   int rest_frame_ = -1;
+  double rest_unmatched_share_ = 0.0;  // unmatched share of the last key-frame's fit
 };
 
 }  // namespace hair4d

@@ -4,6 +4,7 @@
 // nothing already written; a killed run resumes without redoing frames and
 // gives the same outputs as an uninterrupted one.
 #include <gtest/gtest.h>
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,6 +14,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <thread>
 
 #include "core/io/exr_map.h"
@@ -382,6 +384,49 @@ TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRu
   for (const auto& e : fs::recursive_directory_iterator(killed)) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
   }
+}
+
+TEST_F(Pipeline, ImageTrackAnchorMovesOnlyWhenItStopsReTracking) {
+  const fs::path out = local_.path() / "recon";
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --capture " + capture_.string() + " --out " +
+                              out.string())).exit_code, 0);
+  for (const double refresh : {0.0, 1.0}) {
+    fs::remove_all(out / "sequence");
+    fs::remove(out / "track.json");
+    std::ostringstream args;
+    args << "track --quiet --recon " << out.string() << " --anchor-refresh " << refresh;
+    const CommandResult r = RunCommand(Hair4d(args.str()));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const nlohmann::json report = nlohmann::json::parse(ReadFile(out / "track.json"));
+    // The rule: the anchor moves to frame f − 1 when fewer than `refresh` of
+    // frame f − 1's rays re-tracked from the anchor; frame 0 anchors first.
+    int expected_anchor = 0;
+    for (int f = 1; f < kFrames; ++f) {
+      const auto& tracks = report["frames"][std::to_string(f)]["image_tracks"];
+      ASSERT_TRUE(tracks.is_object()) << "frame " << f << ": " << report.dump();
+      EXPECT_EQ(tracks["anchor_frame"].get<int>(), expected_anchor) << "refresh " << refresh << ", frame " << f;
+      EXPECT_GT(tracks["rays"].get<int>(), 0) << "frame " << f;
+      if (tracks["anchored"].get<int>() < refresh * tracks["rays"].get<int>()) expected_anchor = f;
+    }
+    if (refresh == 0.0) EXPECT_EQ(expected_anchor, 0);
+  }
+}
+
+TEST_F(Pipeline, TrackWithoutTheCaptureImagesWarnsAndFitsTheDepthOnly) {
+  const fs::path capture = CopyCapture("capture");
+  const fs::path out = local_.path() / "recon";
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --capture " + capture.string() + " --out " +
+                              out.string())).exit_code, 0);
+  fs::remove_all(capture / "cam2");  // the images are gone, rig.json is still there
+  const CommandResult r = RunCommand(Hair4d("track --quiet --recon " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("no image tracks"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cam2"), std::string::npos) << r.output;
+  const nlohmann::json report = nlohmann::json::parse(ReadFile(out / "track.json"));
+  ASSERT_FALSE(report["warnings"].empty());
+  EXPECT_NE(report["warnings"][0].get<std::string>().find("no image tracks"), std::string::npos);
+  EXPECT_FALSE(report["frames"]["1"].contains("image_tracks"));
+  EXPECT_EQ(ReadPvd(out / "sequence" / "hair.pvd").size(), static_cast<size_t>(kFrames));
 }
 
 TEST_F(Pipeline, SequenceTopologyIsConstantWithinASegment) {

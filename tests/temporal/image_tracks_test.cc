@@ -123,6 +123,79 @@ TEST(TrackVertexRays, HiddenOrMaskedVerticesGetNoRay) {
   for (const RayConstraint& ray : rays) EXPECT_GE(vertices[ray.vertex].x(), -0.005);
 }
 
+// Three cameras 10 cm apart along x, all looking down +z at the plane, which
+// slides by (kShiftX_px, kShiftY_px) pixels' worth; `extra_px` moves one
+// camera's frame-t image further in y, as if that view had followed another
+// strand. (Across the x baseline: a shift along it only moves the meeting
+// point in depth, which no ray test can see.)
+std::vector<TrackView> ThreeViewsOfTheSlidingPlane(int odd_view, double extra_px) {
+  constexpr int kPad = 60;
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> grey(0, 255);
+  cv::Mat noise(240, 320 + 2 * kPad, CV_8U);
+  for (int y = 0; y < noise.rows; ++y) {
+    for (int x = 0; x < noise.cols; ++x) noise.at<uint8_t>(y, x) = static_cast<uint8_t>(grey(rng));
+  }
+  cv::Mat texture;
+  cv::GaussianBlur(noise, texture, cv::Size(0, 0), 1.5);
+  std::vector<TrackView> views;
+  for (int c = 0; c < 3; ++c) {
+    TrackView view;
+    view.camera = TestCamera();
+    view.camera.name = "cam" + std::to_string(c);
+    const double x_m = 0.1 * (c - 1);
+    view.camera.t = Eigen::Vector3d(-x_m, 0, 0);  // centre at (x_m, 0, 0)
+    // Pixel u of this camera sees plane point x_m + (u − cx)/f: the texture
+    // column u + x_m·f (one texture pixel = 1/f m at 1 m).
+    const int offset = kPad + static_cast<int>(std::lround(x_m * kFocal_px / kPlaneDepth_m));
+    view.previous_grey = texture.colRange(offset, offset + 320).clone();
+    const double extra = c == odd_view ? extra_px : 0.0;
+    const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, kShiftX_px, 0, 1, kShiftY_px + extra);
+    cv::warpAffine(view.previous_grey, view.grey, shift, view.previous_grey.size(),
+                   cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    views.push_back(view);
+  }
+  return views;
+}
+
+TEST(TrackVertexRays, RaysOfOneVertexThatMissEachOtherAreDropped) {
+  const Mesh plane = PlaneMesh(kPlaneDepth_m);
+  ImageTrackOptions options;
+  options.vertex_stride = 2;
+  auto rays_from = [](const std::vector<RayConstraint>& rays, double x_m) {
+    return std::count_if(rays.begin(), rays.end(),
+                         [&](const RayConstraint& r) { return std::abs(r.origin.x() - x_m) < 1e-9; });
+  };
+  // All three views agree: (almost) nothing is dropped.
+  ImageTrackSummary summary;
+  std::vector<RayConstraint> rays =
+      TrackVertexRays(plane.vertices, plane.triangles, ThreeViewsOfTheSlidingPlane(-1, 0.0), options, &summary);
+  ASSERT_GT(summary.tracked, 300);
+  EXPECT_LT(summary.inconsistent, summary.tracked / 50);
+  // The right-hand view's frame t is 3 px off: its rays leave wherever a
+  // second view sees the vertex, the other two views' rays stay.
+  rays = TrackVertexRays(plane.vertices, plane.triangles, ThreeViewsOfTheSlidingPlane(2, 3.0), options,
+                         &summary);
+  const long left = rays_from(rays, -0.1), middle = rays_from(rays, 0.0), right = rays_from(rays, 0.1);
+  EXPECT_GT(left, 100);
+  EXPECT_GT(middle, 100);
+  EXPECT_GT(summary.inconsistent, 100);
+  // Right-hand rays survive only where no other view tracks the vertex.
+  std::vector<int> seen_by_others(plane.vertices.size(), 0);
+  for (const RayConstraint& r : rays) {
+    if (std::abs(r.origin.x() - 0.1) > 1e-9) seen_by_others[r.vertex] = 1;
+  }
+  for (const RayConstraint& r : rays) {
+    if (std::abs(r.origin.x() - 0.1) < 1e-9) EXPECT_EQ(seen_by_others[r.vertex], 0) << "vertex " << r.vertex;
+  }
+  // Without the check the 3 px view keeps its rays.
+  options.max_multiview_px = 0;
+  rays = TrackVertexRays(plane.vertices, plane.triangles, ThreeViewsOfTheSlidingPlane(2, 3.0), options,
+                         &summary);
+  EXPECT_EQ(summary.inconsistent, 0);
+  EXPECT_GT(rays_from(rays, 0.1), right + 100);
+}
+
 TEST(TrackVertexRays, WrongImagesAndOptionsAreNamed) {
   TrackView view = SlidingPlane();
   view.grey = cv::Mat(100, 100, CV_8U, cv::Scalar(0));

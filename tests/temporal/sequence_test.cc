@@ -121,6 +121,41 @@ TEST(SequenceTracker, AJumpMakesAKeyFrameThatKeepsTopologyAndIdsAndReRegisters) 
   EXPECT_EQ(tracker.key_frames(), 2);
 }
 
+// The samples of `s` with x < `max_x` only: depth covering part of the template.
+Surface Cropped(Surface s, double max_x) {
+  SurfaceSamples kept;
+  for (size_t i = 0; i < s.samples.points.size(); ++i) {
+    if (s.samples.points[i].x() >= max_x) continue;
+    kept.points.push_back(s.samples.points[i]);
+    kept.normals.push_back(s.samples.normals[i]);
+  }
+  s.samples = std::move(kept);
+  return s;
+}
+
+TEST(SequenceTracker, UnmatchedBoundRisesAboveWhatTheLastKeyFrameReached) {
+  // From frame 1 on the depth covers x < −4 mm of the 6 cm sheet: with the
+  // 1 cm correspondence radius the re-registration at frame 1 leaves ~40 %
+  // unmatched, above the 0.35 bound. The next frames track on (bound ~0.5);
+  // at frame 4 the depth shrinks to x < −15 mm (~58 % unmatched): a key-frame.
+  SequenceTracker tracker{SequenceTrackerOptions{}};
+  const Surface full = MovedSheet(MotionAt(0));
+  tracker.Track(0, full.vertices, full.triangles, full.samples);
+  std::vector<TrackedFrame> frames;
+  for (int f = 1; f < 5; ++f) {
+    const Surface s = Cropped(MovedSheet(MotionAt(f)), f < 4 ? -0.004 : -0.015);
+    frames.push_back(tracker.Track(f, s.vertices, s.triangles, s.samples));
+  }
+  EXPECT_TRUE(frames[0].key_frame);
+  EXPECT_GT(frames[0].fit.unmatched_share, 0.35);
+  EXPECT_LT(frames[0].fit.unmatched_share, 0.45);
+  for (int i : {1, 2}) {
+    EXPECT_FALSE(frames[i].key_frame) << "frame " << frames[i].frame << ": " << frames[i].key_frame_reason;
+  }
+  EXPECT_TRUE(frames[3].key_frame) << "unmatched " << frames[3].fit.unmatched_share;
+  EXPECT_NE(frames[3].key_frame_reason.find("unmatched"), std::string::npos) << frames[3].key_frame_reason;
+}
+
 TEST(SequenceTracker, ResumedFromItsStateGivesTheSameFrames) {
   SequenceTracker straight{SequenceTrackerOptions{}};
   SequenceTracker first_half{SequenceTrackerOptions{}};

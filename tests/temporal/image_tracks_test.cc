@@ -186,7 +186,9 @@ TEST(TrackVertexRays, RaysOfOneVertexThatMissEachOtherAreDropped) {
     if (std::abs(r.origin.x() - 0.1) > 1e-9) seen_by_others[r.vertex] = 1;
   }
   for (const RayConstraint& r : rays) {
-    if (std::abs(r.origin.x() - 0.1) < 1e-9) EXPECT_EQ(seen_by_others[r.vertex], 0) << "vertex " << r.vertex;
+    if (std::abs(r.origin.x() - 0.1) < 1e-9) {
+      EXPECT_EQ(seen_by_others[r.vertex], 0) << "vertex " << r.vertex;
+    }
   }
   // Without the check the 3 px view keeps its rays.
   options.max_multiview_px = 0;

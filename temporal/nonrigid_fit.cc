@@ -125,12 +125,28 @@ Eigen::Matrix<double, Eigen::Dynamic, 3> FitMatrix(const FitResidual& r) {
 FitCost::FitCost(const FitResidual& r)
     : LinearVertexCost(FitMatrix(r), r.point, r.rest, r.nodes, r.weights) {}
 
+namespace {
+
+// Two orthonormal rows across the unit `direction`: ‖S x‖ is the distance of
+// x from the line along it, with two rows where I − d dᵀ needs three.
+Eigen::Matrix<double, Eigen::Dynamic, 3> AcrossRay(const Eigen::Vector3d& direction) {
+  const Eigen::Vector3d d = direction.normalized();
+  const Eigen::Vector3d helper =
+      std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d e1 = d.cross(helper).normalized();
+  Eigen::Matrix<double, Eigen::Dynamic, 3> s(2, 3);
+  s.row(0) = e1.transpose();
+  s.row(1) = d.cross(e1).transpose();
+  return s;
+}
+
+}  // namespace
+
 RayCost::RayCost(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                  double sqrt_weight, Eigen::Vector3d rest, std::vector<Eigen::Vector3d> nodes,
                  std::vector<double> weights)
-    : LinearVertexCost(sqrt_weight * (Eigen::Matrix3d::Identity() -
-                                      direction.normalized() * direction.normalized().transpose()),
-                       origin, std::move(rest), std::move(nodes), std::move(weights)) {}
+    : LinearVertexCost(sqrt_weight * AcrossRay(direction), origin, std::move(rest), std::move(nodes),
+                       std::move(weights)) {}
 
 }  // namespace internal
 

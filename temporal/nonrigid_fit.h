@@ -169,7 +169,8 @@ class FitCost : public LinearVertexCost {
 };
 
 // Distance of the moved vertex from a viewing ray (temporal/image_tracks.h):
-// sqrt(w)·(I − d dᵀ)(v' − o), 3 residuals of rank 2, metres.
+// sqrt(w)·[e1 e2]ᵀ(v' − o) with e1, e2 orthonormal across the direction d,
+// 2 residuals whose norm is sqrt(w) times the distance, metres.
 class RayCost : public LinearVertexCost {
  public:
   RayCost(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double sqrt_weight,

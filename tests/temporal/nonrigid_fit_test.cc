@@ -295,22 +295,27 @@ TEST(CostFunctors, PassGradientCheck) {
 
   // The viewing-ray residual: analytic Jacobians against numeric ones, and
   // its value is the moved vertex's distance from the ray.
-  const Eigen::Vector3d origin(0.05, -0.02, 0.0), direction = Eigen::Vector3d(0.1, 0.05, 1).normalized();
-  internal::RayCost ray(origin, direction, 2.0, fit->rest, fit->nodes, fit->weights);
-  ceres::GradientChecker ray_checker(&ray, no_manifolds, numeric);
-  EXPECT_TRUE(ray_checker.Probe(blocks.data(), 1e-6, &results)) << results.error_log;
-  double ray_residual[3];
-  ASSERT_TRUE(ray.Evaluate(blocks.data(), ray_residual, nullptr));
-  Eigen::Vector3d moved = Eigen::Vector3d::Zero();
-  for (int i = 0; i < 2; ++i) {
-    double one[3];
-    ApplyNode(params[i].data(), fit->rest.data(), fit->nodes[i].data(), one);
-    moved += fit->weights[i] * Eigen::Vector3d(one[0], one[1], one[2]);
+  // (Two directions: the rows across the ray are built differently near the x axis.)
+  const Eigen::Vector3d origin(0.05, -0.02, 0.0);
+  for (const Eigen::Vector3d& direction :
+       {Eigen::Vector3d(0.1, 0.05, 1).normalized(), Eigen::Vector3d(1, 0.1, -0.05).normalized()}) {
+    internal::RayCost ray(origin, direction, 2.0, fit->rest, fit->nodes, fit->weights);
+    ceres::GradientChecker ray_checker(&ray, no_manifolds, numeric);
+    EXPECT_TRUE(ray_checker.Probe(blocks.data(), 1e-6, &results)) << results.error_log;
+    ASSERT_EQ(ray.num_residuals(), 2);
+    double ray_residual[2];
+    ASSERT_TRUE(ray.Evaluate(blocks.data(), ray_residual, nullptr));
+    Eigen::Vector3d moved = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 2; ++i) {
+      double one[3];
+      ApplyNode(params[i].data(), fit->rest.data(), fit->nodes[i].data(), one);
+      moved += fit->weights[i] * Eigen::Vector3d(one[0], one[1], one[2]);
+    }
+    const Eigen::Vector3d off = moved - origin;
+    const double distance = (off - off.dot(direction) * direction).norm();
+    EXPECT_GT(distance, 1e-3);
+    EXPECT_NEAR(Eigen::Vector2d(ray_residual[0], ray_residual[1]).norm(), 2.0 * distance, 1e-12);
   }
-  const Eigen::Vector3d off = moved - origin;
-  const double distance = (off - off.dot(direction) * direction).norm();
-  EXPECT_NEAR(Eigen::Vector3d(ray_residual[0], ray_residual[1], ray_residual[2]).norm(),
-              2.0 * distance, 1e-12);
 
   ceres::AutoDiffCostFunction<internal::RigidResidual, 6, 12> rigid_cost(
       new internal::RigidResidual{0.5});

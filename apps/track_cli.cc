@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "core/mesh/depth_mesh.h"
 #include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "core/util/timer.h"
@@ -67,6 +68,9 @@ void AddTrackOptions(CLI::App* app, TrackArgs* args) {
                   "Move the image tracks' anchor frame to the current frame when fewer than this "
                   "share of the rays re-track from it (0 = never, up to 1)")
       ->check(CLI::Range(0.0, 1.0));
+  app->add_flag("--template-all-views", args->template_all_views,
+                "With several reference views: build the template from all their depth meshes "
+                "(default: the first reference view's only; every view's depth is fitted either way)");
   app->add_option("--multiview-px", args->multiview_px,
                   "Drop image tracks whose rays from different views miss each other by more than "
                   "this, pixels (0 = keep all; up to 20)")
@@ -87,7 +91,8 @@ json TrackArgsJson(const TrackArgs& a) {
           {"ray_stride", a.ray_stride},
           {"multiview_px", a.multiview_px},
           {"key_agreement_px", a.key_agreement_px},
-          {"anchor_refresh", a.anchor_refresh}};
+          {"anchor_refresh", a.anchor_refresh},
+          {"template_all_views", a.template_all_views}};
 }
 
 SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const TrackArgs& args,
@@ -99,6 +104,7 @@ SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const 
       capture_(capture),
       image_tracks_(args.image_tracks && capture != nullptr),
       key_anchor_(args.key_anchor),
+      template_all_views_(args.template_all_views),
       anchor_refresh_(args.anchor_refresh) {
   track_options_.vertex_stride = args.ray_stride;
   track_options_.max_multiview_px = args.multiview_px;
@@ -266,7 +272,14 @@ json SequenceWriter::Process(int frame, const std::vector<DepthMap>& depths, con
     target.points.insert(target.points.end(), s.points.begin(), s.points.end());
     target.normals.insert(target.normals.end(), s.normals.begin(), s.normals.end());
   }
-  TrackedFrame tracked = tracker_.Track(frame, mesh.points, mesh.triangles, target, rays);
+  // The template (built when the tracker has none) covers the first
+  // reference view only unless asked otherwise: the union of several views'
+  // meshes holds each hair region once per view that sees it.
+  PolyData first_view;
+  const bool one_view = tracker_.last_vertices().empty() && depths.size() > 1 && !template_all_views_;
+  if (one_view) first_view = DepthMapToMesh(DepthMeshOptions{}, depths[0]);
+  const PolyData& surface = one_view ? first_view : mesh;
+  TrackedFrame tracked = tracker_.Track(frame, surface.points, surface.triangles, target, rays);
   json figures = {{"tracked", !tracked.vertices.empty()},
                   {"vertices", tracked.vertices.size()},
                   {"key_frame", tracked.key_frame},

@@ -41,6 +41,10 @@ struct TrackArgs {
   // fewer than this share of its rays could be re-tracked from the anchor
   // (0 = never: the first tracked frame anchors the whole sequence).
   double anchor_refresh = 0.5;
+  // With several reference views (--all-references): build the template from
+  // all their depth meshes, not from the first reference view's only. Every
+  // view's depth is a fitting target either way.
+  bool template_all_views = false;
 };
 
 void AddTrackOptions(CLI::App* app, TrackArgs* args);
@@ -62,6 +66,9 @@ class SequenceWriter {
   // frame the filter releases. `frames`: the capture's images of `frame` when
   // the caller has them (else they are read from the capture). Returns
   // figures for the run report.
+  // `mesh` is the frame's surface over every reference view (meshes/<frame>.vtp);
+  // a template is built from it, or from depths[0] alone (see
+  // TrackArgs::template_all_views).
   nlohmann::json Process(int frame, const std::vector<DepthMap>& depths, const PolyData& mesh,
                          const FrameSet* frames = nullptr);
   // Writes the frames still held by the filter and the final .pvd.
@@ -92,6 +99,7 @@ class SequenceWriter {
   CaptureReader* capture_;
   bool image_tracks_;
   bool key_anchor_;
+  bool template_all_views_;
   ImageTrackOptions track_options_;
   GreyFrame previous_grey_;  // the last frame's, for the next frame's image tracks
   GreyFrame key_grey_;       // the anchor frame's, to anchor the image tracks

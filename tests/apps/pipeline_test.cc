@@ -408,7 +408,9 @@ TEST_F(Pipeline, ImageTrackAnchorMovesOnlyWhenItStopsReTracking) {
       EXPECT_GT(tracks["rays"].get<int>(), 0) << "frame " << f;
       if (tracks["anchored"].get<int>() < refresh * tracks["rays"].get<int>()) expected_anchor = f;
     }
-    if (refresh == 0.0) EXPECT_EQ(expected_anchor, 0);
+    if (refresh == 0.0) {
+      EXPECT_EQ(expected_anchor, 0);
+    }
   }
 }
 
@@ -427,6 +429,27 @@ TEST_F(Pipeline, TrackWithoutTheCaptureImagesWarnsAndFitsTheDepthOnly) {
   EXPECT_NE(report["warnings"][0].get<std::string>().find("no image tracks"), std::string::npos);
   EXPECT_FALSE(report["frames"]["1"].contains("image_tracks"));
   EXPECT_EQ(ReadPvd(out / "sequence" / "hair.pvd").size(), static_cast<size_t>(kFrames));
+}
+
+TEST_F(Pipeline, TemplateComesFromTheFirstReferenceViewUnlessAllViewsAreAsked) {
+  const fs::path out = local_.path() / "recon";
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --all-references --frames 0:3 --capture " +
+                              capture_.string() + " --out " + out.string())).exit_code, 0);
+  const PolyData union_mesh = ReadPolyData(out / "meshes" / "000000.vtp");
+  auto template_vertices = [&](const std::string& flags) {
+    fs::remove_all(out / "sequence");
+    fs::remove(out / "track.json");
+    const CommandResult r = RunCommand(Hair4d("track --quiet --recon " + out.string() + flags));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const std::vector<PvdEntry> pvd = ReadPvd(out / "sequence" / "hair.pvd");
+    EXPECT_EQ(pvd.size(), 3u);
+    return pvd.empty() ? size_t{0} : ReadPolyData(out / "sequence" / pvd[0].file).points.size();
+  };
+  const size_t one = template_vertices("");
+  const size_t all = template_vertices(" --template-all-views");
+  EXPECT_GT(one, 50u);
+  // The union holds the other three views' surfaces as well.
+  EXPECT_GT(all, one * 3 / 2) << "union mesh " << union_mesh.points.size() << " points";
 }
 
 TEST_F(Pipeline, SequenceTopologyIsConstantWithinASegment) {

@@ -27,6 +27,7 @@ SequenceTrackerOptions TrackerOptions(const TrackArgs& args) {
   o.template_options.edge_m = args.template_edge_m;
   o.fit.num_threads = args.threads;
   o.fit.ray_weight = args.ray_weight;
+  o.keyframe_unmatched_margin = args.unmatched_margin;
   o.Validate();
   return o;
 }
@@ -68,6 +69,10 @@ void AddTrackOptions(CLI::App* app, TrackArgs* args) {
                   "Move the image tracks' anchor frame to the current frame when fewer than this "
                   "share of the rays re-track from it (0 = never, up to 1)")
       ->check(CLI::Range(0.0, 1.0));
+  app->add_option("--unmatched-margin", args->unmatched_margin,
+                  "A key-frame starts when the share of vertices without depth exceeds max(0.35, the "
+                  "share the last key-frame reached + this), [0, 1]")
+      ->check(CLI::Range(0.0, 1.0));
   app->add_flag("--template-all-views", args->template_all_views,
                 "With several reference views: build the template from all their depth meshes "
                 "(default: the first reference view's only; every view's depth is fitted either way)");
@@ -92,7 +97,8 @@ json TrackArgsJson(const TrackArgs& a) {
           {"multiview_px", a.multiview_px},
           {"key_agreement_px", a.key_agreement_px},
           {"anchor_refresh", a.anchor_refresh},
-          {"template_all_views", a.template_all_views}};
+          {"template_all_views", a.template_all_views},
+          {"unmatched_margin", a.unmatched_margin}};
 }
 
 SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const TrackArgs& args,

@@ -45,6 +45,7 @@ struct TrackArgs {
   // all their depth meshes, not from the first reference view's only. Every
   // view's depth is a fitting target either way.
   bool template_all_views = false;
+  double unmatched_margin = 0.1;  // SequenceTrackerOptions::keyframe_unmatched_margin
 };
 
 void AddTrackOptions(CLI::App* app, TrackArgs* args);

@@ -44,7 +44,8 @@ for f in frames.values():
 print("seconds per frame: " + ", ".join(f"{k} {v / n:.2f}" for k, v in sorted(total.items())))
 print(f"peak memory (run.json): {run['peak_memory_bytes'] / 1e6:.0f} MB")
 PY
-  "$hair4d" eval --quiet --capture "$capture" --out "$out" | tail -n 20
+  # cam0 is the reference the figures of docs/BENCHMARKS.md are for (run computes every view).
+  "$hair4d" eval --quiet --reference cam0 --capture "$capture" --out "$out" | tail -n 20
 }
 
 run_case front_demo --preset demo --rig front

@@ -112,19 +112,11 @@ int RunTrack(const TrackCommandArgs& args) {
 
 // ---- hair4d run -------------------------------------------------------------
 
-// `run` reconstructs every camera as a reference and drops pixels that lie in
-// another view's free space (40 mm): the template then holds far less
-// geometry floating in front of the hair, which the tracker cannot follow
-// (docs/BENCHMARKS.md, "Image tracks, second pass"). --single-reference or
-// --reference gives `reconstruct`'s default instead.
-constexpr double kRunFreeSpaceGap_mm = 40.0;
-
 struct RunCommandArgs {
   std::string capture;
   std::string out;
   std::string frames;
   bool quiet = false;
-  bool single_reference = false;
   StereoArgs stereo;
   TrackArgs track;
 };
@@ -218,27 +210,9 @@ void AddRunCommand(CLI::App& root, CommandRun* run) {
       ->required();
   app->add_option("--frames", args->frames, "Frame range A:B, half-open (default: all)");
   app->add_flag("--quiet", args->quiet, "No progress output");
-  app->add_flag("--single-reference", args->single_reference,
-                "Reconstruct the reference view only, without the free-space check: faster, but "
-                "the template keeps more misplaced geometry (default: every camera as a reference, "
-                "free-space check 40 mm)");
   AddStereoOptions(app, &args->stereo);
   AddTrackOptions(app, &args->track);
-  app->callback([args, run, app] {
-    const bool gap_given = app->get_option("--free-space-check")->count() > 0;
-    *run = [args, gap_given] {
-      if (args->single_reference || !args->stereo.reference.empty()) {
-        if (args->stereo.all_references) {
-          throw OptionsError("--all-references",
-                             "cannot be combined with --single-reference or --reference");
-        }
-      } else {
-        args->stereo.all_references = true;
-        if (!gap_given) args->stereo.free_space_gap_mm = kRunFreeSpaceGap_mm;
-      }
-      return RunAll(*args);
-    };
-  });
+  app->callback([args, run] { *run = [args] { return RunAll(*args); }; });
 }
 
 }  // namespace hair4d::apps

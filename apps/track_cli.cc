@@ -62,7 +62,7 @@ void AddTrackOptions(CLI::App* app, TrackArgs* args) {
                   "Image tracks of every n-th template vertex (1-64)")
       ->check(CLI::Range(1, 64));
   app->add_option("--key-agreement-px", args->key_agreement_px,
-                  "Keep a re-track from the key frame when it lands this close to the chained track, "
+                  "Keep a re-track from the anchor frame when it lands this close to the chained track, "
                   "pixels (0.1-20)")
       ->check(CLI::Range(0.1, 20.0));
   app->add_option("--anchor-refresh", args->anchor_refresh,

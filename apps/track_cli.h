@@ -88,7 +88,7 @@ class SequenceWriter {
     std::vector<cv::Mat> grey, masks;
   };
   GreyFrame ReadGrey(int frame, const FrameSet* frames) const;
-  // Rays of the template into `frame`; `summary` (may be null) gets the counts.
+  // Rays of the template into `frame`; `summary` (not null) gets the counts.
   std::vector<RayConstraint> ImageTracks(int frame, const FrameSet* frames, nlohmann::json* figures,
                                          ImageTrackSummary* summary);
 

@@ -70,7 +70,6 @@ TrackedFrame SequenceTracker::StartTemplate(int frame,
   if (fresh.vertices.empty()) return TrackedFrame{};
   template_ = std::move(fresh);
   SetRest(template_.vertices);
-  rest_frame_ = frame;
   rest_unmatched_share_ = 0.0;
   ++key_frames_;
   segment_ = 0;
@@ -119,7 +118,6 @@ TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target
   }
   const NonRigidFitResult fit = FitNonRigid(start, template_.triangles, target, options_.fit, rays);
   SetRest(fit.base_vertices);
-  rest_frame_ = frame;
   rest_unmatched_share_ = fit.summary.unmatched_share;
   ++key_frames_;
 
@@ -183,8 +181,9 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
 
 namespace {
 constexpr uint32_t kTrackerStateMagic = 0x48345452;  // "RT4H"
-// 3: NonRigidFitSummary.rays, rest_frame; 4: the last key-frame's unmatched share
-constexpr uint32_t kTrackerStateVersion = 4;
+// 3: NonRigidFitSummary.rays, rest_frame; 4: the last key-frame's unmatched share;
+// 5: no rest frame (image tracks keep their own anchor frame)
+constexpr uint32_t kTrackerStateVersion = 5;
 }  // namespace
 
 namespace internal {
@@ -231,7 +230,6 @@ std::string SequenceTracker::SaveState() const {
   w.PutVector(previous_);
   w.Put<int32_t>(key_frames_);
   w.Put<int32_t>(segment_);
-  w.Put<int32_t>(rest_frame_);
   w.Put<double>(rest_unmatched_share_);
   return w.bytes();
 }
@@ -248,7 +246,6 @@ void SequenceTracker::LoadState(const std::string& bytes, const std::string& sou
   std::vector<Eigen::Vector3d> previous = r.GetPoints();
   key_frames_ = r.Get<int32_t>();
   segment_ = r.Get<int32_t>();
-  rest_frame_ = r.Get<int32_t>();
   rest_unmatched_share_ = r.Get<double>();
   graph_.reset();
   if (!template_.vertices.empty()) {

@@ -87,10 +87,6 @@ class SequenceTracker {
   // template vertex order; empty before the first frame. Image tracks start here.
   const std::vector<Eigen::Vector3d>& last_vertices() const { return previous_; }
   const std::vector<std::array<int, 3>>& triangles() const { return template_.triangles; }
-  // The rest shape (the pose at the last key-frame) and that key-frame's number
-  // (-1 before the first frame): image tracks are anchored there.
-  const std::vector<Eigen::Vector3d>& rest_vertices() const { return template_.vertices; }
-  int rest_frame() const { return rest_frame_; }
 
   int key_frames() const { return key_frames_; }
 
@@ -116,7 +112,6 @@ class SequenceTracker {
   std::vector<Eigen::Vector3d> previous_;    // last frame's smooth (graph-only) vertices
   int key_frames_ = 0;
   int segment_ = -1;
-  int rest_frame_ = -1;
   double rest_unmatched_share_ = 0.0;  // unmatched share of the last key-frame's fit
 };
 

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -450,6 +451,25 @@ TEST_F(Pipeline, TemplateComesFromTheFirstReferenceViewUnlessAllViewsAreAsked) {
   EXPECT_GT(one, 50u);
   // The union holds the other three views' surfaces as well.
   EXPECT_GT(all, one * 3 / 2) << "union mesh " << union_mesh.points.size() << " points";
+}
+
+TEST_F(Pipeline, TrackingStateOfAnOlderVersionIsRefusedAndKept) {
+  const fs::path out = local_.path() / "recon";
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:3 --capture " + capture_.string() +
+                              " --out " + out.string())).exit_code, 0);
+  ASSERT_EQ(RunCommand(Hair4d("track --quiet --recon " + out.string())).exit_code, 0);
+  // Rewrite the state's magic to the one written before the anchor frame existed.
+  const fs::path state = out / "sequence" / "tracker_state.bin";
+  std::string bytes = ReadFile(state);
+  ASSERT_GE(bytes.size(), 4u);
+  const uint32_t old_magic = 0x48345357;  // "WS4H"
+  std::memcpy(bytes.data(), &old_magic, sizeof(old_magic));
+  std::ofstream(state, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<long>(bytes.size()));
+  const auto before = Snapshot(out / "sequence");
+  const CommandResult r = RunCommand(Hair4d("track --quiet --recon " + out.string()));
+  ExpectError(r, "tracker_state.bin");
+  EXPECT_NE(r.output.find("older hair4d"), std::string::npos) << r.output;
+  EXPECT_EQ(Snapshot(out / "sequence"), before) << "the refused state or the sequence changed";
 }
 
 TEST_F(Pipeline, SequenceTopologyIsConstantWithinASegment) {

@@ -28,6 +28,7 @@ SequenceTrackerOptions TrackerOptions(const TrackArgs& args) {
   o.fit.num_threads = args.threads;
   o.fit.ray_weight = args.ray_weight;
   o.keyframe_unmatched_margin = args.unmatched_margin;
+  o.detail_smoothing = args.detail_smoothing;
   o.Validate();
   return o;
 }
@@ -83,6 +84,10 @@ void AddTrackOptions(CLI::App* app, TrackArgs* args) {
   app->add_option("--ray-weight", args->ray_weight,
                   "Weight of a viewing ray against a depth sample's point-to-plane term (0-100)")
       ->check(CLI::Range(0.0, 100.0));
+  app->add_option("--detail-smoothing", args->detail_smoothing,
+                  "Share of a frame's own per-vertex detail step in the running detail offset the "
+                  "output carries (1 = the raw step of each frame; (0, 1])")
+      ->check(CLI::Range(1e-3, 1.0));
 }
 
 json TrackArgsJson(const TrackArgs& a) {
@@ -98,7 +103,8 @@ json TrackArgsJson(const TrackArgs& a) {
           {"key_agreement_px", a.key_agreement_px},
           {"anchor_refresh", a.anchor_refresh},
           {"template_all_views", a.template_all_views},
-          {"unmatched_margin", a.unmatched_margin}};
+          {"unmatched_margin", a.unmatched_margin},
+          {"detail_smoothing", a.detail_smoothing}};
 }
 
 SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const TrackArgs& args,

@@ -46,6 +46,7 @@ struct TrackArgs {
   // view's depth is a fitting target either way.
   bool template_all_views = false;
   double unmatched_margin = 0.1;  // SequenceTrackerOptions::keyframe_unmatched_margin
+  double detail_smoothing = 0.1;   // SequenceTrackerOptions::detail_smoothing
 };
 
 void AddTrackOptions(CLI::App* app, TrackArgs* args);

@@ -192,6 +192,7 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
     result.vertices = vertices;
     result.base_vertices = vertices;
     result.vertex_residual_m.assign(vertices.size(), std::numeric_limits<double>::quiet_NaN());
+    result.detail_m = result.vertex_residual_m;
     result.summary.unmatched_share = vertices.empty() ? 0.0 : 1.0;
     return result;
   }
@@ -212,6 +213,7 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
   NonRigidFitResult result;
   result.summary.num_nodes = graph.num_nodes();
   result.vertex_residual_m.assign(vertices.size(), std::numeric_limits<double>::quiet_NaN());
+  result.detail_m.assign(vertices.size(), std::numeric_limits<double>::quiet_NaN());
   if (vertices.empty() || target.points.empty()) {
     result.vertices = graph.DeformAll(params);
     result.base_vertices = result.vertices;
@@ -314,6 +316,7 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
       if (std::abs(denom) > 0.3) {
         const double step = std::clamp(along / denom, -options.max_detail_m, options.max_detail_m);
         result.vertices[c.vertex] += step * normals[c.vertex];
+        result.detail_m[c.vertex] = step;
       }
     }
     const double residual = std::abs(n.dot(target.points[c.target] - result.vertices[c.vertex]));

@@ -72,6 +72,9 @@ struct NonRigidFitResult {
   std::vector<NodeParameters> parameters;      // the graph's node parameters after the fit
   std::vector<Eigen::Vector3d> vertices;       // graph deformation plus the detail step
   std::vector<Eigen::Vector3d> base_vertices;  // graph deformation only (smooth)
+  // The detail step of each vertex along its normal on base_vertices, metres;
+  // NaN where none was taken (vertices = base_vertices + detail_m · normal).
+  std::vector<double> detail_m;
   // Point-to-plane distance of each vertex to its correspondence after the fit,
   // metres; NaN where no correspondence was accepted.
   std::vector<double> vertex_residual_m;

@@ -23,6 +23,9 @@ void SequenceTrackerOptions::Validate() const {
   if (!(keyframe_unmatched_margin >= 0 && keyframe_unmatched_margin <= 1)) {
     fail("keyframe_unmatched_margin", keyframe_unmatched_margin, "must be in [0, 1]");
   }
+  if (!(detail_smoothing > 0 && detail_smoothing <= 1)) {
+    fail("detail_smoothing", detail_smoothing, "must be in (0, 1]");
+  }
   if (!(keyframe_max_edge_stretch > 1)) fail("keyframe_max_edge_stretch", keyframe_max_edge_stretch, "must be > 1");
   reregister_align.Validate();
 }
@@ -71,6 +74,7 @@ TrackedFrame SequenceTracker::StartTemplate(int frame,
   template_ = std::move(fresh);
   SetRest(template_.vertices);
   rest_unmatched_share_ = 0.0;
+  detail_m_.assign(template_.vertices.size(), 0.0);
   ++key_frames_;
   segment_ = 0;
 
@@ -99,6 +103,19 @@ int MatchedCount(const std::vector<Eigen::Vector3d>& vertices, const NearestNeig
 
 }  // namespace
 
+std::vector<Eigen::Vector3d> SequenceTracker::WithDetail(const NonRigidFitResult& fit) {
+  std::vector<Eigen::Vector3d> out = fit.base_vertices;
+  if (!options_.fit.detail_step) return out;
+  const std::vector<Eigen::Vector3d> normals = VertexNormals(fit.base_vertices, template_.triangles);
+  const double s = options_.detail_smoothing;
+  for (size_t v = 0; v < out.size() && v < detail_m_.size(); ++v) {
+    const double step = v < fit.detail_m.size() && std::isfinite(fit.detail_m[v]) ? fit.detail_m[v] : 0.0;
+    detail_m_[v] += s * (step - detail_m_[v]);
+    out[v] += detail_m_[v] * normals[v];
+  }
+  return out;
+}
+
 TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target,
                                          const std::vector<RayConstraint>& rays,
                                          const std::string& reason) {
@@ -123,7 +140,7 @@ TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target
 
   TrackedFrame out;
   out.frame = frame;
-  out.vertices = fit.vertices;
+  out.vertices = WithDetail(fit);
   out.triangles = template_.triangles;
   out.vertex_ids = template_.vertex_ids;
   out.vertex_residual_m = fit.vertex_residual_m;
@@ -166,7 +183,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
 
   TrackedFrame out;
   out.frame = frame;
-  out.vertices = fit.vertices;
+  out.vertices = WithDetail(fit);
   out.triangles = template_.triangles;
   out.vertex_ids = template_.vertex_ids;
   out.vertex_residual_m = fit.vertex_residual_m;
@@ -182,8 +199,8 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
 namespace {
 constexpr uint32_t kTrackerStateMagic = 0x48345452;  // "RT4H"
 // 3: NonRigidFitSummary.rays, rest_frame; 4: the last key-frame's unmatched share;
-// 5: no rest frame (image tracks keep their own anchor frame)
-constexpr uint32_t kTrackerStateVersion = 5;
+// 5: no rest frame (image tracks keep their own anchor frame); 6: running detail offset
+constexpr uint32_t kTrackerStateVersion = 6;
 }  // namespace
 
 namespace internal {
@@ -231,6 +248,7 @@ std::string SequenceTracker::SaveState() const {
   w.Put<int32_t>(key_frames_);
   w.Put<int32_t>(segment_);
   w.Put<double>(rest_unmatched_share_);
+  w.PutVector(detail_m_);
   return w.bytes();
 }
 
@@ -247,18 +265,21 @@ void SequenceTracker::LoadState(const std::string& bytes, const std::string& sou
   key_frames_ = r.Get<int32_t>();
   segment_ = r.Get<int32_t>();
   rest_unmatched_share_ = r.Get<double>();
+  std::vector<double> detail = r.GetVector<double>();
   graph_.reset();
   if (!template_.vertices.empty()) {
     SetRest(template_.vertices);  // the graph is a deterministic function of the rest shape
     if (params.size() != params_.size() ||
         (!previous_params.empty() && previous_params.size() != params_.size()) ||
-        previous.size() != template_.vertices.size()) {
+        previous.size() != template_.vertices.size() ||
+        detail.size() != template_.vertices.size()) {
       throw FormatError(source, "tracking state does not match its template");
     }
   }
   params_ = std::move(params);
   previous_params_ = std::move(previous_params);
   previous_ = std::move(previous);
+  detail_m_ = std::move(detail);
 }
 
 }  // namespace hair4d

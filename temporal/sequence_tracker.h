@@ -43,6 +43,14 @@ struct SequenceTrackerOptions {
   double keyframe_max_edge_stretch = 2.0;   // p95 of edge length / template edge length; > 1
   RigidAlignOptions reregister_align;       // rigid pre-alignment at a key-frame
   bool constant_velocity = true;            // predict from the last two frames
+  // The per-vertex detail step (NonRigidFitOptions::detail_step) reaches the
+  // output through a running offset along the normal, d ← d + s·(step − d),
+  // with step = 0 where the frame took none: s is the share of a frame's own
+  // step. 1 gives each frame its raw step, whose frame-to-frame noise is half
+  // the jitter on the 20-frame captures of docs/BENCHMARKS.md; 0.1 halves the
+  // jitter there (front 0.248 -> 0.121 mm, back 0.293 -> 0.126 mm) at the same
+  // mesh accuracy and slightly lower displacement error (0.25: 0.137 / 0.145 mm); (0, 1].
+  double detail_smoothing = 0.1;
 
   // Throws OptionsError naming the field, value and rule.
   void Validate() const;
@@ -103,6 +111,9 @@ class SequenceTracker {
                           const std::vector<RayConstraint>& rays, const std::string& reason);
   // Makes `rest` the template's rest shape: rest edges, graph, identity parameters.
   void SetRest(const std::vector<Eigen::Vector3d>& rest);
+  // The output vertices of `fit`: its smooth vertices plus the running detail
+  // offset, updated with the fit's detail steps.
+  std::vector<Eigen::Vector3d> WithDetail(const NonRigidFitResult& fit);
 
   SequenceTrackerOptions options_;
   TemplateMesh template_;                 // vertices = the current rest shape
@@ -113,6 +124,7 @@ class SequenceTracker {
   int key_frames_ = 0;
   int segment_ = -1;
   double rest_unmatched_share_ = 0.0;  // unmatched share of the last key-frame's fit
+  std::vector<double> detail_m_;      // running detail offset per vertex, metres
 };
 
 }  // namespace hair4d

@@ -156,6 +156,89 @@ TEST(SequenceTracker, UnmatchedBoundRisesAboveWhatTheLastKeyFrameReached) {
   EXPECT_NE(frames[3].key_frame_reason.find("unmatched"), std::string::npos) << frames[3].key_frame_reason;
 }
 
+// The static sheet with a 1.5 mm bump 4 mm wide (finer than the graph's 1 cm
+// nodes: only the detail step can follow it) and i.i.d. noise of σ 0.4 mm
+// along z on every sample, drawn afresh each frame.
+Surface NoisyBumpySheet(std::mt19937* rng) {
+  Surface s = MovedSheet(Eigen::Isometry3d::Identity());
+  std::normal_distribution<double> noise(0.0, 0.4e-3);
+  for (auto& p : s.samples.points) {
+    p.z() -= 1.5e-3 * std::exp(-(p.x() * p.x() + p.y() * p.y()) / (2 * 0.002 * 0.002)) + noise(*rng);
+  }
+  return s;
+}
+
+TEST(SequenceTracker, DetailStepNoiseIsSmoothedOverFramesAndTheDetailStays) {
+  constexpr int kFrames = 14;
+  // Per smoothing share: the output's mean |second difference| along z over
+  // the inner vertices, and its mean z offset within 1.5 mm of the bump centre
+  // (last frame).
+  auto run = [](double smoothing, bool detail_step, double* jitter_m, double* bump_m) {
+    SequenceTrackerOptions options;
+    options.detail_smoothing = smoothing;
+    options.fit.detail_step = detail_step;
+    SequenceTracker tracker{options};
+    const Surface clean = MovedSheet(Eigen::Isometry3d::Identity());
+    const TrackedFrame t0 = tracker.Track(0, clean.vertices, clean.triangles, clean.samples);
+    std::mt19937 rng(7);
+    std::vector<TrackedFrame> frames;
+    for (int f = 1; f < kFrames; ++f) {
+      const Surface s = NoisyBumpySheet(&rng);
+      frames.push_back(tracker.Track(f, s.vertices, s.triangles, s.samples));
+      ASSERT_FALSE(frames.back().key_frame) << frames.back().key_frame_reason;
+    }
+    double sum = 0, bump = 0;
+    int n = 0, nb = 0;
+    for (size_t v = 0; v < t0.vertices.size(); ++v) {
+      const Eigen::Vector3d& p = t0.vertices[v];
+      if (std::abs(p.x()) > 0.02 || std::abs(p.y()) > 0.02) continue;
+      for (size_t i = 1; i + 1 < frames.size(); ++i) {
+        sum += std::abs(frames[i + 1].vertices[v].z() - 2 * frames[i].vertices[v].z() +
+                        frames[i - 1].vertices[v].z());
+        ++n;
+      }
+      if (p.head<2>().norm() < 0.0015) {
+        bump += p.z() - frames.back().vertices[v].z();
+        ++nb;
+      }
+    }
+    ASSERT_GT(n, 1000);
+    ASSERT_GT(nb, 0);
+    *jitter_m = sum / n;
+    *bump_m = bump / nb;
+  };
+  double raw_jitter = 0, raw_bump = 0, smooth_jitter = 0, smooth_bump = 0, graph_jitter = 0,
+         graph_bump = 0;
+  run(1.0, true, &raw_jitter, &raw_bump);
+  run(0.25, true, &smooth_jitter, &smooth_bump);
+  run(1.0, false, &graph_jitter, &graph_bump);
+  // White noise through d <- d + s(step - d): the second difference shrinks by
+  // sqrt(s / (2 - s)) ~ 0.38 at s = 0.25.
+  EXPECT_GT(raw_jitter, 0.2e-3);
+  EXPECT_LT(smooth_jitter, 0.55 * raw_jitter);
+  // The graph alone barely follows the bump; the raw detail step does, and the
+  // running offset keeps what it finds (1 - 0.75^13 = 98 % of it).
+  EXPECT_LT(graph_bump, 0.25e-3);
+  EXPECT_GT(raw_bump, 0.5e-3);
+  EXPECT_NEAR(smooth_bump, raw_bump, 0.1e-3);
+}
+
+TEST(SequenceTrackerOptions, DetailSmoothingOutsideItsRangeIsNamed) {
+  for (double bad : {0.0, -0.1, 1.5}) {
+    SequenceTrackerOptions options;
+    options.detail_smoothing = bad;
+    try {
+      options.Validate();
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const OptionsError& e) {
+      EXPECT_NE(std::string(e.what()).find("detail_smoothing"), std::string::npos) << e.what();
+    }
+  }
+  SequenceTrackerOptions options;
+  options.detail_smoothing = 1.0;
+  EXPECT_NO_THROW(options.Validate());
+}
+
 TEST(SequenceTracker, ResumedFromItsStateGivesTheSameFrames) {
   SequenceTracker straight{SequenceTrackerOptions{}};
   SequenceTracker first_half{SequenceTrackerOptions{}};

@@ -28,7 +28,7 @@ struct TrackArgs {
   // with lower jitter and the same mesh accuracy and displacement error (within 2%).
   double node_spacing_m = 0.02;
   double template_edge_m = 0.002;
-  int filter_radius = 2;
+  int filter_radius = 4;  // TrajectoryFilterOptions::radius_frames
   int sample_stride = 2;
   int threads = 2;
   bool image_tracks = true;   // viewing rays from Lucas-Kanade tracks of the vertices

@@ -17,7 +17,12 @@
 namespace hair4d {
 
 struct TrajectoryFilterOptions {
-  int radius_frames = 2;        // window half-width; [0, 10]; 0 disables the filter
+  // Window half-width; [0, 10]; 0 disables the filter. 4, not ALGORITHM.md's 2: with the
+  // detail offset smoothed (SequenceTrackerOptions::detail_smoothing), the interior frames
+  // of the 20-frame front capture of docs/BENCHMARKS.md go from 0.110 to 0.090 mm jitter
+  // (truth 0.06) at the same mesh accuracy; its bias on a constant acceleration a is
+  // ~1.7·a (2: 0.8·a), ~0.1 mm for hair.
+  int radius_frames = 4;
   double sigma_time_frames = 2.0;  // σ_t, frames; > 0
   double sigma_range_m = 0.004;    // σ_r, metres; > 0 (above the tracked noise, below real detail)
 

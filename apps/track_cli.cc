@@ -29,6 +29,7 @@ SequenceTrackerOptions TrackerOptions(const TrackArgs& args) {
   o.fit.ray_weight = args.ray_weight;
   o.keyframe_unmatched_margin = args.unmatched_margin;
   o.detail_smoothing = args.detail_smoothing;
+  o.tracked_stages = args.tracked_stages;
   o.Validate();
   return o;
 }
@@ -88,6 +89,10 @@ void AddTrackOptions(CLI::App* app, TrackArgs* args) {
                   "Share of a frame's own per-vertex detail step in the running detail offset the "
                   "output carries (1 = the raw step of each frame; (0, 1])")
       ->check(CLI::Range(1e-3, 1.0));
+  app->add_option("--tracked-stages", args->tracked_stages,
+                  "Stiffness stages of the fit on a frame tracked from the last one: the last n of 3 "
+                  "(key-frames use all 3), 1-3")
+      ->check(CLI::Range(1, 3));
 }
 
 json TrackArgsJson(const TrackArgs& a) {
@@ -104,7 +109,8 @@ json TrackArgsJson(const TrackArgs& a) {
           {"anchor_refresh", a.anchor_refresh},
           {"template_all_views", a.template_all_views},
           {"unmatched_margin", a.unmatched_margin},
-          {"detail_smoothing", a.detail_smoothing}};
+          {"detail_smoothing", a.detail_smoothing},
+          {"tracked_stages", a.tracked_stages}};
 }
 
 SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const TrackArgs& args,

@@ -47,6 +47,7 @@ struct TrackArgs {
   bool template_all_views = false;
   double unmatched_margin = 0.1;  // SequenceTrackerOptions::keyframe_unmatched_margin
   double detail_smoothing = 0.1;   // SequenceTrackerOptions::detail_smoothing
+  int tracked_stages = 2;          // SequenceTrackerOptions::tracked_stages
 };
 
 void AddTrackOptions(CLI::App* app, TrackArgs* args);

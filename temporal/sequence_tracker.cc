@@ -23,6 +23,10 @@ void SequenceTrackerOptions::Validate() const {
   if (!(keyframe_unmatched_margin >= 0 && keyframe_unmatched_margin <= 1)) {
     fail("keyframe_unmatched_margin", keyframe_unmatched_margin, "must be in [0, 1]");
   }
+  if (tracked_stages < 1 || tracked_stages > static_cast<int>(fit.rigid_weights.size())) {
+    fail("tracked_stages", tracked_stages,
+         "must be in [1, " + std::to_string(fit.rigid_weights.size()) + "] (the fit's stages)");
+  }
   if (!(detail_smoothing > 0 && detail_smoothing <= 1)) {
     fail("detail_smoothing", detail_smoothing, "must be in (0, 1]");
   }
@@ -32,6 +36,12 @@ void SequenceTrackerOptions::Validate() const {
 
 SequenceTracker::SequenceTracker(const SequenceTrackerOptions& options) : options_(options) {
   options_.Validate();
+  tracked_fit_ = options_.fit;
+  const size_t skip = options_.fit.rigid_weights.size() - options_.tracked_stages;
+  tracked_fit_.rigid_weights.erase(tracked_fit_.rigid_weights.begin(),
+                                   tracked_fit_.rigid_weights.begin() + skip);
+  tracked_fit_.smooth_weights.erase(tracked_fit_.smooth_weights.begin(),
+                                    tracked_fit_.smooth_weights.begin() + skip);
 }
 
 namespace {
@@ -163,7 +173,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
       for (int k = 0; k < 12; ++k) initial[j][k] += params_[j][k] - previous_params_[j][k];
     }
   }
-  NonRigidFitResult fit = FitGraph(*graph_, template_.triangles, target, options_.fit, std::move(initial), rays);
+  NonRigidFitResult fit = FitGraph(*graph_, template_.triangles, target, tracked_fit_, std::move(initial), rays);
   // Quality and the state use the smooth graph deformation: the per-vertex
   // detail step is output only, so its noise does not accumulate over frames.
   const double stretch =

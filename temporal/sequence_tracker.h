@@ -43,6 +43,12 @@ struct SequenceTrackerOptions {
   double keyframe_max_edge_stretch = 2.0;   // p95 of edge length / template edge length; > 1
   RigidAlignOptions reregister_align;       // rigid pre-alignment at a key-frame
   bool constant_velocity = true;            // predict from the last two frames
+  // A frame that starts from the prediction uses only the last this-many
+  // stiffness stages of `fit` (a key-frame's fresh fit uses them all): the
+  // stiffest stage serves a fit from the identity. 2 of 3 halves the fit's time
+  // on the 20-frame back capture of docs/BENCHMARKS.md (3.3 -> 1.6 s/frame) at
+  // the same displacement error, jitter and mesh accuracy; [1, stages of `fit`].
+  int tracked_stages = 2;
   // The per-vertex detail step (NonRigidFitOptions::detail_step) reaches the
   // output through a running offset along the normal, d ← d + s·(step − d),
   // with step = 0 where the frame took none: s is the share of a frame's own
@@ -125,6 +131,7 @@ class SequenceTracker {
   int segment_ = -1;
   double rest_unmatched_share_ = 0.0;  // unmatched share of the last key-frame's fit
   std::vector<double> detail_m_;      // running detail offset per vertex, metres
+  NonRigidFitOptions tracked_fit_;    // fit with the last `tracked_stages` stages only
 };
 
 }  // namespace hair4d

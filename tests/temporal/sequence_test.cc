@@ -223,19 +223,28 @@ TEST(SequenceTracker, DetailStepNoiseIsSmoothedOverFramesAndTheDetailStays) {
   EXPECT_NEAR(smooth_bump, raw_bump, 0.1e-3);
 }
 
-TEST(SequenceTrackerOptions, DetailSmoothingOutsideItsRangeIsNamed) {
+TEST(SequenceTrackerOptions, DetailSmoothingAndTrackedStagesOutsideTheirRangeAreNamed) {
+  auto expect_named = [](const SequenceTrackerOptions& options, const std::string& field) {
+    try {
+      options.Validate();
+      ADD_FAILURE() << field << " accepted";
+    } catch (const OptionsError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
   for (double bad : {0.0, -0.1, 1.5}) {
     SequenceTrackerOptions options;
     options.detail_smoothing = bad;
-    try {
-      options.Validate();
-      ADD_FAILURE() << bad << " accepted";
-    } catch (const OptionsError& e) {
-      EXPECT_NE(std::string(e.what()).find("detail_smoothing"), std::string::npos) << e.what();
-    }
+    expect_named(options, "detail_smoothing");
+  }
+  for (int bad : {0, 4}) {  // the default fit has 3 stages
+    SequenceTrackerOptions options;
+    options.tracked_stages = bad;
+    expect_named(options, "tracked_stages");
   }
   SequenceTrackerOptions options;
   options.detail_smoothing = 1.0;
+  options.tracked_stages = 3;
   EXPECT_NO_THROW(options.Validate());
 }
 

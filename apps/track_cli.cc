@@ -30,6 +30,7 @@ SequenceTrackerOptions TrackerOptions(const TrackArgs& args) {
   o.keyframe_unmatched_margin = args.unmatched_margin;
   o.detail_smoothing = args.detail_smoothing;
   o.tracked_stages = args.tracked_stages;
+  o.fit.fit_vertex_stride = args.fit_stride;
   o.Validate();
   return o;
 }
@@ -93,6 +94,10 @@ void AddTrackOptions(CLI::App* app, TrackArgs* args) {
                   "Stiffness stages of the fit on a frame tracked from the last one: the last n of 3 "
                   "(key-frames use all 3), 1-3")
       ->check(CLI::Range(1, 3));
+  app->add_option("--fit-stride", args->fit_stride,
+                  "Every n-th matched template vertex is a depth residual of the graph fit (1-16; "
+                  "fewer is faster and leans more on the image tracks)")
+      ->check(CLI::Range(1, 16));
 }
 
 json TrackArgsJson(const TrackArgs& a) {
@@ -110,7 +115,8 @@ json TrackArgsJson(const TrackArgs& a) {
           {"template_all_views", a.template_all_views},
           {"unmatched_margin", a.unmatched_margin},
           {"detail_smoothing", a.detail_smoothing},
-          {"tracked_stages", a.tracked_stages}};
+          {"tracked_stages", a.tracked_stages},
+          {"fit_stride", a.fit_stride}};
 }
 
 SequenceWriter::SequenceWriter(const fs::path& out, double frame_rate_hz, const TrackArgs& args,

@@ -48,6 +48,13 @@ struct TrackArgs {
   double unmatched_margin = 0.1;  // SequenceTrackerOptions::keyframe_unmatched_margin
   double detail_smoothing = 0.1;   // SequenceTrackerOptions::detail_smoothing
   int tracked_stages = 2;          // SequenceTrackerOptions::tracked_stages
+  // NonRigidFitOptions::fit_vertex_stride: 16, not its 2. With 20 mm nodes a node
+  // still has ~7 depth residuals besides its rays, and the lighter depth term
+  // lets the rays hold the hair that the depth maps' outliers pull off: on the
+  // 20-frame captures of docs/BENCHMARKS.md the displacement error falls from
+  // 5.72 / 5.59 mm (front / back, stride 2) to 3.64 / 4.87 mm, jitter 0.112 /
+  // 0.125 -> 0.083 / 0.072 mm, at the same mesh accuracy, and the fit is 2x faster.
+  int fit_stride = 16;
 };
 
 void AddTrackOptions(CLI::App* app, TrackArgs* args);

@@ -265,7 +265,11 @@ std::string SequenceTracker::SaveState() const {
 void SequenceTracker::LoadState(const std::string& bytes, const std::string& source) {
   internal::StateReader r(bytes, source);
   if (r.Get<uint32_t>() != kTrackerStateMagic) throw FormatError(source, "not a hair4d tracking state");
-  if (r.Get<uint32_t>() != kTrackerStateVersion) throw FormatError(source, "tracking state of another version");
+  if (r.Get<uint32_t>() != kTrackerStateVersion) {
+    throw FormatError(source,
+                      "tracking state of another hair4d version; delete the sequence/ folder to "
+                      "track afresh");
+  }
   template_.vertices = r.GetPoints();
   template_.triangles = r.GetVector<std::array<int, 3>>();
   template_.vertex_ids = r.GetVector<int>();

@@ -270,6 +270,15 @@ TEST(SequenceTracker, ResumedFromItsStateGivesTheSameFrames) {
     EXPECT_EQ(t.vertex_ids, expected[f].vertex_ids);
   }
   EXPECT_THROW(resumed.LoadState(state.substr(0, state.size() / 2), "cut.bin"), FormatError);
+  std::string older = state;
+  older[4] = static_cast<char>(older[4] - 1);  // the version word follows the magic
+  try {
+    resumed.LoadState(older, "older.bin");
+    ADD_FAILURE() << "a state of another version was loaded";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("older.bin"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("another hair4d version"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SequenceTracker, FrameWithoutSurfaceIsEmptyAndKeepsTheState) {

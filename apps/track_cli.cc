@@ -96,7 +96,7 @@ void AddTrackOptions(CLI::App* app, TrackArgs* args) {
       ->check(CLI::Range(1, 3));
   app->add_option("--fit-stride", args->fit_stride,
                   "Every n-th matched template vertex is a depth residual of the graph fit (1-16; "
-                  "fewer is faster and leans more on the image tracks)")
+                  "a larger n is faster and leans more on the image tracks)")
       ->check(CLI::Range(1, 16));
 }
 

@@ -67,7 +67,10 @@ struct TrackedFrame {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<std::array<int, 3>> triangles;
   std::vector<int> vertex_ids;
-  std::vector<double> vertex_residual_m;  // NaN where unmatched
+  // The fit's point-to-plane residual of each vertex, measured after that frame's own
+  // detail step (the output carries the running offset instead, see
+  // detail_smoothing); NaN where unmatched.
+  std::vector<double> vertex_residual_m;
   bool key_frame = false;   // the template was built (first frame) or re-registered here
   int segment = 0;          // number of the template: topology is constant within a segment
                             // (one template per tracker, so 0 for every frame)

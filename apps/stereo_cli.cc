@@ -24,8 +24,15 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
                 "Also write orientation fields: orientation/<cam>/<frame>.exr (+ _l1, _l2 levels) "
                 "and a colour preview .png (hue = orientation, brightness = confidence)");
   app->add_option("--data-term", args->data_term,
-                  "Matching cost: orientation (Luo et al. 2012) or ncc (colour baseline)")
-      ->check(CLI::IsMember({"orientation", "ncc"}));
+                  "Matching cost: orientation (Luo et al. 2012), ncc (colour baseline), or blend "
+                  "((1 - w) orientation + w ncc, w = --ncc-weight)")
+      ->check(CLI::IsMember({"orientation", "ncc", "blend"}));
+  app->add_option("--ncc-weight", args->ncc_weight,
+                  "Weight w of the colour NCC cost in --data-term blend, [0, 1]")
+      ->check(CLI::Range(0.0, 1.0));
+  app->add_option("--ncc-radius", args->ncc_radius,
+                  "Half-size r of the NCC window ((2r+1)^2 pixels), [1, 15]")
+      ->check(CLI::Range(1, 15));
   app->add_option("--aggregation", args->aggregation,
                   "Cost aggregation: guided (orientation-guided filter), box, or none")
       ->check(CLI::IsMember({"guided", "box", "none"}));
@@ -87,7 +94,11 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
 
 FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
   FrameStereoOptions o;
-  o.data_term = args.data_term == "ncc" ? DataTerm::kColorNcc : DataTerm::kOrientation;
+  o.data_term = args.data_term == "ncc"     ? DataTerm::kColorNcc
+                 : args.data_term == "blend" ? DataTerm::kBlend
+                                             : DataTerm::kOrientation;
+  o.ncc_weight = args.ncc_weight;
+  o.ncc_cost.window_radius_px = args.ncc_radius;
   o.aggregation.method = args.aggregation == "box"    ? AggregationMethod::kBox
                          : args.aggregation == "none" ? AggregationMethod::kNone
                                                       : AggregationMethod::kGuided;
@@ -129,6 +140,7 @@ FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
 json StereoArgsJson(const StereoArgs& a) {
   return {{"reference", a.reference},   {"all_references", a.all_references},
           {"save_orientation", a.save_orientation}, {"data_term", a.data_term},
+          {"ncc_weight", a.ncc_weight}, {"ncc_radius", a.ncc_radius},
           {"aggregation", a.aggregation}, {"optimizer", a.optimizer},
           {"levels", a.levels},         {"orientations", a.orientations},
           {"refine", !a.no_refine},     {"depth_range", a.depth_range},

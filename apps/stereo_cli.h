@@ -23,14 +23,16 @@ struct StereoArgs {
   std::string reference;         // camera name; empty = first camera
   bool all_references = false;
   bool save_orientation = false;
-  std::string data_term = "orientation";  // orientation | ncc
-  std::string aggregation = "guided";     // guided | box | none
+  std::string data_term = "blend";        // orientation | ncc | blend
+  double ncc_weight = FrameStereoOptions{}.ncc_weight;          // w of the blend
+  int ncc_radius = DefaultFrameNcc().window_radius_px;          // NCC window half-size, px
+  std::string aggregation = "none";       // guided | box | none
   std::string optimizer = "mrf";          // mrf | wta
   int levels = 3;
   int orientations = 180;
   bool no_refine = false;
   std::string depth_range;                // "MIN:MAX" metres, empty = visual hull
-  double lambda = 0.1;
+  double lambda = DefaultFrameMrf().lambda;
   int aggregation_radius = DefaultFrameAggregation().radius_px;       // guided/box half-size, px
   double epipolar_eta = OrientationCostOptions{}.epipolar_eta;  // η of the pair weight
   // Label propagation (ALGORITHM.md §8.1): frame t searches a band around frame t−1's

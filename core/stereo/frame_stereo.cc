@@ -70,6 +70,17 @@ void MaskEstimateOptions::Validate() const {
   }
 }
 
+void BlendCosts(const CostVolume& ncc, float ncc_weight, CostVolume* orientation) {
+  if (ncc.width() != orientation->width() || ncc.height() != orientation->height() ||
+      ncc.num_labels() != orientation->num_labels()) {
+    throw MismatchError("blended cost volumes", "the NCC and orientation volumes differ in size");
+  }
+  float* o = orientation->data();
+  const float* n = ncc.data();
+  const size_t count = orientation->slice_size() * orientation->num_labels();
+  for (size_t i = 0; i < count; ++i) o[i] = (1.0f - ncc_weight) * o[i] + ncc_weight * n[i];
+}
+
 void FrameStereoOptions::Validate() const {
   filter_bank.Validate();
   orientation.Validate();
@@ -92,6 +103,9 @@ void FrameStereoOptions::Validate() const {
   cleanup.Validate();
   view_support.Validate();
   mask_estimate.Validate();
+  if (!(ncc_weight >= 0 && ncc_weight <= 1)) {
+    throw OptionsError("FrameStereoOptions.ncc_weight", std::to_string(ncc_weight) + " must be in [0, 1]");
+  }
   if (min_hair_pixels < 1) {
     throw OptionsError("FrameStereoOptions.min_hair_pixels",
                        std::to_string(min_hair_pixels) + " must be >= 1");
@@ -220,11 +234,17 @@ DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out
 
   // Data term.
   MatchingCost cost;
-  if (options_.data_term == DataTerm::kOrientation) {
+  if (options_.data_term != DataTerm::kColorNcc) {
     cost = ComputeOrientationCost(rig_.cameras, pyramids_, reference, labels, options_.orientation_cost,
                                   compute_band);
-  } else {
-    cost = ComputeNccCost(rig_.cameras, images_, masks_, reference, labels, options_.ncc_cost);
+  }
+  if (options_.data_term == DataTerm::kColorNcc) {
+    cost = ComputeNccCost(rig_.cameras, images_, masks_, reference, labels, options_.ncc_cost,
+                          compute_band);
+  } else if (options_.data_term == DataTerm::kBlend) {
+    const MatchingCost ncc = ComputeNccCost(rig_.cameras, images_, masks_, reference, labels,
+                                            options_.ncc_cost, compute_band);
+    BlendCosts(ncc.volume, static_cast<float>(options_.ncc_weight), &cost.volume);
   }
   clock.Lap("cost");
 

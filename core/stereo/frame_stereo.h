@@ -1,7 +1,7 @@
 // The per-frame core of hair4d (ALGORITHM.md §1–§6, Luo et al., CVPR 2012):
 // for one frame of a calibrated rig, orientation pyramids of every view, then
-// for a reference view: depth labels → matching cost (orientation, or the
-// colour NCC baseline) → structure-aware aggregation → MRF (alpha-expansion) or
+// for a reference view: depth labels → matching cost (orientation, the colour
+// NCC baseline, or a blend of the two) → structure-aware aggregation → MRF (alpha-expansion) or
 // winner-take-all → sub-pixel refinement and clean-up → DepthMap.
 //
 // Masks: when a view has none, a hair mask is estimated from its orientation
@@ -10,11 +10,10 @@
 // `no_hair` in its summary: an expected outcome, not an error.
 // Label propagation (ALGORITHM.md §8.1): given a depth prediction for the frame
 // (e.g. the previous frame's depth map warped by optical flow), each pixel with a
-// prediction searches only its band k̂ ± Δ (label_band.h) — the orientation cost,
-// the aggregation and the MRF do work in proportion to the band — the data term
+// prediction searches only its band k̂ ± Δ (label_band.h) — the costs, the
+// aggregation and the MRF do work in proportion to the band — the data term
 // gains λ_t·min(|k − k̂|, τ_t), and alpha-expansion starts from round(k̂). Pixels
-// without a prediction keep the full label range. (The NCC baseline's cost is
-// computed over the full range; its aggregation and MRF use the band.)
+// without a prediction keep the full label range.
 // Compute only: images in, depth maps out; the caller reads and writes files.
 #pragma once
 
@@ -37,7 +36,8 @@
 
 namespace hair4d {
 
-enum class DataTerm { kOrientation, kColorNcc };
+// kBlend: (1 − w)·orientation cost + w·colour NCC cost, w = FrameStereoOptions::ncc_weight.
+enum class DataTerm { kOrientation, kColorNcc, kBlend };
 enum class Optimizer { kMrf, kWinnerTakeAll };
 
 struct MaskEstimateOptions {
@@ -47,23 +47,50 @@ struct MaskEstimateOptions {
   void Validate() const;
 };
 
-// AggregationOptions with the per-frame pipeline's radius (see FrameStereoOptions).
+// AggregationOptions of the per-frame pipeline (see FrameStereoOptions): none by
+// default; radius 3 when a filter is chosen.
 inline AggregationOptions DefaultFrameAggregation() {
   AggregationOptions options;
+  options.method = AggregationMethod::kNone;
   options.radius_px = 3;
   return options;
 }
 
+// NccCostOptions of the per-frame pipeline: a 9×9 window (see FrameStereoOptions).
+inline NccCostOptions DefaultFrameNcc() {
+  NccCostOptions options;
+  options.window_radius_px = 4;
+  return options;
+}
+
+// MrfOptions of the per-frame pipeline: λ = 0.15 (see FrameStereoOptions).
+inline MrfOptions DefaultFrameMrf() {
+  MrfOptions options;
+  options.lambda = 0.15;
+  return options;
+}
+
 struct FrameStereoOptions {
-  DataTerm data_term = DataTerm::kOrientation;
+  // Data term: the blend of the orientation cost and a 9×9 colour NCC with w = 0.8,
+  // no aggregation, λ = 0.15 (docs/BENCHMARKS.md, issue 3, "Fourth pass"). On frames
+  // 0–2 of the 10-frame bench captures, against the orientation term with guided
+  // aggregation r = 3 and λ = 0.1: accuracy median / p90 2.10 / 53.3 → 1.29 / 30.8 mm,
+  // completeness 2 / 5 mm 15.4 / 38.3 → 26.0 / 59.4 % (front rig); 1.15 / 36.1 →
+  // 0.90 / 9.0 mm, 22.8 / 51.9 → 36.5 / 72.9 % (back rig). The orientation term alone
+  // stays available (kOrientation) and keeps ALGORITHM.md's pipeline.
+  DataTerm data_term = DataTerm::kBlend;
   FilterBankOptions filter_bank;
   OrientationFieldOptions orientation;
   LabelRangeOptions label_range;
   // Depth range of the labels; nullopt = from the masks' visual hull.
   std::optional<DepthRange> depth_range;
   OrientationCostOptions orientation_cost;
-  NccCostOptions ncc_cost;
-  // Aggregation; radius_px = 3 here, not AggregationOptions' (and ALGORITHM.md's) 7: on
+  NccCostOptions ncc_cost = DefaultFrameNcc();
+  double ncc_weight = 0.8;     // w of DataTerm::kBlend; [0, 1]
+  // Aggregation: none by default. With the blended term, no aggregation beat the
+  // guided filter (r = 1, 3) on both rigs' completeness (docs/BENCHMARKS.md, issue 3,
+  // "Fourth pass"). When a filter is chosen its radius_px = 3, not
+  // AggregationOptions' (and ALGORITHM.md's) 7: on
   // the synthetic captures (docs/BENCHMARKS.md, issue 3) the raw cost has wide flat
   // basins and neighbouring pixels see strands at different depths; a wider box
   // (r = 15, 30) lowered completeness further. r = 3 with epipolar_eta = 1:
@@ -72,7 +99,7 @@ struct FrameStereoOptions {
   // p90 34.9 → 47.1 mm).
   AggregationOptions aggregation = DefaultFrameAggregation();
   Optimizer optimizer = Optimizer::kMrf;
-  MrfOptions mrf;
+  MrfOptions mrf = DefaultFrameMrf();
   double edge_sigma_w = 0.35;  // σ_w of the orientation-weighted smoothness; > 0
   bool refine = true;          // sub-pixel parabola + Beeler blending; false = integer labels
   RefinementOptions refinement;
@@ -111,6 +138,10 @@ struct FrameStereoSummary {
   ViewSupportSummary view_support;  // all 0 when the test is off
   std::map<std::string, double> seconds;  // per stage
 };
+
+// orientation ← (1 − w)·orientation + w·ncc, entry by entry (DataTerm::kBlend).
+// Throws MismatchError when the volumes differ in size.
+void BlendCosts(const CostVolume& ncc, float ncc_weight, CostVolume* orientation);
 
 // Hair mask from orientation confidence: F ≥ min_confidence, closed, small
 // regions removed (CV_8U, 255 = hair). `field` computed without a mask.

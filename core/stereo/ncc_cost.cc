@@ -50,7 +50,8 @@ void NccCostOptions::Validate() const {
 
 MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vector<cv::Mat>& images,
                             const std::vector<cv::Mat>& masks, int reference,
-                            const DepthLabels& labels, const NccCostOptions& options) {
+                            const DepthLabels& labels, const NccCostOptions& options,
+                            const LabelBand& band) {
   options.Validate();
   const int num_cameras = static_cast<int>(cameras.size());
   if (images.size() != cameras.size() || (!masks.empty() && masks.size() != cameras.size())) {
@@ -106,83 +107,130 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
     }
   }
 
+  cv::Mat band_lo, band_hi;  // CV_32S, or empty for the full range
+  if (!band.empty()) {
+    if (band.lo.size() != cv::Size(width, height) || band.hi.size() != cv::Size(width, height)) {
+      throw MismatchError("label band", "lo and hi must be " + std::to_string(width) + "x" +
+                                            std::to_string(height));
+    }
+    band.lo.convertTo(band_lo, CV_32S);
+    band.hi.convertTo(band_hi, CV_32S);
+  }
+
   MatchingCost result;
-  result.volume = CostVolume(width, height, labels.count, 0.0f);
+  result.volume = CostVolume(width, height, labels.count, band.empty() ? 0.0f : 1.0f);
   result.valid = mask[reference].clone();
   const cv::Mat& ref_mask = result.valid;
+
+  // Label span of each row and each column over the reference mask: the pixels that
+  // need label k lie in the rows and columns whose span holds k. Per label, only that
+  // box (grown by the window radius) is warped and filtered.
+  std::vector<int> row_lo(height, labels.count), row_hi(height, -1);
+  std::vector<int> col_lo(width, labels.count), col_hi(width, -1);
+  for (int y = 0; y < height; ++y) {
+    const uchar* m = ref_mask.ptr<uchar>(y);
+    for (int x = 0; x < width; ++x) {
+      if (!m[x]) continue;
+      const int lo = band_lo.empty() ? 0 : std::max(0, band_lo.at<int>(y, x));
+      const int hi = band_hi.empty() ? labels.count - 1 : std::min(labels.count - 1, band_hi.at<int>(y, x));
+      if (lo > hi) continue;
+      row_lo[y] = std::min(row_lo[y], lo);
+      row_hi[y] = std::max(row_hi[y], hi);
+      col_lo[x] = std::min(col_lo[x], lo);
+      col_hi[x] = std::max(col_hi[x], hi);
+    }
+  }
+  const int r = options.window_radius_px;
 
   const int num_threads = std::max(1, std::min(options.num_threads, labels.count));
   auto worker = [&](int t) {
     std::vector<cv::Mat> view_cost(num_views);
-    cv::Mat warped(height, width, CV_32F), inside(height, width, CV_8U);
-    cv::Mat warped_mean, warped_sq_mean, cross_mean;
+    cv::Mat warped, inside, warped_mean, warped_sq_mean, cross_mean;
     std::vector<float> costs(num_views), weights(num_views, 1.0f);
     for (int k = t; k < labels.count; k += num_threads) {
+      // Box of the pixels whose band holds k.
+      int y0 = height, y1 = -1, x0 = width, x1 = -1;
+      for (int y = 0; y < height; ++y) {
+        if (row_lo[y] <= k && k <= row_hi[y]) y0 = std::min(y0, y), y1 = y;
+      }
+      for (int x = 0; x < width; ++x) {
+        if (col_lo[x] <= k && k <= col_hi[x]) x0 = std::min(x0, x), x1 = x;
+      }
+      if (y1 < 0 || x1 < 0) continue;
+      // The box grown by the window radius: every window of the box lies in it.
+      const cv::Rect roi(cv::Point(std::max(0, x0 - r), std::max(0, y0 - r)),
+                         cv::Point(std::min(width, x1 + r + 1), std::min(height, y1 + r + 1)));
+      warped.create(roi.height, roi.width, CV_32F);
+      inside.create(roi.height, roi.width, CV_8U);
+      const cv::Mat ref_grey_roi = ref_grey(roi);
       const double u = 1.0 / labels.Depth(k);
       for (int v = 0; v < num_views; ++v) {
         const SweepView& view = views[v];
         const cv::Mat& image = grey[adjacent[v]];
         const cv::Mat& view_mask = mask[adjacent[v]];
-        for (int y = 0; y < height; ++y) {
-          float* out = warped.ptr<float>(y);
-          uchar* in = inside.ptr<uchar>(y);
-          const Eigen::Vector3f* d = &dir[v * num_pixels + static_cast<size_t>(y) * width];
-          for (int x = 0; x < width; ++x) {
+        for (int yy = 0; yy < roi.height; ++yy) {
+          const int y = roi.y + yy;
+          float* out = warped.ptr<float>(yy);
+          uchar* in = inside.ptr<uchar>(yy);
+          const Eigen::Vector3f* d = &dir[v * num_pixels + static_cast<size_t>(y) * width + roi.x];
+          for (int xx = 0; xx < roi.width; ++xx) {
             double px, py;
-            in[x] = 0;
-            out[x] = 0;
-            if (!view.Project(u * view.origin.x() + d[x].x(), u * view.origin.y() + d[x].y(),
-                              u * view.origin.z() + d[x].z(), &px, &py) ||
+            in[xx] = 0;
+            out[xx] = 0;
+            if (!view.Project(u * view.origin.x() + d[xx].x(), u * view.origin.y() + d[xx].y(),
+                              u * view.origin.z() + d[xx].z(), &px, &py) ||
                 !view.camera->InImage(Eigen::Vector2d(px, py))) {
               continue;
             }
-            in[x] = view_mask.at<uchar>(NearestPixel(py), NearestPixel(px));
+            in[xx] = view_mask.at<uchar>(NearestPixel(py), NearestPixel(px));
             // Bilinear on the grey image, clamped at the border.
             const float cx = std::clamp(static_cast<float>(px), 0.0f, image.cols - 1.0f);
             const float cy = std::clamp(static_cast<float>(py), 0.0f, image.rows - 1.0f);
-            const int x0 = std::min(static_cast<int>(cx), std::max(image.cols - 2, 0));
-            const int y0 = std::min(static_cast<int>(cy), std::max(image.rows - 2, 0));
-            const int x1 = std::min(x0 + 1, image.cols - 1), y1 = std::min(y0 + 1, image.rows - 1);
-            const float fx = cx - x0, fy = cy - y0;
-            const float* r0 = image.ptr<float>(y0);
-            const float* r1 = image.ptr<float>(y1);
-            const float top = r0[x0] + fx * (r0[x1] - r0[x0]);
-            const float bottom = r1[x0] + fx * (r1[x1] - r1[x0]);
-            out[x] = top + fy * (bottom - top);
+            const int ix0 = std::min(static_cast<int>(cx), std::max(image.cols - 2, 0));
+            const int iy0 = std::min(static_cast<int>(cy), std::max(image.rows - 2, 0));
+            const int ix1 = std::min(ix0 + 1, image.cols - 1), iy1 = std::min(iy0 + 1, image.rows - 1);
+            const float fx = cx - ix0, fy = cy - iy0;
+            const float* r0 = image.ptr<float>(iy0);
+            const float* r1 = image.ptr<float>(iy1);
+            const float top = r0[ix0] + fx * (r0[ix1] - r0[ix0]);
+            const float bottom = r1[ix0] + fx * (r1[ix1] - r1[ix0]);
+            out[xx] = top + fy * (bottom - top);
           }
         }
         cv::boxFilter(warped, warped_mean, CV_32F, window);
         cv::boxFilter(warped.mul(warped), warped_sq_mean, CV_32F, window);
-        cv::boxFilter(warped.mul(ref_grey), cross_mean, CV_32F, window);
+        cv::boxFilter(warped.mul(ref_grey_roi), cross_mean, CV_32F, window);
         cv::Mat& c = view_cost[v];
-        c.create(height, width, CV_32F);
-        for (int y = 0; y < height; ++y) {
-          const float* wm = warped_mean.ptr<float>(y);
-          const float* wsq = warped_sq_mean.ptr<float>(y);
-          const float* cm = cross_mean.ptr<float>(y);
-          const float* rm = ref_mean.ptr<float>(y);
-          const float* rv = ref_var.ptr<float>(y);
-          const uchar* in = inside.ptr<uchar>(y);
-          float* out = c.ptr<float>(y);
-          for (int x = 0; x < width; ++x) {
-            const float var_w = wsq[x] - wm[x] * wm[x];
-            if (!in[x] || var_w < min_variance || rv[x] < min_variance) {
-              out[x] = 1.0f;
+        c.create(roi.height, roi.width, CV_32F);
+        for (int yy = 0; yy < roi.height; ++yy) {
+          const float* wm = warped_mean.ptr<float>(yy);
+          const float* wsq = warped_sq_mean.ptr<float>(yy);
+          const float* cm = cross_mean.ptr<float>(yy);
+          const float* rm = ref_mean.ptr<float>(roi.y + yy) + roi.x;
+          const float* rv = ref_var.ptr<float>(roi.y + yy) + roi.x;
+          const uchar* in = inside.ptr<uchar>(yy);
+          float* out = c.ptr<float>(yy);
+          for (int xx = 0; xx < roi.width; ++xx) {
+            const float var_w = wsq[xx] - wm[xx] * wm[xx];
+            if (!in[xx] || var_w < min_variance || rv[xx] < min_variance) {
+              out[xx] = 1.0f;
               continue;
             }
-            const float ncc = (cm[x] - rm[x] * wm[x]) / std::sqrt(var_w * rv[x]);
-            out[x] = std::clamp(0.5f * (1.0f - ncc), 0.0f, 1.0f);
+            const float ncc = (cm[xx] - rm[xx] * wm[xx]) / std::sqrt(var_w * rv[xx]);
+            out[xx] = std::clamp(0.5f * (1.0f - ncc), 0.0f, 1.0f);
           }
         }
       }
       cv::Mat slice = result.volume.Slice(k);
-      for (int y = 0; y < height; ++y) {
+      for (int y = y0; y <= y1; ++y) {
         const uchar* m = ref_mask.ptr<uchar>(y);
+        const int* lo = band_lo.empty() ? nullptr : band_lo.ptr<int>(y);
+        const int* hi = band_hi.empty() ? nullptr : band_hi.ptr<int>(y);
         float* out = slice.ptr<float>(y);
-        for (int x = 0; x < width; ++x) {
-          if (!m[x]) continue;
+        for (int x = x0; x <= x1; ++x) {
+          if (!m[x] || (lo != nullptr && (k < lo[x] || k > hi[x]))) continue;
           for (int v = 0; v < num_views; ++v) {
-            costs[v] = view_cost[v].at<float>(y, x);
+            costs[v] = view_cost[v].at<float>(y - roi.y, x - roi.x);
             weights[v] = 1.0f;
           }
           out[x] = internal::BestViewsMean(costs.data(), weights.data(), num_views, views_kept);

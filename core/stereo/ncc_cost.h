@@ -12,6 +12,10 @@
 // grey variance is below min_variance, costs 1. C(p,k) is the mean of the
 // `views_kept` lowest c_j. Pixels outside the reference mask cost 0 and are
 // invalid in MatchingCost::valid. Output and conventions as ComputeOrientationCost.
+// With a `band`, only entries inside each pixel's band are computed; the rest
+// cost 1 (as the orientation cost charges T_d there). Per label, only the box of
+// the pixels that need it (grown by r) is warped and filtered, so the time
+// follows the hair's extent and the band, not the image size.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -41,6 +45,7 @@ struct NccCostOptions {
 // may also be empty). Throws MismatchError on mismatched counts or sizes.
 MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vector<cv::Mat>& images,
                             const std::vector<cv::Mat>& masks, int reference,
-                            const DepthLabels& labels, const NccCostOptions& options);
+                            const DepthLabels& labels, const NccCostOptions& options,
+                            const LabelBand& band = LabelBand());
 
 }  // namespace hair4d

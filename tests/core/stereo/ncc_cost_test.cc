@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -83,6 +85,70 @@ TEST(NccCost, FlatImagesCostOne) {
   for (cv::Mat& image : scene.images) image.setTo(0.5);
   const MatchingCost cost = ComputeNccCost(scene.cameras, scene.images, {}, 0, scene.labels, {});
   EXPECT_FLOAT_EQ(cost.volume.at(10, kHeight / 2, kWidth / 2), 1.0f);
+}
+
+// Largest |a − b| over the entries of two volumes where `take(k, y, x)` holds.
+template <typename Take>
+float MaxDifference(const CostVolume& a, const CostVolume& b, Take take) {
+  float worst = 0.0f;
+  for (int k = 0; k < a.num_labels(); ++k) {
+    for (int y = 0; y < a.height(); ++y) {
+      for (int x = 0; x < a.width(); ++x) {
+        if (take(k, y, x)) worst = std::max(worst, std::abs(a.at(k, y, x) - b.at(k, y, x)));
+      }
+    }
+  }
+  return worst;
+}
+
+// Box filters run on a box per label instead of the whole image: summation order
+// may differ in the last bits.
+constexpr float kSameCost = 1e-5f;
+
+TEST(NccCost, MaskedReferenceMatchesTheWholeImagesCostInsideTheMask) {
+  const Scene scene = MakeScene();
+  const MatchingCost whole = ComputeNccCost(scene.cameras, scene.images, {}, 0, scene.labels, {});
+  std::vector<cv::Mat> masks(scene.cameras.size(), cv::Mat(kHeight, kWidth, CV_8U, cv::Scalar(255)));
+  masks[0] = cv::Mat(kHeight, kWidth, CV_8U, cv::Scalar(0));
+  masks[0](cv::Rect(70, 40, 50, 60)).setTo(255);
+  const MatchingCost part = ComputeNccCost(scene.cameras, scene.images, masks, 0, scene.labels, {});
+  EXPECT_LE(MaxDifference(whole.volume, part.volume,
+                          [&](int, int y, int x) { return part.valid.at<uchar>(y, x) != 0; }),
+            kSameCost);
+  EXPECT_EQ(part.volume.at(kTrueLabel, 10, 10), 0.0f);  // outside the reference mask
+}
+
+TEST(NccCost, BandComputesItsLabelsAsTheFullRangeDoesAndChargesOneElsewhere) {
+  const Scene scene = MakeScene();
+  const MatchingCost full = ComputeNccCost(scene.cameras, scene.images, {}, 0, scene.labels, {});
+  // Left half: a band around the truth; right half: a band far from it.
+  LabelBand band;
+  band.lo = cv::Mat(kHeight, kWidth, CV_32S, cv::Scalar(kTrueLabel - 3));
+  band.hi = cv::Mat(kHeight, kWidth, CV_32S, cv::Scalar(kTrueLabel + 3));
+  band.lo(cv::Rect(kWidth / 2, 0, kWidth / 2, kHeight)).setTo(30);
+  band.hi(cv::Rect(kWidth / 2, 0, kWidth / 2, kHeight)).setTo(36);
+  const MatchingCost banded =
+      ComputeNccCost(scene.cameras, scene.images, {}, 0, scene.labels, {}, band);
+  auto in_band = [&](int k, int y, int x) {
+    return k >= band.lo.at<int>(y, x) && k <= band.hi.at<int>(y, x);
+  };
+  EXPECT_LE(MaxDifference(full.volume, banded.volume, in_band), kSameCost);
+  int outside = 0, charged = 0;
+  for (int k = 0; k < scene.labels.count; ++k) {
+    for (int y = 0; y < kHeight; y += 7) {
+      for (int x = 0; x < kWidth; x += 7) {
+        if (in_band(k, y, x)) continue;
+        ++outside;
+        charged += banded.volume.at(k, y, x) == 1.0f;
+      }
+    }
+  }
+  EXPECT_GT(outside, 0);
+  EXPECT_EQ(charged, outside);
+  // The band around the truth still finds it.
+  cv::Mat left = banded.valid.clone();
+  left(cv::Rect(kWidth / 2, 0, kWidth / 2, kHeight)).setTo(0);
+  EXPECT_GT(ShareAtLabel(banded.volume, left, kTrueLabel, kLabelTolerance), kMinShare);
 }
 
 TEST(NccCost, RejectsMismatchedInputs) {

@@ -99,4 +99,16 @@ LabelBand WidenBand(const LabelBand& band, int labels, int num_labels) {
   return out;
 }
 
+LabelBand IntegerBand(const LabelBand& band, int width, int height) {
+  LabelBand out;
+  if (band.empty()) return out;
+  if (band.lo.size() != cv::Size(width, height) || band.hi.size() != cv::Size(width, height)) {
+    throw MismatchError("label band", "lo and hi must be " + std::to_string(width) + "x" +
+                                          std::to_string(height));
+  }
+  band.lo.convertTo(out.lo, CV_32S);
+  band.hi.convertTo(out.hi, CV_32S);
+  return out;
+}
+
 }  // namespace hair4d

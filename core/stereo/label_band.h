@@ -73,4 +73,8 @@ PredictedLabels PredictLabels(const DepthPrediction& prediction, const DepthLabe
 // `band` widened by `labels` on each side, clamped to [0, num_labels − 1] (CV_32S).
 LabelBand WidenBand(const LabelBand& band, int labels, int num_labels);
 
+// The band as CV_32S maps, or two empty maps for an empty band (the full range).
+// Throws MismatchError unless lo and hi are width × height.
+LabelBand IntegerBand(const LabelBand& band, int width, int height);
+
 }  // namespace hair4d

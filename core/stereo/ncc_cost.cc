@@ -107,15 +107,9 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
     }
   }
 
-  cv::Mat band_lo, band_hi;  // CV_32S, or empty for the full range
-  if (!band.empty()) {
-    if (band.lo.size() != cv::Size(width, height) || band.hi.size() != cv::Size(width, height)) {
-      throw MismatchError("label band", "lo and hi must be " + std::to_string(width) + "x" +
-                                            std::to_string(height));
-    }
-    band.lo.convertTo(band_lo, CV_32S);
-    band.hi.convertTo(band_hi, CV_32S);
-  }
+  const LabelBand int_band = IntegerBand(band, width, height);
+  const cv::Mat& band_lo = int_band.lo;  // CV_32S, or empty for the full range
+  const cv::Mat& band_hi = int_band.hi;
 
   MatchingCost result;
   result.volume = CostVolume(width, height, labels.count, band.empty() ? 0.0f : 1.0f);

@@ -43,25 +43,10 @@ TEST(BlendCosts, IsTheWeightedSumEntryByEntry) {
   EXPECT_THROW(BlendCosts(other, 0.5f, &orientation), MismatchError);
 }
 
-struct Scene {
-  Rig rig;
-  std::vector<cv::Mat> images;
-  std::vector<cv::Mat> masks;
-};
+using Scene = testing::PlaneFrame;
 
 Scene PlaneScene() {
-  Scene s;
-  s.rig.frame_rate_hz = 100;
-  s.rig.cameras = testing::PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
-  const cv::Mat texture = testing::StrandTexture(11);
-  for (const Camera& camera : s.rig.cameras) {
-    cv::Mat grey, bgr;
-    testing::RenderPlane(camera, texture, kDepth_m).convertTo(grey, CV_8U, 255.0);
-    cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
-    s.images.push_back(bgr);
-    s.masks.push_back(cv::Mat(kHeight, kWidth, CV_8U, cv::Scalar(255)));
-  }
-  return s;
+  return testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
 }
 
 DepthMap Solve(const Scene& scene, DataTerm term, double ncc_weight) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/geometry/camera.h"
+#include "core/geometry/rig.h"
 
 namespace hair4d::testing {
 
@@ -105,6 +106,30 @@ inline std::vector<Camera> PlaneRig(int width, int height, double focal_px, doub
                        target, up),
           LookAtCamera("top", width, height, focal_px,
                        Eigen::Vector3d(0.2 * baseline_m, -0.8 * baseline_m, 0), target, up)};
+}
+
+// One frame of the plane rig as FrameStereo takes it: the strand texture rendered
+// into every PlaneRig camera as 8-bit BGR, full masks, 100 fps.
+struct PlaneFrame {
+  Rig rig;
+  std::vector<cv::Mat> images;
+  std::vector<cv::Mat> masks;
+};
+
+inline PlaneFrame RenderPlaneFrame(int width, int height, double focal_px, double depth_m,
+                                   double baseline_m, uint64_t texture_seed) {
+  PlaneFrame frame;
+  frame.rig.frame_rate_hz = 100;
+  frame.rig.cameras = PlaneRig(width, height, focal_px, depth_m, baseline_m);
+  const cv::Mat texture = StrandTexture(texture_seed);
+  for (const Camera& camera : frame.rig.cameras) {
+    cv::Mat grey, bgr;
+    RenderPlane(camera, texture, depth_m).convertTo(grey, CV_8U, 255.0);
+    cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+    frame.images.push_back(bgr);
+    frame.masks.push_back(cv::Mat(height, width, CV_8U, cv::Scalar(255)));
+  }
+  return frame;
 }
 
 // `camera` turned about its own optical axis by angle_rad (image content rotates).

@@ -1,5 +1,6 @@
 #include "apps/stereo_cli.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -39,6 +40,10 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
   app->add_option("--optimizer", args->optimizer,
                   "mrf (alpha-expansion graph cuts) or wta (winner-take-all)")
       ->check(CLI::IsMember({"mrf", "wta"}));
+  app->add_option("--max-labels", args->max_labels,
+                  "Cap on the depth labels N_d (one label moves the widest-baseline view by about "
+                  "a pixel up to the cap), [2, 1024]")
+      ->check(CLI::Range(2, 1024));
   app->add_option("--levels", args->levels, "Orientation pyramid levels, [1, 5]")
       ->check(CLI::Range(1, 5));
   app->add_option("--orientations", args->orientations, "Filter orientations, [4, 360]")
@@ -82,10 +87,15 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
                   "Supporting views a pixel needs, [1, 16]")
       ->check(CLI::Range(1, 16));
   app->add_option("--free-space-check", args->free_space_gap_mm,
-                  "With --all-references: drop pixels lying more than MM millimetres in front of "
-                  "the depth another reference view has at their projection (depth ordering); "
-                  "0 = off")
+                  "Drop pixels lying more than MM millimetres in front of the depth another view "
+                  "has at their projection (depth ordering): the other reference views' maps "
+                  "with --all-references, else support maps of the other cameras at "
+                  "--support-level; 0 = off")
       ->check(CLI::NonNegativeNumber);
+  app->add_option("--support-level", args->support_level,
+                  "Support maps of the free-space check with one reference view: 1/2^L of the "
+                  "capture's resolution, [0, 3]")
+      ->check(CLI::Range(0, 3));
   app->add_option("--free-space-min-views", args->free_space_min_views,
                   "Other views whose free space a pixel must violate to be dropped, [1, 16]")
       ->check(CLI::Range(1, 16));
@@ -104,6 +114,7 @@ FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
                                                       : AggregationMethod::kGuided;
   o.optimizer = args.optimizer == "wta" ? Optimizer::kWinnerTakeAll : Optimizer::kMrf;
   o.orientation.num_levels = args.levels;
+  o.label_range.max_labels = args.max_labels;
   o.orientation_cost.level_weights.assign(args.levels, 1.0);
   o.filter_bank.num_orientations = args.orientations;
   o.refine = !args.no_refine;
@@ -138,7 +149,7 @@ FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
 }
 
 json StereoArgsJson(const StereoArgs& a) {
-  return {{"reference", a.reference},   {"all_references", a.all_references},
+  return {{"reference", a.reference}, {"max_labels", a.max_labels},   {"all_references", a.all_references},
           {"save_orientation", a.save_orientation}, {"data_term", a.data_term},
           {"ncc_weight", a.ncc_weight}, {"ncc_radius", a.ncc_radius},
           {"aggregation", a.aggregation}, {"optimizer", a.optimizer},
@@ -152,7 +163,8 @@ json StereoArgsJson(const StereoArgs& a) {
           {"view_support_max_cost", a.view_support_mask_only ? json(nullptr) : json(a.view_support_max_cost)},
           {"view_support_min_views", a.view_support_min_views},
           {"free_space_gap_mm", a.free_space_gap_mm},
-          {"free_space_min_views", a.free_space_min_views}};
+          {"free_space_min_views", a.free_space_min_views},
+          {"support_level", a.free_space_gap_mm > 0 && !a.all_references ? json(a.support_level) : json(nullptr)}};
 }
 
 ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::path& out,
@@ -174,19 +186,30 @@ ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::pat
     }
     references_.push_back(*index);
   }
-  if (args.free_space_gap_mm > 0 && references_.size() < 2) {
-    throw OptionsError("--free-space-check",
-                       "needs the other views' depth maps: use it with --all-references");
-  }
   FreeSpaceOptions free_space;
   free_space.min_violated_views = args.free_space_min_views;
   free_space.Validate();
-  stereo_ = std::make_unique<FrameStereo>(rig, MakeStereoOptions(args));
+  const FrameStereoOptions options = MakeStereoOptions(args);
+  stereo_ = std::make_unique<FrameStereo>(rig, options);
+  if (args.free_space_gap_mm > 0 && references_.size() == 1) {
+    SupportViewOptions support;
+    support.level = args.support_level;
+    try {
+      support.Validate();
+    } catch (const OptionsError&) {
+      throw OptionsError("--support-level", std::to_string(args.support_level) + " is not in [0, 3]");
+    }
+    support_ = std::make_unique<SupportViews>(rig, options, support);
+  }
   warp_options_.use_flow = !args.no_flow;
 }
 
 fs::path ReconstructionWriter::DepthPath(int reference, int frame) const {
   return out_ / "depth" / capture_->rig().cameras[reference].name / FrameFileName(frame, ".exr");
+}
+
+fs::path ReconstructionWriter::SupportPath(int camera, int frame) const {
+  return out_ / "support" / capture_->rig().cameras[camera].name / FrameFileName(frame, ".exr");
 }
 
 fs::path ReconstructionWriter::MeshPath(int frame) const {
@@ -197,6 +220,11 @@ std::vector<fs::path> ReconstructionWriter::Outputs(int frame) const {
   std::vector<fs::path> outputs;
   for (int r : references_) outputs.push_back(DepthPath(r, frame));
   outputs.push_back(MeshPath(frame));
+  if (support_) {
+    for (size_t c = 0; c < capture_->rig().cameras.size(); ++c) {
+      if (static_cast<int>(c) != references_[0]) outputs.push_back(SupportPath(static_cast<int>(c), frame));
+    }
+  }
   if (args_.save_orientation) {
     for (int r : references_) {
       outputs.push_back(out_ / "orientation" / capture_->rig().cameras[r].name /
@@ -221,6 +249,40 @@ ExrHeader HeaderFor(const Camera& camera, int frame, const std::string& kind) {
 }
 
 }  // namespace
+
+std::vector<DepthMap> ReconstructionWriter::SupportMaps(int frame, const std::vector<cv::Mat>& images,
+                                                        bool propagate) {
+  const Rig& rig = capture_->rig();
+  const Rig& small = support_->rig();
+  const int level = args_.support_level;
+  std::vector<DepthPrediction> predictions(rig.cameras.size());
+  if (propagate && previous_frame_ == frame - 1) {
+    for (size_t c = 0; c < rig.cameras.size(); ++c) {
+      const int camera = static_cast<int>(c);
+      if (camera == references_[0] || !fs::exists(SupportPath(camera, frame - 1))) continue;
+      const DepthMap previous = ReadDepthMapForCamera(SupportPath(camera, frame - 1), small.cameras[c]);
+      predictions[c] = WarpDepthPrediction(previous.depth_m, DownsampledImage(previous_images_[c], level),
+                                           DownsampledImage(images[c], level), warp_options_);
+    }
+  }
+  std::vector<DepthMap> maps =
+      support_->Reconstruct(images, stereo_->masks(), references_[0], predictions);
+  size_t m = 0;
+  for (size_t c = 0; c < rig.cameras.size(); ++c) {
+    if (static_cast<int>(c) == references_[0]) continue;
+    const DepthMap& map = maps[m++];
+    DepthMapFile file;
+    file.header = HeaderFor(map.camera, frame, "depth");
+    file.header.units = "metres";
+    file.header.depth_min_m = map.labels.depth_min_m;
+    file.header.depth_max_m = map.labels.depth_max_m;
+    for (const Camera& camera : rig.cameras) file.header.source_views.push_back(camera.name);
+    file.depth_m = map.depth_m;
+    file.confidence = map.confidence;
+    WriteDepthMap(SupportPath(static_cast<int>(c), frame), file);
+  }
+  return maps;
+}
 
 ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
   FrameResult result;
@@ -265,23 +327,31 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
     }
   }
 
-  // Depth-ordering clean-up across the reference views (view_support.h): each map is
-  // checked against the others as the stereo made them.
+  // Depth-ordering clean-up (view_support.h): each reference map is checked against
+  // the other reference views' maps as the stereo made them or, with one reference
+  // view, against support maps of the other cameras (support_views.h).
   std::vector<FreeSpaceSummary> free_space(references_.size());
   if (args_.free_space_gap_mm > 0) {
-    Timer timer;
-    std::vector<DepthMap> unchecked = depths;  // deep copies: depths[i] is edited in place
-    for (DepthMap& map : unchecked) {
-      map.depth_m = map.depth_m.clone();
-      map.confidence = map.confidence.clone();
+    std::vector<DepthMap> unchecked;
+    if (support_) {
+      Timer timer;
+      unchecked = SupportMaps(frame, set.images, propagate);
+      seconds["support"] = timer.ElapsedSeconds();
+    } else {
+      unchecked = depths;  // deep copies: depths[i] is edited in place
+      for (DepthMap& map : unchecked) {
+        map.depth_m = map.depth_m.clone();
+        map.confidence = map.confidence.clone();
+      }
     }
+    Timer timer;
     FreeSpaceOptions options;
     options.min_gap_m = 1e-3 * args_.free_space_gap_mm;
     options.min_violated_views = args_.free_space_min_views;
     for (size_t i = 0; i < depths.size(); ++i) {
       std::vector<const DepthMap*> others;
       for (size_t o = 0; o < unchecked.size(); ++o) {
-        if (o != i) others.push_back(&unchecked[o]);
+        if (support_ || o != i) others.push_back(&unchecked[o]);
       }
       free_space[i] = CheckFreeSpace(options, others, &depths[i]);
       summaries[i].valid_pixels -= free_space[i].dropped_px;

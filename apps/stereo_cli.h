@@ -15,6 +15,7 @@
 #include "core/io/capture_reader.h"
 #include "core/mesh/depth_mesh.h"
 #include "core/stereo/frame_stereo.h"
+#include "core/stereo/support_views.h"
 #include "temporal/label_propagation.h"
 
 namespace hair4d::apps {
@@ -29,6 +30,7 @@ struct StereoArgs {
   std::string aggregation = "none";       // guided | box | none
   std::string optimizer = "mrf";          // mrf | wta
   int levels = 3;
+  int max_labels = LabelRangeOptions{}.max_labels;  // cap on the depth labels N_d
   int orientations = 180;
   bool no_refine = false;
   std::string depth_range;                // "MIN:MAX" metres, empty = visual hull
@@ -47,9 +49,11 @@ struct StereoArgs {
   double view_support_max_cost = ViewSupportOptions{}.max_view_cost.value_or(0.5);  // c_j units
   bool view_support_mask_only = false;  // mask test only, no cost threshold
   int view_support_min_views = ViewSupportOptions{}.min_views;
-  // Depth-ordering check across reference views (needs --all-references), mm; 0 = off.
-  double free_space_gap_mm = 0.0;
+  // Depth-ordering check (view_support.h), mm; 0 = off. Against the other reference
+  // views' maps with --all-references, else against support maps (support_views.h).
+  double free_space_gap_mm = 40.0;
   int free_space_min_views = FreeSpaceOptions{}.min_violated_views;
+  int support_level = SupportViewOptions{}.level;  // support maps at 1/2^level resolution
   int threads = 2;
 };
 
@@ -73,6 +77,9 @@ class ReconstructionWriter {
   std::vector<std::filesystem::path> Outputs(int frame) const;
   std::filesystem::path DepthPath(int reference, int frame) const;
   std::filesystem::path MeshPath(int frame) const;
+  // support/<cam>/<frame>.exr: the support map of camera `camera` (free-space check
+  // with one reference view; support_views.h).
+  std::filesystem::path SupportPath(int camera, int frame) const;
 
   struct FrameResult {
     std::vector<DepthMap> depth;  // one per reference
@@ -87,12 +94,18 @@ class ReconstructionWriter {
   FrameResult Process(int frame);
 
  private:
+  // The support maps of `frame` (one per camera but the reference, rig order),
+  // propagated from frame − 1's support maps in OUT when `propagate` and they exist;
+  // written to SupportPath.
+  std::vector<DepthMap> SupportMaps(int frame, const std::vector<cv::Mat>& images, bool propagate);
+
   CaptureReader* capture_;
   std::filesystem::path out_;
   StereoArgs args_;
   std::vector<int> references_;
   DepthMeshOptions mesh_options_;
   std::unique_ptr<FrameStereo> stereo_;
+  std::unique_ptr<SupportViews> support_;  // free-space check with one reference view
   DepthWarpOptions warp_options_;
   int previous_frame_ = -1;             // frame whose images previous_images_ holds
   std::vector<cv::Mat> previous_images_;

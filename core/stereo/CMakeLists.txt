@@ -10,5 +10,6 @@ hair4d_add_library(
     ncc_cost.cc
     orientation_cost.cc
     refinement.cc
+    support_views.cc
     view_support.cc
   PUBLIC_DEPS hair4d_geometry hair4d_orientation ${OpenCV_LIBS})

@@ -232,10 +232,41 @@ TEST_F(Pipeline, NoHairInViewGivesAnEmptyDepthMapAndAWarning) {
   EXPECT_FALSE(run["warnings"].empty());
 }
 
+TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
+  const fs::path out = local_.path() / "support";
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:2 --capture " + capture_.string() +
+                              " --out " + out.string())).exit_code, 0);
+  const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
+  EXPECT_EQ(run["options"]["free_space_gap_mm"].get<double>(), 40.0) << run["options"].dump();
+  EXPECT_EQ(run["options"]["support_level"].get<int>(), 1) << run["options"].dump();
+  EXPECT_FALSE(fs::exists(out / "depth" / "cam1")) << "support maps are not depth outputs";
+  EXPECT_FALSE(fs::exists(out / "support" / "cam0"));
+  for (const std::string cam : {"cam1", "cam2", "cam3"}) {
+    const DepthMapFile support = ReadDepthMap(out / "support" / cam / "000001.exr");
+    EXPECT_EQ(support.depth_m.cols, 80) << cam;  // half the capture's 160 columns
+    EXPECT_EQ(support.header.camera, cam);
+  }
+  for (const std::string frame : {"0", "1"}) {
+    EXPECT_TRUE(run["frames"][frame]["seconds"].contains("support"));
+    const nlohmann::json& view = run["frames"][frame]["views"]["cam0"];
+    const DepthMapFile depth = ReadDepthMap(out / "depth" / "cam0" / FrameFileName(std::stoi(frame), ".exr"));
+    EXPECT_EQ(view["valid_pixels"].get<int>(), cv::countNonZero(depth.depth_m == depth.depth_m));
+  }
+  const fs::path off = local_.path() / "support_off";
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --free-space-check 0 --capture " +
+                              capture_.string() + " --out " + off.string())).exit_code, 0);
+  const nlohmann::json run_off = nlohmann::json::parse(ReadFile(off / "run.json"));
+  EXPECT_FALSE(run_off["frames"]["0"]["seconds"].contains("support"));
+  EXPECT_EQ(run_off["frames"]["0"]["views"]["cam0"]["free_space_dropped_pixels"].get<int>(), 0);
+  EXPECT_TRUE(run_off["options"]["support_level"].is_null());
+  const CommandResult bad = RunCommand(Hair4d("reconstruct --support-level 4 --capture " +
+                                               capture_.string() + " --out " +
+                                               (local_.path() / "o").string()));
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--support-level"), std::string::npos) << bad.output;
+}
+
 TEST_F(Pipeline, VisibilityTestsReportTheirDropsInRunJson) {
-  ExpectError(RunCommand(Hair4d("reconstruct --capture " + capture_.string() + " --out " +
-                                (local_.path() / "o").string() + " --free-space-check 40")),
-              "--free-space-check: needs the other views' depth maps");
   const fs::path out = local_.path() / "visibility";
   const CommandResult r = RunCommand(
       Hair4d("reconstruct --quiet --frames 0:2 --all-references --free-space-check 40 "

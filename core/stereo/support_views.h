@@ -1,0 +1,83 @@
+// Support views of the free-space check with a single reference view (view_support.h,
+// CheckFreeSpace): depth maps of the other cameras, made by the same FrameStereo
+// pipeline at 1/2^level of the capture's resolution, used only to test the
+// reference's depth map and never written. At level 1 a support map costs about a
+// quarter of a full-resolution one; the check only asks whether a reference point lies
+// tens of millimetres in front of the surface another view sees, which the coarse map
+// answers as well.
+//
+// Level l samples the image at x / 2^l (cv::pyrDown: binomial blur, keep even pixels,
+// as the orientation pyramid of orientation_field.h): the camera keeps R, t and the
+// distortion, and fx, fy, cx, cy are divided by 2^l. Masks keep their even pixels.
+// Windows measured in pixels shrink with the image (SupportStereoOptions): the NCC
+// window and the aggregation box keep their size in the scene. On frames 0–2 of the
+// bench captures, level 1 with the reference's 9×9 NCC window gave the front rig an
+// accuracy p90 of 14.4 mm, with the 5×5 window 9.2 mm (full-resolution support maps:
+// 7.5 mm, at 4.5× the time; docs/BENCHMARKS.md, issue 3, "Fifth pass").
+// Label propagation works as for the reference view: given a prediction per view
+// (e.g. the view's previous support map warped by optical flow), a view searches a
+// band around it. The caller keeps the maps between frames (hair4d writes them to
+// OUT/support/, so a resumed run predicts exactly as the first one did).
+//
+// Compute only, no I/O.
+#pragma once
+
+#include <vector>
+
+#include "core/geometry/rig.h"
+#include "core/stereo/depth_map.h"
+#include "core/stereo/frame_stereo.h"
+
+namespace hair4d {
+
+struct SupportViewOptions {
+  int level = 1;  // support maps at 1/2^level of the capture's resolution; [0, 3]
+  // Winner-take-all by default: half the time of the MRF, and the check only needs
+  // the depth ordering (frames 0–2 of the bench captures, accuracy p90 front 9.2 →
+  // 8.7 mm, back 8.4 → 7.8 mm; docs/BENCHMARKS.md, issue 3, "Fifth pass").
+  Optimizer optimizer = Optimizer::kWinnerTakeAll;
+
+  // Throws OptionsError naming the field, its value and the rule.
+  void Validate() const;
+};
+
+// `image` through `level` cv::pyrDown steps (level 0: the image itself).
+cv::Mat DownsampledImage(const cv::Mat& image, int level);
+
+// `camera` sampled at pixel x / 2^level (see above); size (w + 2^l − 1) / 2^l, as pyrDown.
+Camera DownsampledCamera(const Camera& camera, int level);
+
+// `options` for the support maps: NCC window and aggregation radii divided by
+// 2^level (rounded, at least 1) and support.optimizer; everything else unchanged.
+FrameStereoOptions SupportStereoOptions(const FrameStereoOptions& options,
+                                        const SupportViewOptions& support);
+
+class SupportViews {
+ public:
+  // `options` are the reference view's; the support maps use them at the lower
+  // resolution. Validates both.
+  SupportViews(const Rig& rig, const FrameStereoOptions& options, const SupportViewOptions& support);
+
+  // Depth maps of every camera but `reference` for one frame, in rig order: `images`
+  // (CV_8UC3) and `masks` (CV_8U, non-empty: e.g. FrameStereo::masks(), estimated ones
+  // included) at the capture's resolution. `predictions` is empty or holds one entry
+  // per camera at the support resolution (empty entries: full label range; the
+  // reference's entry is ignored). Each map's `camera` is the downsampled camera, so
+  // CheckFreeSpace projects into it directly; `summaries`, when given, gets one
+  // FrameStereoSummary per map. Throws MismatchError when counts or sizes do not match
+  // the rig.
+  std::vector<DepthMap> Reconstruct(const std::vector<cv::Mat>& images,
+                                    const std::vector<cv::Mat>& masks, int reference,
+                                    const std::vector<DepthPrediction>& predictions = {},
+                                    std::vector<FrameStereoSummary>* summaries = nullptr);
+
+  const Rig& rig() const { return rig_; }  // the downsampled rig
+
+ private:
+  int level_;
+  std::vector<Camera> full_cameras_;  // the capture's resolution
+  Rig rig_;
+  FrameStereo stereo_;
+};
+
+}  // namespace hair4d

@@ -248,6 +248,20 @@ ExrHeader HeaderFor(const Camera& camera, int frame, const std::string& kind) {
   return h;
 }
 
+// The file of `depth` (a map of depth.camera, made from every camera of `rig`): the
+// label range in the header.
+DepthMapFile DepthFileFor(const Rig& rig, const DepthMap& depth, int frame) {
+  DepthMapFile file;
+  file.header = HeaderFor(depth.camera, frame, "depth");
+  file.header.units = "metres";
+  file.header.depth_min_m = depth.labels.depth_min_m;
+  file.header.depth_max_m = depth.labels.depth_max_m;
+  for (const Camera& camera : rig.cameras) file.header.source_views.push_back(camera.name);
+  file.depth_m = depth.depth_m;
+  file.confidence = depth.confidence;
+  return file;
+}
+
 }  // namespace
 
 std::vector<DepthMap> ReconstructionWriter::SupportMaps(int frame, const std::vector<cv::Mat>& images,
@@ -271,15 +285,7 @@ std::vector<DepthMap> ReconstructionWriter::SupportMaps(int frame, const std::ve
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     if (static_cast<int>(c) == references_[0]) continue;
     const DepthMap& map = maps[m++];
-    DepthMapFile file;
-    file.header = HeaderFor(map.camera, frame, "depth");
-    file.header.units = "metres";
-    file.header.depth_min_m = map.labels.depth_min_m;
-    file.header.depth_max_m = map.labels.depth_max_m;
-    for (const Camera& camera : rig.cameras) file.header.source_views.push_back(camera.name);
-    file.depth_m = map.depth_m;
-    file.confidence = map.confidence;
-    WriteDepthMap(SupportPath(static_cast<int>(c), frame), file);
+    WriteDepthMap(SupportPath(static_cast<int>(c), frame), DepthFileFor(rig, map, frame));
   }
   return maps;
 }
@@ -365,18 +371,8 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
     const Camera& camera = rig.cameras[r];
     const FrameStereoSummary& summary = summaries[i];
     DepthMap& depth = depths[i];
-    DepthMapFile file;
-    file.header = HeaderFor(camera, frame, "depth");
-    file.header.units = "metres";
-    file.header.depth_min_m = summary.depth_range.depth_min_m;
-    file.header.depth_max_m = summary.depth_range.depth_max_m;
-    for (size_t v = 0; v < rig.cameras.size(); ++v) {
-      file.header.source_views.push_back(rig.cameras[v].name);
-    }
-    file.depth_m = depth.depth_m;
-    file.confidence = depth.confidence;
     Timer write_timer;
-    WriteDepthMap(DepthPath(r, frame), file);
+    WriteDepthMap(DepthPath(r, frame), DepthFileFor(rig, depth, frame));
 
     if (args_.save_orientation) {
       const OrientationPyramid& pyramid = stereo_->pyramids()[r];

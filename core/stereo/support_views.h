@@ -1,10 +1,10 @@
 // Support views of the free-space check with a single reference view (view_support.h,
 // CheckFreeSpace): depth maps of the other cameras, made by the same FrameStereo
 // pipeline at 1/2^level of the capture's resolution, used only to test the
-// reference's depth map and never written. At level 1 a support map costs about a
-// quarter of a full-resolution one; the check only asks whether a reference point lies
-// tens of millimetres in front of the surface another view sees, which the coarse map
-// answers as well.
+// reference's depth map (hair4d keeps them in OUT/support/, not as depth outputs).
+// At level 1 a support map costs about a quarter of a full-resolution one; the check
+// only asks whether a reference point lies tens of millimetres in front of the surface
+// another view sees, which the coarse map answers as well.
 //
 // Level l samples the image at x / 2^l (cv::pyrDown: binomial blur, keep even pixels,
 // as the orientation pyramid of orientation_field.h): the camera keeps R, t and the

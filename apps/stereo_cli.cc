@@ -212,6 +212,14 @@ fs::path ReconstructionWriter::SupportPath(int camera, int frame) const {
   return out_ / "support" / capture_->rig().cameras[camera].name / FrameFileName(frame, ".exr");
 }
 
+fs::path ReconstructionWriter::UncheckedPath(int reference, int frame) const {
+  return out_ / "unchecked" / capture_->rig().cameras[reference].name / FrameFileName(frame, ".exr");
+}
+
+fs::path ReconstructionWriter::PredictionSourcePath(int reference, int frame) const {
+  return args_.free_space_gap_mm > 0 ? UncheckedPath(reference, frame) : DepthPath(reference, frame);
+}
+
 fs::path ReconstructionWriter::MeshPath(int frame) const {
   return out_ / "meshes" / FrameFileName(frame, ".vtp");
 }
@@ -220,6 +228,9 @@ std::vector<fs::path> ReconstructionWriter::Outputs(int frame) const {
   std::vector<fs::path> outputs;
   for (int r : references_) outputs.push_back(DepthPath(r, frame));
   outputs.push_back(MeshPath(frame));
+  if (args_.free_space_gap_mm > 0) {
+    for (int r : references_) outputs.push_back(UncheckedPath(r, frame));
+  }
   if (support_) {
     for (size_t c = 0; c < capture_->rig().cameras.size(); ++c) {
       if (static_cast<int>(c) != references_[0]) outputs.push_back(SupportPath(static_cast<int>(c), frame));
@@ -304,7 +315,7 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
   const bool propagate = !args_.no_propagation && !key_frame;
   if (propagate && previous_frame_ != frame - 1) {
     bool any = false;
-    for (int r : references_) any = any || fs::exists(DepthPath(r, frame - 1));
+    for (int r : references_) any = any || fs::exists(PredictionSourcePath(r, frame - 1));
     if (any) {
       Timer timer;
       previous_images_ = capture_->Read(frame - 1).images;
@@ -319,9 +330,9 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
     const int r = references_[i];
     FrameStereoSummary& summary = summaries[i];
     DepthPrediction prediction;
-    if (propagate && previous_frame_ == frame - 1 && fs::exists(DepthPath(r, frame - 1))) {
+    if (propagate && previous_frame_ == frame - 1 && fs::exists(PredictionSourcePath(r, frame - 1))) {
       Timer timer;
-      const DepthMapFile previous = ReadDepthMap(DepthPath(r, frame - 1));
+      const DepthMapFile previous = ReadDepthMap(PredictionSourcePath(r, frame - 1));
       prediction = WarpDepthPrediction(previous.depth_m, previous_images_[r], set.images[r],
                                        warp_options_);
       seconds["prediction"] = seconds.value("prediction", 0.0) + timer.ElapsedSeconds();
@@ -335,20 +346,23 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
 
   // Depth-ordering clean-up (view_support.h): each reference map is checked against
   // the other reference views' maps as the stereo made them or, with one reference
-  // view, against support maps of the other cameras (support_views.h).
+  // view, against support maps of the other cameras (support_views.h). The maps as
+  // the stereo made them go to unchecked/: the next frame predicts from them, since
+  // a pixel the check drops still holds the depth its matches found, and predicting
+  // from the holes instead lost hair over the following frames (docs/BENCHMARKS.md,
+  // issue 3, "Fifth pass").
   std::vector<FreeSpaceSummary> free_space(references_.size());
   if (args_.free_space_gap_mm > 0) {
-    std::vector<DepthMap> unchecked;
+    std::vector<DepthMap> unchecked = depths;  // deep copies: depths[i] is edited in place
+    for (size_t i = 0; i < unchecked.size(); ++i) {
+      unchecked[i].depth_m = unchecked[i].depth_m.clone();
+      unchecked[i].confidence = unchecked[i].confidence.clone();
+      WriteDepthMap(UncheckedPath(references_[i], frame), DepthFileFor(rig, unchecked[i], frame));
+    }
     if (support_) {
       Timer timer;
       unchecked = SupportMaps(frame, set.images, propagate);
       seconds["support"] = timer.ElapsedSeconds();
-    } else {
-      unchecked = depths;  // deep copies: depths[i] is edited in place
-      for (DepthMap& map : unchecked) {
-        map.depth_m = map.depth_m.clone();
-        map.confidence = map.confidence.clone();
-      }
     }
     Timer timer;
     FreeSpaceOptions options;

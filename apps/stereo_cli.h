@@ -51,7 +51,7 @@ struct StereoArgs {
   int view_support_min_views = ViewSupportOptions{}.min_views;
   // Depth-ordering check (view_support.h), mm; 0 = off. Against the other reference
   // views' maps with --all-references, else against support maps (support_views.h).
-  double free_space_gap_mm = 40.0;
+  double free_space_gap_mm = 60.0;
   int free_space_min_views = FreeSpaceOptions{}.min_violated_views;
   int support_level = SupportViewOptions{}.level;  // support maps at 1/2^level resolution
   int threads = 2;
@@ -80,6 +80,12 @@ class ReconstructionWriter {
   // support/<cam>/<frame>.exr: the support map of camera `camera` (free-space check
   // with one reference view; support_views.h).
   std::filesystem::path SupportPath(int camera, int frame) const;
+  // unchecked/<cam>/<frame>.exr: reference view `reference`'s depth map before the
+  // free-space check, which the next frame's prediction starts from.
+  std::filesystem::path UncheckedPath(int reference, int frame) const;
+  // The map frame `frame` + 1 predicts from: UncheckedPath with the free-space check
+  // on, else DepthPath.
+  std::filesystem::path PredictionSourcePath(int reference, int frame) const;
 
   struct FrameResult {
     std::vector<DepthMap> depth;  // one per reference

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -237,7 +238,7 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:2 --capture " + capture_.string() +
                               " --out " + out.string())).exit_code, 0);
   const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
-  EXPECT_EQ(run["options"]["free_space_gap_mm"].get<double>(), 40.0) << run["options"].dump();
+  EXPECT_EQ(run["options"]["free_space_gap_mm"].get<double>(), 60.0) << run["options"].dump();
   EXPECT_EQ(run["options"]["support_level"].get<int>(), 1) << run["options"].dump();
   EXPECT_FALSE(fs::exists(out / "depth" / "cam1")) << "support maps are not depth outputs";
   EXPECT_FALSE(fs::exists(out / "support" / "cam0"));
@@ -251,7 +252,28 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
     const nlohmann::json& view = run["frames"][frame]["views"]["cam0"];
     const DepthMapFile depth = ReadDepthMap(out / "depth" / "cam0" / FrameFileName(std::stoi(frame), ".exr"));
     EXPECT_EQ(view["valid_pixels"].get<int>(), cv::countNonZero(depth.depth_m == depth.depth_m));
+    // The map before the check: the depth map plus the pixels the check dropped.
+    const DepthMapFile unchecked =
+        ReadDepthMap(out / "unchecked" / "cam0" / FrameFileName(std::stoi(frame), ".exr"));
+    const cv::Mat kept = depth.depth_m == depth.depth_m;
+    EXPECT_EQ(cv::countNonZero(unchecked.depth_m == unchecked.depth_m),
+              cv::countNonZero(kept) + view["free_space_dropped_pixels"].get<int>());
+    EXPECT_EQ(cv::norm(unchecked.depth_m, depth.depth_m, cv::NORM_INF, kept), 0.0);
   }
+  // Frame 1 predicts from frame 0's map before the check: with that file blanked, it
+  // has no prediction.
+  EXPECT_GT(run["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>(), 0);
+  const fs::path blank = local_.path() / "support_blank";
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --capture " + capture_.string() +
+                              " --out " + blank.string())).exit_code, 0);
+  const fs::path first = blank / "unchecked" / "cam0" / "000000.exr";
+  DepthMapFile file = ReadDepthMap(first);
+  file.depth_m.setTo(std::numeric_limits<float>::quiet_NaN());
+  WriteDepthMap(first, file);
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:2 --capture " + capture_.string() +
+                              " --out " + blank.string())).exit_code, 0);
+  const nlohmann::json blank_run = nlohmann::json::parse(ReadFile(blank / "run.json"));
+  EXPECT_EQ(blank_run["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>(), 0);
   const fs::path off = local_.path() / "support_off";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --free-space-check 0 --capture " +
                               capture_.string() + " --out " + off.string())).exit_code, 0);
@@ -259,6 +281,8 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   EXPECT_FALSE(run_off["frames"]["0"]["seconds"].contains("support"));
   EXPECT_EQ(run_off["frames"]["0"]["views"]["cam0"]["free_space_dropped_pixels"].get<int>(), 0);
   EXPECT_TRUE(run_off["options"]["support_level"].is_null());
+  EXPECT_FALSE(fs::exists(off / "unchecked"));
+  EXPECT_FALSE(fs::exists(off / "support"));
   const CommandResult bad = RunCommand(Hair4d("reconstruct --support-level 4 --capture " +
                                                capture_.string() + " --out " +
                                                (local_.path() / "o").string()));

@@ -42,7 +42,7 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
       ->check(CLI::IsMember({"mrf", "wta"}));
   app->add_option("--max-labels", args->max_labels,
                   "Cap on the depth labels N_d (one label moves the widest-baseline view by about "
-                  "a pixel up to the cap), [2, 1024]")
+                  "a pixel up to the cap), [2, 1024] (default 128)")
       ->check(CLI::Range(2, 1024));
   app->add_option("--levels", args->levels, "Orientation pyramid levels, [1, 5]")
       ->check(CLI::Range(1, 5));
@@ -90,11 +90,11 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
                   "Drop pixels lying more than MM millimetres in front of the depth another view "
                   "has at their projection (depth ordering): the other reference views' maps "
                   "with --all-references, else support maps of the other cameras at "
-                  "--support-level; 0 = off")
+                  "--support-level; 0 = off (default 60)")
       ->check(CLI::NonNegativeNumber);
   app->add_option("--support-level", args->support_level,
                   "Support maps of the free-space check with one reference view: 1/2^L of the "
-                  "capture's resolution, [0, 3]")
+                  "capture's resolution, [0, 3] (default 1)")
       ->check(CLI::Range(0, 3));
   app->add_option("--free-space-min-views", args->free_space_min_views,
                   "Other views whose free space a pixel must violate to be dropped, [1, 16]")

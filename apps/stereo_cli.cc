@@ -1,6 +1,5 @@
 #include "apps/stereo_cli.h"
 
-#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -149,7 +148,8 @@ FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
 }
 
 json StereoArgsJson(const StereoArgs& a) {
-  return {{"reference", a.reference}, {"max_labels", a.max_labels},   {"all_references", a.all_references},
+  return {{"reference", a.reference},   {"all_references", a.all_references},
+          {"max_labels", a.max_labels},
           {"save_orientation", a.save_orientation}, {"data_term", a.data_term},
           {"ncc_weight", a.ncc_weight}, {"ncc_radius", a.ncc_radius},
           {"aggregation", a.aggregation}, {"optimizer", a.optimizer},
@@ -359,9 +359,10 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
       unchecked[i].confidence = unchecked[i].confidence.clone();
       WriteDepthMap(UncheckedPath(references_[i], frame), DepthFileFor(rig, unchecked[i], frame));
     }
+    std::vector<DepthMap> support_maps;
     if (support_) {
       Timer timer;
-      unchecked = SupportMaps(frame, set.images, propagate);
+      support_maps = SupportMaps(frame, set.images, propagate);
       seconds["support"] = timer.ElapsedSeconds();
     }
     Timer timer;
@@ -370,8 +371,12 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
     options.min_violated_views = args_.free_space_min_views;
     for (size_t i = 0; i < depths.size(); ++i) {
       std::vector<const DepthMap*> others;
-      for (size_t o = 0; o < unchecked.size(); ++o) {
-        if (support_ || o != i) others.push_back(&unchecked[o]);
+      if (support_) {
+        for (const DepthMap& map : support_maps) others.push_back(&map);
+      } else {
+        for (size_t o = 0; o < unchecked.size(); ++o) {
+          if (o != i) others.push_back(&unchecked[o]);
+        }
       }
       free_space[i] = CheckFreeSpace(options, others, &depths[i]);
       summaries[i].valid_pixels -= free_space[i].dropped_px;

@@ -29,4 +29,5 @@ demo: done. Results are in $out
   recon/meshes/NNNNNN.vtp              per-frame meshes (ParaView: File > Open)
   recon/sequence/hair.pvd              the tracked mesh sequence: ParaView > File > Open, then Play
   recon/run.json, recon/eval.json      seconds per stage, figures per frame, accuracy in mm
+  recon/support/, recon/unchecked/     working maps of the depth-ordering check (docs/FORMATS.md)
 TXT

@@ -1,6 +1,8 @@
 // hair4d: multi-view hair capture in motion. `hair4d --help` lists the
 // subcommands; every subcommand answers --help.
 #include <CLI/CLI.hpp>
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 
@@ -9,6 +11,11 @@
 #include "core/util/error.h"
 
 int main(int argc, char** argv) {
+  // Cost volumes (up to ~160 MB each) are allocated and freed every frame. By default
+  // glibc maps such blocks afresh each time, and the kernel then zeroes every page
+  // on first touch; from the heap, a freed volume's pages are reused instead.
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
   CLI::App app{"hair4d: multi-view hair capture in motion (depth, orientation, tracked meshes)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "hair4d 0.1.0");

@@ -291,7 +291,7 @@ std::vector<DepthMap> ReconstructionWriter::SupportMaps(int frame, const std::ve
     }
   }
   std::vector<DepthMap> maps =
-      support_->Reconstruct(images, stereo_->masks(), references_[0], predictions);
+      support_->Reconstruct(images, stereo_->pyramids(), references_[0], predictions);
   size_t m = 0;
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     if (static_cast<int>(c) == references_[0]) continue;

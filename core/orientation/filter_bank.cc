@@ -283,9 +283,16 @@ cv::Mat FilterBank::Apply(const cv::Mat& image, int n) const {
   return response(cv::Rect(0, 0, image.cols, image.rows)).clone();
 }
 
-BankMaxResponse FilterBank::MaxResponse(const cv::Mat& image) const {
+BankMaxResponse FilterBank::MaxResponse(const cv::Mat& image, const cv::Mat& mask) const {
   assert(image.type() == CV_32FC1);
   const int w = image.cols, h = image.rows;
+  if (!mask.empty() && (mask.size() != image.size() || mask.type() != CV_8UC1)) {
+    throw MismatchError("filter bank mask", "expected CV_8UC1 " + std::to_string(w) + "x" +
+                                                std::to_string(h) + ", got " +
+                                                std::to_string(mask.cols) + "x" +
+                                                std::to_string(mask.rows) + " of type " +
+                                                std::to_string(mask.type()));
+  }
   const int num = num_orientations();
   const int num_basis = num_basis_kernels();
   const auto spectra = SpectraFor(w, h);
@@ -321,24 +328,40 @@ BankMaxResponse FilterBank::MaxResponse(const cv::Mat& image) const {
     std::vector<float> magnitudes(static_cast<size_t>(num_padded) * w);  // [n * w + x], one row
     std::vector<const float*> rows(num_basis);
     for (int y = t; y < h; y += num_threads) {
-      for (int b = 0; b < num_basis; ++b) rows[b] = basis_response[b].ptr<float>(y);
-      for (int n = 0; n < num; n += kOrientationBlock) {
-        SteeredMagnitudes(&coefficients[static_cast<size_t>(n) * num_basis], rows.data(),
-                          num_basis, w, &magnitudes[static_cast<size_t>(n) * w]);
-      }
       float* best = result.best.ptr<float>(y);
       float* left = result.left.ptr<float>(y);
       float* right = result.right.ptr<float>(y);
       int* index = result.best_index.ptr<int>(y);
-      std::fill(best, best + w, -1.0f);
-      std::fill(index, index + w, 0);
-      for (int n = 0; n < num; ++n) {
-        UpdateArgmax(n, &magnitudes[static_cast<size_t>(n) * w], w, best, index);
+      // The row's stretch [x0, x0 + span) to steer.
+      int x0 = 0, span = w;
+      if (!mask.empty()) {
+        const uchar* m = mask.ptr<uchar>(y);
+        int first = 0, last = w - 1;
+        while (first < w && !m[first]) ++first;
+        while (last >= first && !m[last]) --last;
+        x0 = first;
+        span = last - first + 1;
+        std::fill(best, best + w, 0.0f);
+        std::fill(left, left + w, 0.0f);
+        std::fill(right, right + w, 0.0f);
+        std::fill(index, index + w, 0);
+        if (span <= 0) continue;
+        best += x0, left += x0, right += x0, index += x0;
       }
-      for (int x = 0; x < w; ++x) {
+      for (int b = 0; b < num_basis; ++b) rows[b] = basis_response[b].ptr<float>(y) + x0;
+      for (int n = 0; n < num; n += kOrientationBlock) {
+        SteeredMagnitudes(&coefficients[static_cast<size_t>(n) * num_basis], rows.data(),
+                          num_basis, span, &magnitudes[static_cast<size_t>(n) * span]);
+      }
+      std::fill(best, best + span, -1.0f);
+      std::fill(index, index + span, 0);
+      for (int n = 0; n < num; ++n) {
+        UpdateArgmax(n, &magnitudes[static_cast<size_t>(n) * span], span, best, index);
+      }
+      for (int x = 0; x < span; ++x) {
         const int n = index[x];
-        left[x] = magnitudes[static_cast<size_t>((n + num - 1) % num) * w + x];
-        right[x] = magnitudes[static_cast<size_t>((n + 1) % num) * w + x];
+        left[x] = magnitudes[static_cast<size_t>((n + num - 1) % num) * span + x];
+        right[x] = magnitudes[static_cast<size_t>((n + 1) % num) * span + x];
       }
     }
   });

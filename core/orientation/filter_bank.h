@@ -91,7 +91,11 @@ class FilterBank {
 
   // argmax over all N orientations of |steered response| per pixel, threaded
   // over basis kernels and then rows; no per-pixel allocation. `image` is CV_32FC1.
-  BankMaxResponse MaxResponse(const cv::Mat& image) const;
+  // With a `mask` (CV_8U of the image's size, non-zero = wanted) only the stretch of
+  // each row from its first to its last wanted pixel is steered, the rest of the
+  // outputs being 0: the steering is most of the work, and hair covers a small part
+  // of a frame. Throws MismatchError on a mask of another size or type.
+  BankMaxResponse MaxResponse(const cv::Mat& image, const cv::Mat& mask = cv::Mat()) const;
 
  private:
   struct Spectra {

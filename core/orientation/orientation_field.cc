@@ -84,7 +84,7 @@ OrientationField ComputeOrientationField(const cv::Mat& image, const cv::Mat& ma
   const int w = grey.cols, h = grey.rows;
   OrientationField field;
   field.mask = HairMask(mask, grey.size());
-  const BankMaxResponse response = bank.MaxResponse(grey);
+  const BankMaxResponse response = bank.MaxResponse(grey, field.mask);
 
   // Normalisation: the percentile of F inside the mask.
   std::vector<float> inside;
@@ -140,27 +140,51 @@ OrientationField ComputeOrientationField(const cv::Mat& image, const cv::Mat& ma
   return field;
 }
 
+namespace {
+
+// The mask of the level below `mask`: blurred by cv::pyrDown, kept where ≥ 0.5.
+cv::Mat CoarserMask(const cv::Mat& mask) {
+  cv::Mat mask_float, mask_smaller, out;
+  mask.convertTo(mask_float, CV_32F, 1.0 / 255.0);
+  cv::pyrDown(mask_float, mask_smaller);
+  cv::compare(mask_smaller, 0.5, out, cv::CMP_GE);
+  return out;
+}
+
+}  // namespace
+
 OrientationPyramid ComputeOrientationPyramid(const cv::Mat& image, const cv::Mat& mask,
                                              const FilterBank& bank,
                                              const OrientationFieldOptions& options) {
   options.Validate();
-  cv::Mat grey = GreyImage(image);
-  cv::Mat level_mask = HairMask(mask, grey.size());
+  const cv::Mat grey = GreyImage(image);
   OrientationPyramid pyramid;
   pyramid.levels.reserve(options.num_levels);
-  for (int l = 0; l < options.num_levels; ++l) {
-    if (l > 0) {
-      cv::Mat smaller;
-      cv::pyrDown(grey, smaller);
-      grey = smaller;
-      cv::Mat mask_float, mask_smaller;
-      level_mask.convertTo(mask_float, CV_32F, 1.0 / 255.0);
-      cv::pyrDown(mask_float, mask_smaller);
-      cv::compare(mask_smaller, 0.5, level_mask, cv::CMP_GE);
-    }
-    pyramid.levels.push_back(ComputeOrientationField(grey, level_mask, bank, options));
-  }
+  pyramid.levels.push_back(
+      ComputeOrientationField(grey, HairMask(mask, grey.size()), bank, options));
+  ExtendOrientationPyramid(grey, bank, options, options.num_levels, &pyramid);
   return pyramid;
+}
+
+void ExtendOrientationPyramid(const cv::Mat& image, const FilterBank& bank,
+                              const OrientationFieldOptions& options, int num_levels,
+                              OrientationPyramid* pyramid) {
+  if (pyramid->levels.empty() || pyramid->levels[0].width() != image.cols ||
+      pyramid->levels[0].height() != image.rows) {
+    throw MismatchError("orientation pyramid",
+                        "extending needs level 0 of the " + std::to_string(image.cols) + "x" +
+                            std::to_string(image.rows) + " image");
+  }
+  if (pyramid->num_levels() >= num_levels) return;
+  cv::Mat grey = GreyImage(image);
+  for (int l = 1; l < num_levels; ++l) {
+    cv::Mat smaller;
+    cv::pyrDown(grey, smaller);
+    grey = smaller;
+    if (l < pyramid->num_levels()) continue;
+    const cv::Mat mask = CoarserMask(pyramid->levels.back().mask);
+    pyramid->levels.push_back(ComputeOrientationField(grey, mask, bank, options));
+  }
 }
 
 }  // namespace hair4d

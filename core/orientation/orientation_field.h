@@ -30,7 +30,8 @@ struct OrientationField {
   cv::Mat re;          // CV_32F, F·cos 2θ (0 outside the mask)
   cv::Mat im;          // CV_32F, F·sin 2θ (0 outside the mask)
   cv::Mat confidence;  // CV_32F, F in [0, 1] (0 outside the mask)
-  cv::Mat theta;       // CV_32F, θ in [0, π) radians (also set outside the mask)
+  cv::Mat theta;       // CV_32F, θ in [0, π) radians (also set outside the mask between
+                       // a row's first and last mask pixels; 0 beyond them)
   cv::Mat mask;        // CV_8U, 255 = hair
 
   int width() const { return re.cols; }
@@ -67,5 +68,14 @@ OrientationField ComputeOrientationField(const cv::Mat& image, const cv::Mat& ma
 OrientationPyramid ComputeOrientationPyramid(const cv::Mat& image, const cv::Mat& mask,
                                              const FilterBank& bank,
                                              const OrientationFieldOptions& options);
+
+// Appends levels to `pyramid`, which holds levels 0..n−1 of `image` (n ≥ 1), until it
+// has `num_levels`, as ComputeOrientationPyramid makes them: the grey image through
+// cv::pyrDown, the mask from the last level's mask. Lets a coarser pyramid reuse a
+// finer one's levels (support_views.h). Throws MismatchError when `pyramid` is empty
+// or its level 0 is not the image's size.
+void ExtendOrientationPyramid(const cv::Mat& image, const FilterBank& bank,
+                              const OrientationFieldOptions& options, int num_levels,
+                              OrientationPyramid* pyramid);
 
 }  // namespace hair4d

@@ -174,6 +174,37 @@ void FrameStereo::SetFrame(const std::vector<cv::Mat>& images, const std::vector
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+void FrameStereo::SetFramePyramids(const std::vector<cv::Mat>& images,
+                                   const std::vector<OrientationPyramid>& pyramids) {
+  if (images.size() != rig_.cameras.size() || pyramids.size() != images.size()) {
+    throw MismatchError("frame", std::to_string(images.size()) + " images and " +
+                                     std::to_string(pyramids.size()) + " pyramids for a rig of " +
+                                     std::to_string(rig_.cameras.size()) + " cameras");
+  }
+  for (size_t v = 0; v < images.size(); ++v) {
+    const Camera& cam = rig_.cameras[v];
+    const OrientationPyramid& pyramid = pyramids[v];
+    if (images[v].cols != cam.width || images[v].rows != cam.height ||
+        pyramid.num_levels() < options_.orientation.num_levels ||
+        pyramid.levels[0].width() != cam.width || pyramid.levels[0].height() != cam.height) {
+      throw MismatchError("camera '" + cam.name + "'",
+                          "image and orientation pyramid must be " + std::to_string(cam.width) +
+                              "x" + std::to_string(cam.height) + " with at least " +
+                              std::to_string(options_.orientation.num_levels) + " levels");
+    }
+  }
+  images_ = images;
+  masks_.resize(images.size());
+  mask_estimated_.assign(images.size(), false);
+  pyramids_.resize(images.size());
+  for (size_t v = 0; v < images.size(); ++v) {
+    masks_[v] = pyramids[v].levels[0].mask;
+    pyramids_[v].levels.assign(pyramids[v].levels.begin(),
+                               pyramids[v].levels.begin() + options_.orientation.num_levels);
+  }
+  orientation_seconds_ = 0.0;
+}
+
 DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out,
                                   const DepthPrediction* prediction) const {
   FrameStereoSummary summary;

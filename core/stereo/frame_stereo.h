@@ -157,6 +157,14 @@ class FrameStereo {
   // Throws MismatchError when counts or sizes do not match the rig.
   void SetFrame(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& masks);
 
+  // Sets the frame from orientation pyramids made elsewhere (e.g. a finer rig's
+  // coarser levels, support_views.h): images (CV_8UC3, rig order) and per view a
+  // pyramid of at least options.orientation.num_levels levels whose level 0 has the
+  // image's size; the masks are the pyramids' level-0 masks. Throws MismatchError when
+  // counts, sizes or level counts do not match.
+  void SetFramePyramids(const std::vector<cv::Mat>& images,
+                        const std::vector<OrientationPyramid>& pyramids);
+
   // Depth map of `reference` for the frame set last. With a non-empty
   // `prediction` (the reference view's size) labels are propagated (see above).
   DepthMap Reconstruct(int reference, FrameStereoSummary* summary,
@@ -164,6 +172,7 @@ class FrameStereo {
 
   const std::vector<OrientationPyramid>& pyramids() const { return pyramids_; }
   const std::vector<cv::Mat>& masks() const { return masks_; }
+  const FilterBank& bank() const { return bank_; }
   double orientation_seconds() const { return orientation_seconds_; }
 
  private:

@@ -5,6 +5,8 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "core/util/error.h"
 
@@ -29,6 +31,7 @@ void LabelRangeOptions::Validate() const {
   Require(pixel_stride >= 1 && pixel_stride <= 64, "pixel_stride", pixel_stride,
           "must be in [1, 64]");
   Require(margin_m >= 0 && margin_m <= 1, "margin_m", margin_m, "must be in [0, 1]");
+  Require(num_threads >= 1 && num_threads <= 64, "num_threads", num_threads, "must be in [1, 64]");
 }
 
 std::vector<int> AdjacentViews(int num_cameras, int reference, const std::vector<int>& requested) {
@@ -112,31 +115,49 @@ std::optional<DepthRange> VisualHullDepthRange(const std::vector<Camera>& camera
   const int max_missed = std::min(options.max_missed_views, static_cast<int>(adjacent.size()) - 1);
   const double u_near = 1.0 / options.search_depth_min_m;
   const double u_far = 1.0 / options.search_depth_max_m;
-  double z_min = std::numeric_limits<double>::infinity();
-  double z_max = -std::numeric_limits<double>::infinity();
-  for (int y = 0; y < ref_mask.rows; y += options.pixel_stride) {
-    const uchar* m = ref_mask.ptr<uchar>(y);
-    for (int x = 0; x < ref_mask.cols; x += options.pixel_stride) {
-      if (!m[x]) continue;
-      const Eigen::Vector2d pixel(x, y);
-      for (int s = 0; s < samples; ++s) {
-        const double z = 1.0 / (u_near + (u_far - u_near) * s / (samples - 1));
-        if (z >= z_min && z <= z_max) continue;  // cannot widen the range
-        const Eigen::Vector3d point = ref.BackProject(pixel, z);
-        int missed = 0;
-        for (int j : adjacent) {
-          const std::optional<Eigen::Vector2d> p = cameras[j].Project(point);
-          const bool inside = p && cameras[j].InImage(*p) &&
-                              masks[j].at<uchar>(static_cast<int>(std::floor(p->y() + 0.5)),
-                                                 static_cast<int>(std::floor(p->x() + 0.5))) != 0;
-          if (!inside && ++missed > max_missed) break;
+  // Rows y ≡ t (mod threads · stride) go to worker t, each with its own running range:
+  // a sample inside the range found so far cannot widen it, so the merged range is
+  // the same for any number of workers.
+  const int num_threads = std::max(1, std::min(options.num_threads, ref_mask.rows));
+  std::vector<double> lows(num_threads, std::numeric_limits<double>::infinity());
+  std::vector<double> highs(num_threads, -std::numeric_limits<double>::infinity());
+  auto worker = [&](int t) {
+    double z_min = lows[t], z_max = highs[t];
+    for (int y = t * options.pixel_stride; y < ref_mask.rows; y += num_threads * options.pixel_stride) {
+      const uchar* m = ref_mask.ptr<uchar>(y);
+      for (int x = 0; x < ref_mask.cols; x += options.pixel_stride) {
+        if (!m[x]) continue;
+        const Eigen::Vector2d pixel(x, y);
+        for (int s = 0; s < samples; ++s) {
+          const double z = 1.0 / (u_near + (u_far - u_near) * s / (samples - 1));
+          if (z >= z_min && z <= z_max) continue;  // cannot widen the range
+          const Eigen::Vector3d point = ref.BackProject(pixel, z);
+          int missed = 0;
+          for (int j : adjacent) {
+            const std::optional<Eigen::Vector2d> p = cameras[j].Project(point);
+            const bool inside = p && cameras[j].InImage(*p) &&
+                                masks[j].at<uchar>(static_cast<int>(std::floor(p->y() + 0.5)),
+                                                   static_cast<int>(std::floor(p->x() + 0.5))) != 0;
+            if (!inside && ++missed > max_missed) break;
+          }
+          if (missed > max_missed) continue;
+          z_min = std::min(z_min, z);
+          z_max = std::max(z_max, z);
         }
-        if (missed > max_missed) continue;
-        z_min = std::min(z_min, z);
-        z_max = std::max(z_max, z);
       }
     }
+    lows[t] = z_min;
+    highs[t] = z_max;
+  };
+  if (num_threads == 1) {
+    worker(0);
+  } else {
+    std::vector<std::thread> threads;
+    for (int t = 0; t < num_threads; ++t) threads.emplace_back(worker, t);
+    for (std::thread& thread : threads) thread.join();
   }
+  const double z_min = *std::min_element(lows.begin(), lows.end());
+  const double z_max = *std::max_element(highs.begin(), highs.end());
   if (!(z_min <= z_max)) return std::nullopt;
   DepthRange range;
   range.depth_min_m = std::max(z_min - options.margin_m, 0.5 * z_min);

@@ -34,6 +34,7 @@ struct LabelRangeOptions {
   int max_missed_views = 1;          // a depth may fall outside this many adjacent masks; [0, 16]
   int pixel_stride = 2;              // reference mask pixels sampled every stride px in x, y; [1, 64]
   double margin_m = 0.01;            // widens the hull range at both ends, metres; [0, 1]
+  int num_threads = 2;               // worker threads over rows of VisualHullDepthRange; [1, 64]
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;

@@ -139,7 +139,8 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
   const int num_threads = std::max(1, std::min(options.num_threads, labels.count));
   auto worker = [&](int t) {
     std::vector<cv::Mat> view_cost(num_views);
-    cv::Mat warped, inside, warped_mean, warped_sq_mean, cross_mean;
+    cv::Mat warped, inside, needed, warped_mean, warped_sq_mean, cross_mean;
+    const cv::Mat window_element = cv::getStructuringElement(cv::MORPH_RECT, window);
     std::vector<float> costs(num_views), weights(num_views, 1.0f);
     for (int k = t; k < labels.count; k += num_threads) {
       // Box of the pixels whose band holds k.
@@ -156,6 +157,20 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
                          cv::Point(std::min(width, x1 + r + 1), std::min(height, y1 + r + 1)));
       warped.create(roi.height, roi.width, CV_32F);
       inside.create(roi.height, roi.width, CV_8U);
+      // The box's pixels some window needs: the pixels whose band holds k, grown by
+      // the window radius. Only those are warped (with a band, most of the box is not).
+      needed.create(roi.height, roi.width, CV_8U);
+      needed.setTo(0);
+      for (int y = y0; y <= y1; ++y) {
+        const uchar* m = ref_mask.ptr<uchar>(y);
+        const int* lo = band_lo.empty() ? nullptr : band_lo.ptr<int>(y);
+        const int* hi = band_hi.empty() ? nullptr : band_hi.ptr<int>(y);
+        uchar* n = needed.ptr<uchar>(y - roi.y) - roi.x;
+        for (int x = x0; x <= x1; ++x) {
+          n[x] = m[x] && (lo == nullptr || (k >= lo[x] && k <= hi[x])) ? 1 : 0;
+        }
+      }
+      cv::dilate(needed, needed, window_element);
       const cv::Mat ref_grey_roi = ref_grey(roi);
       const double u = 1.0 / labels.Depth(k);
       for (int v = 0; v < num_views; ++v) {
@@ -167,11 +182,12 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
           float* out = warped.ptr<float>(yy);
           uchar* in = inside.ptr<uchar>(yy);
           const Eigen::Vector3f* d = &dir[v * num_pixels + static_cast<size_t>(y) * width + roi.x];
+          const uchar* n = needed.ptr<uchar>(yy);
           for (int xx = 0; xx < roi.width; ++xx) {
             double px, py;
             in[xx] = 0;
             out[xx] = 0;
-            if (!view.Project(u * view.origin.x() + d[xx].x(), u * view.origin.y() + d[xx].y(),
+            if (!n[xx] || !view.Project(u * view.origin.x() + d[xx].x(), u * view.origin.y() + d[xx].y(),
                               u * view.origin.z() + d[xx].z(), &px, &py) ||
                 !view.camera->InImage(Eigen::Vector2d(px, py))) {
               continue;

@@ -15,18 +15,6 @@ Rig DownsampledRig(const Rig& rig, int level) {
   return out;
 }
 
-// Keeps the pixels (x, y) with x, y multiples of 2^level.
-cv::Mat DownsampledMask(const cv::Mat& mask, int level) {
-  const int step = 1 << level;
-  cv::Mat out((mask.rows + step - 1) / step, (mask.cols + step - 1) / step, CV_8U);
-  for (int y = 0; y < out.rows; ++y) {
-    const uchar* in = mask.ptr<uchar>(y * step);
-    uchar* row = out.ptr<uchar>(y);
-    for (int x = 0; x < out.cols; ++x) row[x] = in[x * step];
-  }
-  return out;
-}
-
 }  // namespace
 
 cv::Mat DownsampledImage(const cv::Mat& image, int level) {
@@ -72,21 +60,26 @@ SupportViews::SupportViews(const Rig& rig, const FrameStereoOptions& options,
     : level_((support.Validate(), support.level)),
       full_cameras_(rig.cameras),
       rig_(DownsampledRig(rig, support.level)),
+      num_levels_(options.orientation.num_levels),
+      orientation_options_(options.orientation),
       stereo_(rig_, SupportStereoOptions(options, support)) {}
 
 std::vector<DepthMap> SupportViews::Reconstruct(const std::vector<cv::Mat>& images,
-                                                const std::vector<cv::Mat>& masks, int reference,
+                                                const std::vector<OrientationPyramid>& pyramids,
+                                                int reference,
                                                 const std::vector<DepthPrediction>& predictions,
                                                 std::vector<FrameStereoSummary>* summaries) {
-  if (images.size() != full_cameras_.size() || masks.size() != images.size() ||
+  if (images.size() != full_cameras_.size() || pyramids.size() != images.size() ||
       (!predictions.empty() && predictions.size() != images.size())) {
     throw MismatchError("support views", std::to_string(images.size()) + " images, " +
-                                             std::to_string(masks.size()) + " masks and " +
+                                             std::to_string(pyramids.size()) + " pyramids and " +
                                              std::to_string(predictions.size()) +
                                              " predictions for a rig of " +
                                              std::to_string(full_cameras_.size()) + " cameras");
   }
-  std::vector<cv::Mat> small_images(images.size()), small_masks(masks.size());
+  const int num_levels = num_levels_;
+  std::vector<cv::Mat> small_images(images.size());
+  std::vector<OrientationPyramid> small_pyramids(images.size());
   for (size_t v = 0; v < images.size(); ++v) {
     const Camera& full = full_cameras_[v];
     if (images[v].cols != full.width || images[v].rows != full.height) {
@@ -95,14 +88,15 @@ std::vector<DepthMap> SupportViews::Reconstruct(const std::vector<cv::Mat>& imag
                               std::to_string(images[v].rows) + ", rig.json says " +
                               std::to_string(full.width) + "x" + std::to_string(full.height));
     }
-    if (masks[v].size() != images[v].size() || masks[v].type() != CV_8U) {
-      throw MismatchError("camera '" + full.name + "'",
-                          "support views need a CV_8U mask of the image's size");
-    }
+    // Levels level_ .. level_ + L − 1 of the full-resolution pyramid, the missing
+    // coarsest ones computed here.
+    OrientationPyramid pyramid = pyramids[v];
+    ExtendOrientationPyramid(images[v], stereo_.bank(), orientation_options_, level_ + num_levels,
+                             &pyramid);
+    small_pyramids[v].levels.assign(pyramid.levels.begin() + level_, pyramid.levels.end());
     small_images[v] = DownsampledImage(images[v], level_);
-    small_masks[v] = DownsampledMask(masks[v], level_);
   }
-  stereo_.SetFrame(small_images, small_masks);
+  stereo_.SetFramePyramids(small_images, small_pyramids);
   std::vector<DepthMap> maps;
   if (summaries != nullptr) summaries->clear();
   for (int v = 0; v < static_cast<int>(full_cameras_.size()); ++v) {

@@ -8,7 +8,8 @@
 //
 // Level l samples the image at x / 2^l (cv::pyrDown: binomial blur, keep even pixels,
 // as the orientation pyramid of orientation_field.h): the camera keeps R, t and the
-// distortion, and fx, fy, cx, cy are divided by 2^l. Masks keep their even pixels.
+// distortion, and fx, fy, cx, cy are divided by 2^l. Masks and orientation fields are
+// level l and below of the full-resolution orientation pyramid.
 // Windows measured in pixels shrink with the image (SupportStereoOptions): the NCC
 // window and the aggregation box keep their size in the scene. On frames 0–2 of the
 // bench captures, level 1 with the reference's 9×9 NCC window gave the front rig an
@@ -59,15 +60,19 @@ class SupportViews {
   SupportViews(const Rig& rig, const FrameStereoOptions& options, const SupportViewOptions& support);
 
   // Depth maps of every camera but `reference` for one frame, in rig order: `images`
-  // (CV_8UC3) and `masks` (CV_8U, non-empty: e.g. FrameStereo::masks(), estimated ones
-  // included) at the capture's resolution. `predictions` is empty or holds one entry
+  // (CV_8UC3) at the capture's resolution and their orientation `pyramids` as the
+  // reference's FrameStereo made them (FrameStereo::pyramids(), masks estimated or
+  // given): level l of a support map's pyramid is level `level` + l of these, the
+  // coarsest ones computed when missing, and its mask is that level's mask. At
+  // level 1 this saves the support maps' own filter bank, about a quarter of the
+  // reference's. `predictions` is empty or holds one entry
   // per camera at the support resolution (empty entries: full label range; the
   // reference's entry is ignored). Each map's `camera` is the downsampled camera, so
   // CheckFreeSpace projects into it directly; `summaries`, when given, gets one
   // FrameStereoSummary per map. Throws MismatchError when counts or sizes do not match
   // the rig.
   std::vector<DepthMap> Reconstruct(const std::vector<cv::Mat>& images,
-                                    const std::vector<cv::Mat>& masks, int reference,
+                                    const std::vector<OrientationPyramid>& pyramids, int reference,
                                     const std::vector<DepthPrediction>& predictions = {},
                                     std::vector<FrameStereoSummary>* summaries = nullptr);
 
@@ -77,6 +82,8 @@ class SupportViews {
   int level_;
   std::vector<Camera> full_cameras_;  // the capture's resolution
   Rig rig_;
+  int num_levels_;                     // orientation pyramid levels of the support maps
+  OrientationFieldOptions orientation_options_;
   FrameStereo stereo_;
 };
 

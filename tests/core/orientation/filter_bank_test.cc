@@ -125,6 +125,39 @@ TEST_P(FilterBankKernelTest, DefaultSteerableBasisIsSmallAndMatchesTheExactBank)
 INSTANTIATE_TEST_SUITE_P(BothKernels, FilterBankKernelTest,
                          ::testing::Values(FilterKernel::kGabor, FilterKernel::kOrientedDoG));
 
+TEST(FilterBank, MaskedMaxResponseSteersOnlyEachRowsStretchOfTheMask) {
+  const FilterBank bank(FilterBankOptions{});
+  const cv::Mat image = RandomImage(57, 40, 21);
+  cv::Mat mask = cv::Mat::zeros(image.size(), CV_8U);
+  cv::circle(mask, cv::Point(30, 18), 9, cv::Scalar(255), cv::FILLED);
+  mask.at<uchar>(35, 3) = 1;  // a lone pixel: its row's stretch is that pixel
+  mask.at<uchar>(35, 50) = 1;  // ... and now the stretch between the two
+  const BankMaxResponse whole = bank.MaxResponse(image);
+  const BankMaxResponse masked = bank.MaxResponse(image, mask);
+  int steered = 0;
+  for (int y = 0; y < image.rows; ++y) {
+    int first = image.cols, last = -1;
+    for (int x = 0; x < image.cols; ++x) {
+      if (mask.at<uchar>(y, x)) first = std::min(first, x), last = x;
+    }
+    for (int x = 0; x < image.cols; ++x) {
+      if (x >= first && x <= last) {
+        ++steered;
+        ASSERT_EQ(masked.best_index.at<int>(y, x), whole.best_index.at<int>(y, x)) << x << "," << y;
+        ASSERT_EQ(masked.best.at<float>(y, x), whole.best.at<float>(y, x)) << x << "," << y;
+        ASSERT_EQ(masked.left.at<float>(y, x), whole.left.at<float>(y, x)) << x << "," << y;
+        ASSERT_EQ(masked.right.at<float>(y, x), whole.right.at<float>(y, x)) << x << "," << y;
+      } else {
+        ASSERT_EQ(masked.best.at<float>(y, x), 0.0f) << x << "," << y;
+        ASSERT_EQ(masked.best_index.at<int>(y, x), 0) << x << "," << y;
+      }
+    }
+  }
+  EXPECT_EQ(steered, cv::countNonZero(mask) - 2 + 48);  // row 35: columns 3..50
+  EXPECT_THROW(bank.MaxResponse(image, cv::Mat::zeros(10, 10, CV_8U)), MismatchError);
+  EXPECT_THROW(bank.MaxResponse(image, cv::Mat::zeros(image.size(), CV_32F)), MismatchError);
+}
+
 TEST(FilterBank, KernelRespondsMostAcrossItsOrientation) {
   const FilterBank bank(FilterBankOptions{});
   // Gabor carrier runs across the strand: at θ = 0 the kernel varies along y.

@@ -209,6 +209,40 @@ TEST(OrientationPyramid, MaskShrinksWithTheLevels) {
   EXPECT_NEAR(cv::countNonZero(pyramid.levels[2].mask), 8 * 8, 2 * 8 + 1);
 }
 
+TEST(OrientationPyramid, ExtendingAShortPyramidGivesTheLongOne) {
+  const FilterBank bank(FilterBankOptions{});
+  cv::Mat mask = cv::Mat::zeros(96, 80, CV_8U);
+  mask(cv::Rect(10, 12, 50, 60)).setTo(255);
+  const cv::Mat image = Stripes(80, 96, 0.7, 5.0);
+  OrientationFieldOptions options;
+  options.num_levels = 4;
+  const OrientationPyramid long_pyramid = ComputeOrientationPyramid(image, mask, bank, options);
+  options.num_levels = 2;
+  OrientationPyramid pyramid = ComputeOrientationPyramid(image, mask, bank, options);
+  ExtendOrientationPyramid(image, bank, options, 4, &pyramid);
+  ASSERT_EQ(pyramid.num_levels(), 4);
+  for (int l = 0; l < 4; ++l) {
+    const OrientationField& a = pyramid.levels[l];
+    const OrientationField& b = long_pyramid.levels[l];
+    ASSERT_EQ(a.re.size(), b.re.size()) << l;
+    EXPECT_EQ(cv::norm(a.mask, b.mask, cv::NORM_INF), 0) << l;
+    EXPECT_EQ(cv::norm(a.re, b.re, cv::NORM_INF), 0) << l;
+    EXPECT_EQ(cv::norm(a.im, b.im, cv::NORM_INF), 0) << l;
+  }
+  // The new levels follow the mask the pyramid holds, not a fresh one.
+  OrientationPyramid blanked = ComputeOrientationPyramid(image, mask, bank, options);
+  blanked.levels[1].mask.setTo(0);
+  ExtendOrientationPyramid(image, bank, options, 3, &blanked);
+  EXPECT_EQ(cv::countNonZero(blanked.levels[2].mask), 0);
+  // Already long enough: unchanged; a pyramid of another image: an error.
+  ExtendOrientationPyramid(image, bank, options, 3, &pyramid);
+  EXPECT_EQ(pyramid.num_levels(), 4);
+  OrientationPyramid empty;
+  EXPECT_THROW(ExtendOrientationPyramid(image, bank, options, 3, &empty), MismatchError);
+  EXPECT_THROW(ExtendOrientationPyramid(Stripes(40, 48, 0.7, 5.0), bank, options, 3, &pyramid),
+               MismatchError);
+}
+
 TEST(OrientationField, BilinearSampleEqualsNaiveInterpolation) {
   OrientationField field;
   field.re.create(9, 13, CV_32F);

@@ -104,6 +104,35 @@ TEST(VisualHullDepthRange, ContainsTheTrueDepth) {
   EXPECT_LE(a.depth_max_m, b.depth_max_m);
 }
 
+TEST(VisualHullDepthRange, IsTheSameForAnyNumberOfThreads) {
+  const std::vector<Camera> rig = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
+  std::vector<cv::Mat> masks = DiscMasks(rig);
+  // The reference sees two thin strips: one near the axis, whose rays leave the other
+  // views' discs soon, and one near the bottom, inside the lower half of every other
+  // mask for much longer. The range's ends come from the bottom strip's row; with
+  // 2 or 3 workers that row and the axis strip's go to different workers.
+  masks[0].setTo(0);
+  cv::rectangle(masks[0], cv::Rect(70, 56, 20, 2), cv::Scalar(255), cv::FILLED);
+  LabelRangeOptions options;
+  options.num_threads = 1;
+  const DepthRange axis = *VisualHullDepthRange(rig, masks, 0, options);
+  cv::rectangle(masks[0], cv::Rect(10, kHeight - 10, 20, 2), cv::Scalar(255), cv::FILLED);
+  for (size_t i = 1; i < masks.size(); ++i) {
+    cv::rectangle(masks[i], cv::Rect(0, kHeight / 2 + 10, kWidth, kHeight / 2 - 10),
+                  cv::Scalar(255), cv::FILLED);
+  }
+  const DepthRange both = *VisualHullDepthRange(rig, masks, 0, options);
+  std::cout << "axis strip [" << axis.depth_min_m << ", " << axis.depth_max_m
+            << "] m, both strips [" << both.depth_min_m << ", " << both.depth_max_m << "] m\n";
+  EXPECT_GT(both.depth_max_m - both.depth_min_m, 1.5 * (axis.depth_max_m - axis.depth_min_m));
+  for (int threads : {2, 3, 5}) {
+    options.num_threads = threads;
+    const DepthRange many = *VisualHullDepthRange(rig, masks, 0, options);
+    EXPECT_EQ(many.depth_min_m, both.depth_min_m) << threads << " threads";
+    EXPECT_EQ(many.depth_max_m, both.depth_max_m) << threads << " threads";
+  }
+}
+
 TEST(VisualHullDepthRange, NoHairGivesNoRange) {
   const std::vector<Camera> rig = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
   std::vector<cv::Mat> masks = DiscMasks(rig);
@@ -177,6 +206,9 @@ TEST(LabelRangeOptions, ValidateNamesFieldValueAndRule) {
   o = {};
   o.margin_m = 2;
   expect(o, "margin_m", "2");
+  o = {};
+  o.num_threads = 0;
+  expect(o, "num_threads", "0");
 }
 
 }  // namespace

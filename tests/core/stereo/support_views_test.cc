@@ -29,6 +29,14 @@ FrameStereoOptions PlaneOptions() {
   return options;
 }
 
+// The full-resolution orientation pyramids of `scene`, as the reference's FrameStereo
+// makes them.
+std::vector<OrientationPyramid> FullPyramids(const testing::PlaneFrame& scene) {
+  FrameStereo stereo(scene.rig, PlaneOptions());
+  stereo.SetFrame(scene.images, scene.masks);
+  return stereo.pyramids();
+}
+
 // Depth along `camera`'s optical axis of the plane z = kDepth_m at pixel (x, y).
 double PlaneDepth(const Camera& camera, int x, int y) {
   const Eigen::Vector3d ray_cam((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
@@ -45,7 +53,7 @@ TEST(DownsampledCamera, ProjectsAtTheFullResolutionPixelOverTwoToTheLevel) {
     EXPECT_EQ(small.width, (161 + step - 1) / step);
     EXPECT_EQ(small.height, (121 + step - 1) / step);
     EXPECT_TRUE(small.R.isApprox(full.R));
-    for (const Eigen::Vector3d point : {Eigen::Vector3d(0.01, -0.02, kDepth_m),
+    for (const Eigen::Vector3d& point : {Eigen::Vector3d(0.01, -0.02, kDepth_m),
                                         Eigen::Vector3d(-0.05, 0.03, kDepth_m + 0.1)}) {
       const Eigen::Vector2d a = *full.Project(point), b = *small.Project(point);
       EXPECT_NEAR(b.x(), a.x() / step, 1e-9);
@@ -102,11 +110,48 @@ TEST(SupportStereoOptions, ShrinksPixelWindowsWithTheLevelAndUsesTheSupportOptim
   EXPECT_EQ(out.aggregation.radius_px, 7);
 }
 
+TEST(SupportViews, TakeTheirOrientationFieldsFromTheFullResolutionPyramid) {
+  const testing::PlaneFrame scene =
+      testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
+  const FrameStereoOptions options = PlaneOptions();
+  const std::vector<OrientationPyramid> full = FullPyramids(scene);
+  ASSERT_EQ(full[1].num_levels(), options.orientation.num_levels);
+  SupportViews support(scene.rig, options, SupportViewOptions{});
+  // Blank the left half of camera 1's full-resolution fields and masks: camera 1's
+  // support map then has no hair there although its image is unchanged: the map
+  // takes its mask (level 1 of the full pyramid) from the given pyramids.
+  std::vector<OrientationPyramid> edited = full;
+  for (OrientationField& field : edited[1].levels) {
+    field.mask = field.mask.clone();
+    field.mask.colRange(0, field.mask.cols / 2).setTo(0);
+    for (cv::Mat* m : {&field.re, &field.im, &field.confidence}) {
+      *m = m->clone();
+      m->colRange(0, m->cols / 2).setTo(0);
+    }
+  }
+  const std::vector<DepthMap> maps = support.Reconstruct(scene.images, edited, 0);
+  const DepthMap& left = maps[0];
+  int valid_left = 0, valid_right = 0;
+  for (int y = 0; y < left.height(); ++y) {
+    for (int x = 0; x < left.width(); ++x) {
+      if (left.Valid(x, y)) (x < left.width() / 2 - 2 ? valid_left : valid_right)++;
+    }
+  }
+  EXPECT_EQ(valid_left, 0);
+  EXPECT_GT(valid_right, left.width() * left.height() / 4);
+  // The other cameras keep their whole maps.
+  int valid_other = 0;
+  for (int y = 0; y < maps[1].height(); ++y) {
+    for (int x = 0; x < maps[1].width() / 2 - 2; ++x) valid_other += maps[1].Valid(x, y);
+  }
+  EXPECT_GT(valid_other, maps[1].width() * maps[1].height() / 4);
+}
+
 TEST(SupportViews, MapsEveryOtherCameraAtHalfResolutionOnTheTrueSurface) {
   const testing::PlaneFrame scene =
       testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
   SupportViews support(scene.rig, PlaneOptions(), SupportViewOptions{});
-  const std::vector<DepthMap> maps = support.Reconstruct(scene.images, scene.masks, 0);
+  const std::vector<DepthMap> maps = support.Reconstruct(scene.images, FullPyramids(scene), 0);
   ASSERT_EQ(maps.size(), 3u);
   for (size_t i = 0; i < maps.size(); ++i) {
     const DepthMap& map = maps[i];
@@ -146,7 +191,7 @@ TEST(SupportViews, PropagateFromAPredictionInABandOfLabels) {
   }
   std::vector<FrameStereoSummary> summaries;
   const std::vector<DepthMap> maps =
-      support.Reconstruct(scene.images, scene.masks, 0, predictions, &summaries);
+      support.Reconstruct(scene.images, FullPyramids(scene), 0, predictions, &summaries);
   ASSERT_EQ(maps.size(), 3u);
   ASSERT_EQ(summaries.size(), 3u);
   for (int i : {0, 1}) {
@@ -165,14 +210,14 @@ TEST(SupportViews, PropagateFromAPredictionInABandOfLabels) {
   EXPECT_FALSE(summaries[2].propagated);
   EXPECT_DOUBLE_EQ(summaries[2].label_work_share, 1.0);
   std::vector<DepthPrediction> two(2);
-  EXPECT_THROW(support.Reconstruct(scene.images, scene.masks, 0, two), MismatchError);
+  EXPECT_THROW(support.Reconstruct(scene.images, FullPyramids(scene), 0, two), MismatchError);
 }
 
 TEST(SupportViews, FeedTheFreeSpaceCheckThatDropsAFloatingPatchAndKeepsThePlane) {
   const testing::PlaneFrame scene =
       testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
   SupportViews support(scene.rig, PlaneOptions(), SupportViewOptions{});
-  const std::vector<DepthMap> maps = support.Reconstruct(scene.images, scene.masks, 0);
+  const std::vector<DepthMap> maps = support.Reconstruct(scene.images, FullPyramids(scene), 0);
   // The reference map: the true plane, with a patch 120 mm in front of it.
   DepthMap reference;
   reference.camera = scene.rig.cameras[0];
@@ -210,19 +255,22 @@ TEST(SupportViews, RejectsABadLevelAndFramesThatDoNotFitTheRig) {
   }
   SupportViews support(scene.rig, PlaneOptions(), SupportViewOptions{});
   std::vector<cv::Mat> three(scene.images.begin(), scene.images.begin() + 3);
-  EXPECT_THROW(support.Reconstruct(three, scene.masks, 0), MismatchError);
+  EXPECT_THROW(support.Reconstruct(three, FullPyramids(scene), 0), MismatchError);
   std::vector<cv::Mat> images = scene.images;
   cv::resize(images[2], images[2], cv::Size(32, 24));
   try {
-    support.Reconstruct(images, scene.masks, 0);
+    support.Reconstruct(images, FullPyramids(scene), 0);
     FAIL() << "a 32x24 image accepted";
   } catch (const MismatchError& e) {
     EXPECT_NE(std::string(e.what()).find("camera 'right'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("32x24"), std::string::npos) << e.what();
   }
-  std::vector<cv::Mat> masks = scene.masks;
-  masks[1] = cv::Mat();
-  EXPECT_THROW(support.Reconstruct(scene.images, masks, 0), MismatchError);
+  std::vector<OrientationPyramid> pyramids = FullPyramids(scene);
+  pyramids.pop_back();
+  EXPECT_THROW(support.Reconstruct(scene.images, pyramids, 0), MismatchError);
+  pyramids = FullPyramids(scene);
+  pyramids[1].levels.erase(pyramids[1].levels.begin());  // level 0 no longer the image's size
+  EXPECT_THROW(support.Reconstruct(scene.images, pyramids, 0), MismatchError);
 }
 
 }  // namespace

@@ -95,6 +95,11 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
                   "Support maps of the free-space check with one reference view: 1/2^L of the "
                   "capture's resolution, [0, 3] (default 1)")
       ->check(CLI::Range(0, 3));
+  app->add_option("--support-interval", args->support_interval,
+                  "With label propagation, solve each support map every K frames (one camera "
+                  "per frame at 3 with four cameras) and carry it forward by optical flow in "
+                  "between; 1 = solve all every frame, [1, 64] (default 3)")
+      ->check(CLI::Range(1, 64));
   app->add_option("--free-space-min-views", args->free_space_min_views,
                   "Other views whose free space a pixel must violate to be dropped, [1, 16]")
       ->check(CLI::Range(1, 16));
@@ -164,7 +169,8 @@ json StereoArgsJson(const StereoArgs& a) {
           {"view_support_min_views", a.view_support_min_views},
           {"free_space_gap_mm", a.free_space_gap_mm},
           {"free_space_min_views", a.free_space_min_views},
-          {"support_level", a.free_space_gap_mm > 0 && !a.all_references ? json(a.support_level) : json(nullptr)}};
+          {"support_level", a.free_space_gap_mm > 0 && !a.all_references ? json(a.support_level) : json(nullptr)},
+          {"support_interval", a.free_space_gap_mm > 0 && !a.all_references ? json(a.support_interval) : json(nullptr)}};
 }
 
 ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::path& out,
@@ -194,6 +200,7 @@ ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::pat
   if (args.free_space_gap_mm > 0 && references_.size() == 1) {
     SupportViewOptions support;
     support.level = args.support_level;
+    support.solve_interval = args.support_interval;
     try {
       support.Validate();
     } catch (const OptionsError&) {
@@ -276,7 +283,7 @@ DepthMapFile DepthFileFor(const Rig& rig, const DepthMap& depth, int frame) {
 }  // namespace
 
 std::vector<DepthMap> ReconstructionWriter::SupportMaps(int frame, const std::vector<cv::Mat>& images,
-                                                        bool propagate) {
+                                                        bool propagate, json* solved) {
   const Rig& rig = capture_->rig();
   const Rig& small = support_->rig();
   const int level = args_.support_level;
@@ -291,10 +298,14 @@ std::vector<DepthMap> ReconstructionWriter::SupportMaps(int frame, const std::ve
     }
   }
   std::vector<DepthMap> maps =
-      support_->Reconstruct(images, stereo_->pyramids(), references_[0], predictions);
+      support_->Reconstruct(images, stereo_->pyramids(), references_[0], predictions, nullptr, frame);
   size_t m = 0;
+  *solved = json::array();
   for (size_t c = 0; c < rig.cameras.size(); ++c) {
     if (static_cast<int>(c) == references_[0]) continue;
+    if (support_->Solves(frame, static_cast<int>(c), !predictions[c].empty())) {
+      solved->push_back(rig.cameras[c].name);
+    }
     const DepthMap& map = maps[m++];
     WriteDepthMap(SupportPath(static_cast<int>(c), frame), DepthFileFor(rig, map, frame));
   }
@@ -352,6 +363,7 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
   // from the holes instead lost hair over the following frames (docs/BENCHMARKS.md,
   // issue 3, "Fifth pass").
   std::vector<FreeSpaceSummary> free_space(references_.size());
+  json support_solved;  // the support maps solved this frame (the others carried forward)
   if (args_.free_space_gap_mm > 0) {
     std::vector<DepthMap> unchecked = depths;  // deep copies: depths[i] is edited in place
     for (size_t i = 0; i < unchecked.size(); ++i) {
@@ -362,7 +374,7 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
     std::vector<DepthMap> support_maps;
     if (support_) {
       Timer timer;
-      support_maps = SupportMaps(frame, set.images, propagate);
+      support_maps = SupportMaps(frame, set.images, propagate, &support_solved);
       seconds["support"] = timer.ElapsedSeconds();
     }
     Timer timer;
@@ -461,6 +473,7 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
   result.figures = {{"seconds", seconds}, {"views", views},
                     {"mesh_vertices", result.mesh.points.size()},
                     {"mesh_triangles", result.mesh.triangles.size()}};
+  if (support_) result.figures["support_solved"] = support_solved;
   return result;
 }
 

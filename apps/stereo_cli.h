@@ -54,6 +54,7 @@ struct StereoArgs {
   double free_space_gap_mm = 60.0;
   int free_space_min_views = FreeSpaceOptions{}.min_violated_views;
   int support_level = SupportViewOptions{}.level;  // support maps at 1/2^level resolution
+  int support_interval = SupportViewOptions{}.solve_interval;  // frames between solves of a support map
   int threads = 2;
 };
 
@@ -102,8 +103,10 @@ class ReconstructionWriter {
  private:
   // The support maps of `frame` (one per camera but the reference, rig order),
   // propagated from frame − 1's support maps in OUT when `propagate` and they exist;
-  // written to SupportPath.
-  std::vector<DepthMap> SupportMaps(int frame, const std::vector<cv::Mat>& images, bool propagate);
+  // written to SupportPath. `solved` gets the names of the cameras whose maps were
+  // solved; the others were carried forward (SupportViewOptions::solve_interval).
+  std::vector<DepthMap> SupportMaps(int frame, const std::vector<cv::Mat>& images, bool propagate,
+                                    nlohmann::json* solved);
 
   CaptureReader* capture_;
   std::filesystem::path out_;

@@ -131,6 +131,7 @@ Imf::Header MakeHeader(const ExrImage& image) {
   const cv::Mat& first = image.channels.front().values;
   Imf::Header header(first.cols, first.rows);
   header.compression() = Imf::ZIP_COMPRESSION;
+  header.zipCompressionLevel() = 1;
   const ExrHeader& h = image.header;
   header.insert(kAttrFormatVersion, Imf::IntAttribute(kExrFormatVersion));
   header.insert(kAttrKind, Imf::StringAttribute(h.kind));

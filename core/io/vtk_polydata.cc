@@ -314,6 +314,7 @@ void WritePolyData(const fs::path& path, const PolyData& data) {
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();
   writer->SetCompressorTypeToZLib();
+  writer->SetCompressionLevel(1);
   writer->SetHeaderTypeToUInt64();
   writer->WriteToOutputStringOn();
   const int ok = writer->Write();

@@ -2,6 +2,8 @@
 
 #include <opencv2/imgproc.hpp>
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "core/util/error.h"
@@ -13,6 +15,38 @@ Rig DownsampledRig(const Rig& rig, int level) {
   Rig out = rig;
   for (Camera& camera : out.cameras) camera = DownsampledCamera(camera, level);
   return out;
+}
+
+// The map of a view not solved this frame: its prediction inside its mask.
+DepthMap CarriedMap(const Camera& camera, const DepthPrediction& prediction, const cv::Mat& mask,
+                    FrameStereoSummary* summary) {
+  DepthMap map;
+  map.camera = camera;
+  map.depth_m = cv::Mat(camera.height, camera.width, CV_32F,
+                        cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  map.confidence = cv::Mat::zeros(camera.height, camera.width, CV_32F);
+  double z_min = std::numeric_limits<double>::infinity(), z_max = 0;
+  for (int y = 0; y < camera.height; ++y) {
+    const float* z = prediction.depth_m.ptr<float>(y);
+    const uchar* m = mask.ptr<uchar>(y);
+    float* out = map.depth_m.ptr<float>(y);
+    float* c = map.confidence.ptr<float>(y);
+    for (int x = 0; x < camera.width; ++x) {
+      if (m[x]) ++summary->hair_pixels;
+      if (!m[x] || !std::isfinite(z[x])) continue;
+      out[x] = z[x];
+      c[x] = 1.0f;
+      z_min = std::min(z_min, static_cast<double>(z[x]));
+      z_max = std::max(z_max, static_cast<double>(z[x]));
+      ++summary->valid_pixels;
+    }
+  }
+  summary->propagated = true;
+  if (summary->valid_pixels > 0) {
+    map.labels.depth_min_m = z_min;
+    map.labels.depth_max_m = z_max;
+  }
+  return map;
 }
 
 }  // namespace
@@ -41,6 +75,10 @@ void SupportViewOptions::Validate() const {
   if (level < 0 || level > 3) {
     throw OptionsError("SupportViewOptions.level", std::to_string(level) + " is not in [0, 3]");
   }
+  if (solve_interval < 1 || solve_interval > 64) {
+    throw OptionsError("SupportViewOptions.solve_interval",
+                       std::to_string(solve_interval) + " is not in [1, 64]");
+  }
 }
 
 Camera DownsampledCamera(const Camera& camera, int level) {
@@ -58,6 +96,7 @@ Camera DownsampledCamera(const Camera& camera, int level) {
 SupportViews::SupportViews(const Rig& rig, const FrameStereoOptions& options,
                            const SupportViewOptions& support)
     : level_((support.Validate(), support.level)),
+      solve_interval_(support.solve_interval),
       full_cameras_(rig.cameras),
       rig_(DownsampledRig(rig, support.level)),
       num_levels_(options.orientation.num_levels),
@@ -68,7 +107,8 @@ std::vector<DepthMap> SupportViews::Reconstruct(const std::vector<cv::Mat>& imag
                                                 const std::vector<OrientationPyramid>& pyramids,
                                                 int reference,
                                                 const std::vector<DepthPrediction>& predictions,
-                                                std::vector<FrameStereoSummary>* summaries) {
+                                                std::vector<FrameStereoSummary>* summaries,
+                                                int frame) {
   if (images.size() != full_cameras_.size() || pyramids.size() != images.size() ||
       (!predictions.empty() && predictions.size() != images.size())) {
     throw MismatchError("support views", std::to_string(images.size()) + " images, " +
@@ -104,7 +144,11 @@ std::vector<DepthMap> SupportViews::Reconstruct(const std::vector<cv::Mat>& imag
     const DepthPrediction* prediction =
         predictions.empty() || predictions[v].empty() ? nullptr : &predictions[v];
     FrameStereoSummary summary;
-    maps.push_back(stereo_.Reconstruct(v, &summary, prediction));
+    if (Solves(frame, v, prediction != nullptr)) {
+      maps.push_back(stereo_.Reconstruct(v, &summary, prediction));
+    } else {
+      maps.push_back(CarriedMap(rig_.cameras[v], *prediction, stereo_.masks()[v], &summary));
+    }
     if (summaries != nullptr) summaries->push_back(summary);
   }
   return maps;

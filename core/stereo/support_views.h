@@ -37,6 +37,12 @@ struct SupportViewOptions {
   // the depth ordering (frames 0–2 of the bench captures, accuracy p90 front 9.2 →
   // 8.7 mm, back 8.4 → 7.8 mm; docs/BENCHMARKS.md, issue 3, "Fifth pass").
   Optimizer optimizer = Optimizer::kWinnerTakeAll;
+  // With predictions, view v's map is solved on the frames where
+  // (frame + v) % solve_interval == 0 and carried forward otherwise: its prediction
+  // (the previous map warped by optical flow) inside the view's mask becomes the map.
+  // 1 = solve every frame. At 3 with four cameras, one support map is solved per frame
+  // (docs/BENCHMARKS.md, issue 4, "Support maps carried forward"). [1, 64]
+  int solve_interval = 3;
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;
@@ -71,15 +77,25 @@ class SupportViews {
   // CheckFreeSpace projects into it directly; `summaries`, when given, gets one
   // FrameStereoSummary per map. Throws MismatchError when counts or sizes do not match
   // the rig.
+  // `frame` picks the maps solved (SupportViewOptions::solve_interval); a carried
+  // map's confidence is 1 where it has a depth, and its summary is empty but for
+  // `propagated`, `hair_pixels` and `valid_pixels`.
   std::vector<DepthMap> Reconstruct(const std::vector<cv::Mat>& images,
                                     const std::vector<OrientationPyramid>& pyramids, int reference,
                                     const std::vector<DepthPrediction>& predictions = {},
-                                    std::vector<FrameStereoSummary>* summaries = nullptr);
+                                    std::vector<FrameStereoSummary>* summaries = nullptr,
+                                    int frame = 0);
+
+  // Whether Reconstruct solves view `view` on `frame` (true without a prediction).
+  bool Solves(int frame, int view, bool has_prediction) const {
+    return !has_prediction || (frame + view) % solve_interval_ == 0;
+  }
 
   const Rig& rig() const { return rig_; }  // the downsampled rig
 
  private:
   int level_;
+  int solve_interval_;
   std::vector<Camera> full_cameras_;  // the capture's resolution
   Rig rig_;
   int num_levels_;                     // orientation pyramid levels of the support maps

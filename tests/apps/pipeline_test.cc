@@ -240,6 +240,11 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
   EXPECT_EQ(run["options"]["free_space_gap_mm"].get<double>(), 60.0) << run["options"].dump();
   EXPECT_EQ(run["options"]["support_level"].get<int>(), 1) << run["options"].dump();
+  EXPECT_EQ(run["options"]["support_interval"].get<int>(), 3) << run["options"].dump();
+  // Frame 0 solves every support map; frame 1 (propagated) only camera v with
+  // (1 + v) % 3 == 0, and carries the others forward.
+  EXPECT_EQ(run["frames"]["0"]["support_solved"], nlohmann::json({"cam1", "cam2", "cam3"}));
+  EXPECT_EQ(run["frames"]["1"]["support_solved"], nlohmann::json({"cam2"}));
   EXPECT_FALSE(fs::exists(out / "depth" / "cam1")) << "support maps are not depth outputs";
   EXPECT_FALSE(fs::exists(out / "support" / "cam0"));
   for (const std::string cam : {"cam1", "cam2", "cam3"}) {
@@ -264,16 +269,17 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   // has no prediction.
   EXPECT_GT(run["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>(), 0);
   const fs::path blank = local_.path() / "support_blank";
-  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --capture " + capture_.string() +
-                              " --out " + blank.string())).exit_code, 0);
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --support-interval 1 --capture " +
+                              capture_.string() + " --out " + blank.string())).exit_code, 0);
   const fs::path first = blank / "unchecked" / "cam0" / "000000.exr";
   DepthMapFile file = ReadDepthMap(first);
   file.depth_m.setTo(std::numeric_limits<float>::quiet_NaN());
   WriteDepthMap(first, file);
-  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:2 --capture " + capture_.string() +
-                              " --out " + blank.string())).exit_code, 0);
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:2 --support-interval 1 --capture " +
+                              capture_.string() + " --out " + blank.string())).exit_code, 0);
   const nlohmann::json blank_run = nlohmann::json::parse(ReadFile(blank / "run.json"));
   EXPECT_EQ(blank_run["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>(), 0);
+  EXPECT_EQ(blank_run["frames"]["1"]["support_solved"], nlohmann::json({"cam1", "cam2", "cam3"}));
   const fs::path off = local_.path() / "support_off";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --free-space-check 0 --capture " +
                               capture_.string() + " --out " + off.string())).exit_code, 0);
@@ -281,6 +287,8 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   EXPECT_FALSE(run_off["frames"]["0"]["seconds"].contains("support"));
   EXPECT_EQ(run_off["frames"]["0"]["views"]["cam0"]["free_space_dropped_pixels"].get<int>(), 0);
   EXPECT_TRUE(run_off["options"]["support_level"].is_null());
+  EXPECT_TRUE(run_off["options"]["support_interval"].is_null());
+  EXPECT_FALSE(run_off["frames"]["0"].contains("support_solved"));
   EXPECT_FALSE(fs::exists(off / "unchecked"));
   EXPECT_FALSE(fs::exists(off / "support"));
   const CommandResult bad = RunCommand(Hair4d("reconstruct --support-level 4 --capture " +

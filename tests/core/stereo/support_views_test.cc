@@ -172,23 +172,34 @@ TEST(SupportViews, MapsEveryOtherCameraAtHalfResolutionOnTheTrueSurface) {
   }
 }
 
-TEST(SupportViews, PropagateFromAPredictionInABandOfLabels) {
-  const testing::PlaneFrame scene =
-      testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
-  SupportViews support(scene.rig, PlaneOptions(), SupportViewOptions{});
-  // Predictions of views 1 and 2 at the true plane depth; none for view 3 (full
-  // range) and the reference's entry ignored.
-  std::vector<DepthPrediction> predictions(scene.rig.cameras.size());
+// Predictions of views 0, 1 and 2 of `support` at the true plane depth plus `offset_m`;
+// none for view 3.
+std::vector<DepthPrediction> PlanePredictions(const SupportViews& support, double offset_m) {
+  std::vector<DepthPrediction> predictions(support.rig().cameras.size());
   for (int v : {0, 1, 2}) {
     const Camera& camera = support.rig().cameras[v];
     DepthPrediction& p = predictions[v];
     p.depth_m = cv::Mat(camera.height, camera.width, CV_32F);
     for (int y = 0; y < camera.height; ++y) {
-      for (int x = 0; x < camera.width; ++x) p.depth_m.at<float>(y, x) = PlaneDepth(camera, x, y);
+      for (int x = 0; x < camera.width; ++x) {
+        p.depth_m.at<float>(y, x) = static_cast<float>(PlaneDepth(camera, x, y) + offset_m);
+      }
     }
     p.near_m = p.depth_m - 0.005;
     p.far_m = p.depth_m + 0.005;
   }
+  return predictions;
+}
+
+TEST(SupportViews, PropagateFromAPredictionInABandOfLabels) {
+  const testing::PlaneFrame scene =
+      testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
+  SupportViewOptions every_frame;
+  every_frame.solve_interval = 1;
+  SupportViews support(scene.rig, PlaneOptions(), every_frame);
+  // Predictions of views 1 and 2 at the true plane depth; none for view 3 (full
+  // range) and the reference's entry ignored.
+  const std::vector<DepthPrediction> predictions = PlanePredictions(support, 0.0);
   std::vector<FrameStereoSummary> summaries;
   const std::vector<DepthMap> maps =
       support.Reconstruct(scene.images, FullPyramids(scene), 0, predictions, &summaries);
@@ -211,6 +222,62 @@ TEST(SupportViews, PropagateFromAPredictionInABandOfLabels) {
   EXPECT_DOUBLE_EQ(summaries[2].label_work_share, 1.0);
   std::vector<DepthPrediction> two(2);
   EXPECT_THROW(support.Reconstruct(scene.images, FullPyramids(scene), 0, two), MismatchError);
+}
+
+TEST(SupportViews, CarryPredictedMapsForwardBetweenSolves) {
+  const testing::PlaneFrame scene =
+      testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
+  SupportViews support(scene.rig, PlaneOptions(), SupportViewOptions{});  // every 3rd frame
+  // Predictions 30 mm behind the plane: a solved map moves back onto the plane only
+  // as far as its band reaches, a carried one stays at the prediction exactly.
+  const std::vector<DepthPrediction> predictions = PlanePredictions(support, 0.03);
+  const std::vector<OrientationPyramid> pyramids = FullPyramids(scene);
+  for (int frame : {2, 3}) {
+    std::vector<FrameStereoSummary> summaries;
+    const std::vector<DepthMap> maps =
+        support.Reconstruct(scene.images, pyramids, 0, predictions, &summaries, frame);
+    ASSERT_EQ(maps.size(), 3u);
+    for (int v = 1; v <= 3; ++v) {
+      const bool has_prediction = v <= 2;
+      const bool solved = support.Solves(frame, v, has_prediction);
+      EXPECT_EQ(solved, !has_prediction || (frame + v) % 3 == 0) << frame << " " << v;
+      const DepthMap& map = maps[v - 1];
+      double max_gap = 0;
+      for (int y = 0; y < map.height(); ++y) {
+        for (int x = 0; x < map.width(); ++x) {
+          if (!map.Valid(x, y) || !has_prediction) continue;
+          max_gap = std::max(max_gap, static_cast<double>(std::abs(
+                                          map.depth_m.at<float>(y, x) -
+                                          predictions[v].depth_m.at<float>(y, x))));
+        }
+      }
+      if (solved) {
+        EXPECT_GT(summaries[v - 1].seconds.size(), 0u) << frame << " " << v;
+        if (has_prediction) {
+          EXPECT_GT(max_gap, 0.004) << frame << " " << v;
+        }
+      } else {
+        EXPECT_TRUE(summaries[v - 1].propagated);
+        EXPECT_TRUE(summaries[v - 1].seconds.empty());
+        EXPECT_EQ(summaries[v - 1].valid_pixels, map.width() * map.height());
+        EXPECT_EQ(max_gap, 0.0) << frame << " " << v;
+        EXPECT_EQ(cv::countNonZero(map.confidence == 1.0f), map.width() * map.height());
+      }
+    }
+  }
+  // A carried map keeps only the pixels of the view's mask.
+  std::vector<OrientationPyramid> cropped = pyramids;
+  for (OrientationField& field : cropped[2].levels) {
+    field.mask = field.mask.clone();
+    field.mask.rowRange(0, field.mask.rows / 2).setTo(0);
+  }
+  const std::vector<DepthMap> maps = support.Reconstruct(scene.images, cropped, 0, predictions, nullptr, 0);
+  ASSERT_FALSE(support.Solves(0, 2, true));
+  EXPECT_FALSE(maps[1].Valid(10, 5));
+  EXPECT_TRUE(maps[1].Valid(10, maps[1].height() - 5));
+  SupportViewOptions bad;
+  bad.solve_interval = 0;
+  EXPECT_THROW(SupportViews(scene.rig, PlaneOptions(), bad), OptionsError);
 }
 
 TEST(SupportViews, FeedTheFreeSpaceCheckThatDropsAFloatingPatchAndKeepsThePlane) {

@@ -209,6 +209,11 @@ ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::pat
     support_ = std::make_unique<SupportViews>(rig, options, support);
   }
   warp_options_.use_flow = !args.no_flow;
+  // The reference view's flow at half resolution: a quarter of the time, and the band
+  // covers the difference (docs/BENCHMARKS.md, issue 4, "Support maps carried forward").
+  // The support maps' images are at half resolution already.
+  support_warp_options_ = warp_options_;
+  warp_options_.flow_level = 1;
 }
 
 fs::path ReconstructionWriter::DepthPath(int reference, int frame) const {
@@ -294,7 +299,7 @@ std::vector<DepthMap> ReconstructionWriter::SupportMaps(int frame, const std::ve
       if (camera == references_[0] || !fs::exists(SupportPath(camera, frame - 1))) continue;
       const DepthMap previous = ReadDepthMapForCamera(SupportPath(camera, frame - 1), small.cameras[c]);
       predictions[c] = WarpDepthPrediction(previous.depth_m, DownsampledImage(previous_images_[c], level),
-                                           DownsampledImage(images[c], level), warp_options_);
+                                           DownsampledImage(images[c], level), support_warp_options_);
     }
   }
   std::vector<DepthMap> maps =

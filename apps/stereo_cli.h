@@ -115,7 +115,8 @@ class ReconstructionWriter {
   DepthMeshOptions mesh_options_;
   std::unique_ptr<FrameStereo> stereo_;
   std::unique_ptr<SupportViews> support_;  // free-space check with one reference view
-  DepthWarpOptions warp_options_;
+  DepthWarpOptions warp_options_;          // the reference views' predictions
+  DepthWarpOptions support_warp_options_;  // the support maps' predictions
   int previous_frame_ = -1;             // frame whose images previous_images_ holds
   std::vector<cv::Mat> previous_images_;
 };

@@ -39,6 +39,7 @@ void DepthWarpOptions::Validate() const {
           "must be in [3, 63]");
   Require(flow_iterations >= 1 && flow_iterations <= 20, "flow_iterations", flow_iterations,
           "must be in [1, 20]");
+  Require(flow_level >= 0 && flow_level <= 3, "flow_level", flow_level, "must be in [0, 3]");
 }
 
 DepthPrediction WarpDepthPrediction(const cv::Mat& previous_depth_m, const cv::Mat& previous_image,
@@ -51,9 +52,33 @@ DepthPrediction WarpDepthPrediction(const cv::Mat& previous_depth_m, const cv::M
   const int w = previous_depth_m.cols, h = previous_depth_m.rows;
   cv::Mat flow;  // CV_32FC2, t → t−1
   if (options.use_flow) {
-    cv::calcOpticalFlowFarneback(Grey(image), Grey(previous_image), flow,
-                                 options.flow_pyramid_scale, options.flow_levels,
+    cv::Mat from = Grey(image), to = Grey(previous_image);
+    for (int l = 0; l < options.flow_level; ++l) {
+      cv::Mat a, b;
+      cv::pyrDown(from, a);
+      cv::pyrDown(to, b);
+      from = a;
+      to = b;
+    }
+    cv::calcOpticalFlowFarneback(from, to, flow, options.flow_pyramid_scale, options.flow_levels,
                                  options.flow_window_px, options.flow_iterations, 5, 1.1, 0);
+    if (options.flow_level > 0) {
+      // Pixel x of the small image is pixel 2^l·x of the full one (pyrDown), so the
+      // vectors scale by 2^l and are sampled at x / 2^l.
+      const float scale = static_cast<float>(1 << options.flow_level);
+      cv::Mat map_x(h, w, CV_32F), map_y(h, w, CV_32F);
+      for (int y = 0; y < h; ++y) {
+        float* mx = map_x.ptr<float>(y);
+        float* my = map_y.ptr<float>(y);
+        for (int x = 0; x < w; ++x) {
+          mx[x] = x / scale;
+          my[x] = y / scale;
+        }
+      }
+      cv::Mat full;
+      cv::remap(flow, full, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+      flow = full * scale;
+    }
   }
   DepthPrediction out;
   out.depth_m = cv::Mat(h, w, CV_32F, cv::Scalar(kNaN));

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "core/util/error.h"
 
@@ -59,6 +60,31 @@ TEST(WarpDepthPrediction, FollowsTheImageMotion) {
   no_flow.use_flow = false;
   const DepthPrediction same = WarpDepthPrediction(depth, previous, current, no_flow);
   EXPECT_FLOAT_EQ(same.depth_m.at<float>(30, 40), DepthAt(40));
+}
+
+TEST(WarpDepthPrediction, FlowAtAPyramidLevelFollowsTheFullResolutionMotion) {
+  const cv::Mat texture = Texture();
+  const cv::Mat previous = texture(cv::Rect(10, 10, kW, kH)).clone();
+  const cv::Mat current = texture(cv::Rect(10 - kShiftX, 10 - kShiftY, kW, kH)).clone();
+  cv::Mat depth(kH, kW, CV_32F);
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) depth.at<float>(y, x) = DepthAt(static_cast<float>(x));
+  }
+  DepthWarpOptions options;
+  options.flow_level = 1;
+  const DepthPrediction p = WarpDepthPrediction(depth, previous, current, options);
+  // The column each prediction came from gives the motion the flow found, in
+  // full-resolution pixels (vectors left at half scale would give 1.5 px).
+  std::vector<float> shifts;
+  for (int y = 12; y < kH - 12; ++y) {
+    for (int x = 12; x < kW - 12; ++x) {
+      shifts.push_back(x - (p.depth_m.at<float>(y, x) - DepthAt(0)) / 1e-3f);
+    }
+  }
+  std::nth_element(shifts.begin(), shifts.begin() + shifts.size() / 2, shifts.end());
+  EXPECT_NEAR(shifts[shifts.size() / 2], kShiftX, 0.5);
+  options.flow_level = 4;
+  EXPECT_THROW(options.Validate(), OptionsError);
 }
 
 TEST(WarpDepthPrediction, FillsSmallHolesAndLeavesLargeOnesInvalid) {

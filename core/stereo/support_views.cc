@@ -99,7 +99,6 @@ SupportViews::SupportViews(const Rig& rig, const FrameStereoOptions& options,
       solve_interval_(support.solve_interval),
       full_cameras_(rig.cameras),
       rig_(DownsampledRig(rig, support.level)),
-      num_levels_(options.orientation.num_levels),
       orientation_options_(options.orientation),
       stereo_(rig_, SupportStereoOptions(options, support)) {}
 
@@ -117,7 +116,7 @@ std::vector<DepthMap> SupportViews::Reconstruct(const std::vector<cv::Mat>& imag
                                              " predictions for a rig of " +
                                              std::to_string(full_cameras_.size()) + " cameras");
   }
-  const int num_levels = num_levels_;
+  const int num_levels = orientation_options_.num_levels;
   std::vector<cv::Mat> small_images(images.size());
   std::vector<OrientationPyramid> small_pyramids(images.size());
   for (size_t v = 0; v < images.size(); ++v) {
@@ -143,11 +142,19 @@ std::vector<DepthMap> SupportViews::Reconstruct(const std::vector<cv::Mat>& imag
     if (v == reference) continue;
     const DepthPrediction* prediction =
         predictions.empty() || predictions[v].empty() ? nullptr : &predictions[v];
+    const Camera& camera = rig_.cameras[v];
+    if (prediction != nullptr &&
+        (prediction->depth_m.cols != camera.width || prediction->depth_m.rows != camera.height ||
+         prediction->depth_m.type() != CV_32F)) {
+      throw MismatchError("camera '" + camera.name + "'",
+                          "a support map's prediction must be CV_32F " +
+                              std::to_string(camera.width) + "x" + std::to_string(camera.height));
+    }
     FrameStereoSummary summary;
     if (Solves(frame, v, prediction != nullptr)) {
       maps.push_back(stereo_.Reconstruct(v, &summary, prediction));
     } else {
-      maps.push_back(CarriedMap(rig_.cameras[v], *prediction, stereo_.masks()[v], &summary));
+      maps.push_back(CarriedMap(camera, *prediction, stereo_.masks()[v], &summary));
     }
     if (summaries != nullptr) summaries->push_back(summary);
   }

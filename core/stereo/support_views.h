@@ -98,8 +98,7 @@ class SupportViews {
   int solve_interval_;
   std::vector<Camera> full_cameras_;  // the capture's resolution
   Rig rig_;
-  int num_levels_;                     // orientation pyramid levels of the support maps
-  OrientationFieldOptions orientation_options_;
+  OrientationFieldOptions orientation_options_;  // num_levels: the support maps' pyramid
   FrameStereo stereo_;
 };
 

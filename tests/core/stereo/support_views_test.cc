@@ -220,6 +220,9 @@ TEST(SupportViews, PropagateFromAPredictionInABandOfLabels) {
   }
   EXPECT_FALSE(summaries[2].propagated);
   EXPECT_DOUBLE_EQ(summaries[2].label_work_share, 1.0);
+  std::vector<DepthPrediction> wrong_size = predictions;
+  wrong_size[1].depth_m = cv::Mat(5, 5, CV_32F, cv::Scalar(kDepth_m));
+  EXPECT_THROW(support.Reconstruct(scene.images, FullPyramids(scene), 0, wrong_size), MismatchError);
   std::vector<DepthPrediction> two(2);
   EXPECT_THROW(support.Reconstruct(scene.images, FullPyramids(scene), 0, two), MismatchError);
 }

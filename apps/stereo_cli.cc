@@ -210,8 +210,8 @@ ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::pat
   }
   warp_options_.use_flow = !args.no_flow;
   // The reference view's flow at half resolution: a quarter of the time, and the band
-  // covers the difference (docs/BENCHMARKS.md, issue 4, "Support maps carried forward").
-  // The support maps' images are at half resolution already.
+  // covers the difference (docs/BENCHMARKS.md, issue 4, "Per-frame stereo with the check
+  // on, faster"). The support maps' images are at half resolution already.
   support_warp_options_ = warp_options_;
   warp_options_.flow_level = 1;
 }

@@ -41,7 +41,8 @@ struct SupportViewOptions {
   // (frame + v) % solve_interval == 0 and carried forward otherwise: its prediction
   // (the previous map warped by optical flow) inside the view's mask becomes the map.
   // 1 = solve every frame. At 3 with four cameras, one support map is solved per frame
-  // (docs/BENCHMARKS.md, issue 4, "Support maps carried forward"). [1, 64]
+  // (docs/BENCHMARKS.md, issue 4, "Per-frame stereo with the check on, faster").
+  // [1, 64]
   int solve_interval = 3;
 
   // Throws OptionsError naming the field, its value and the rule.

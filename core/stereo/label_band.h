@@ -45,7 +45,11 @@ struct LabelPropagationOptions {
   // Extra labels on each side of the band; [0, 64].
   int margin_labels = 2;
   // λ_t of the temporal data term λ_t·min(|k − k̂|, τ_t), cost units per label; >= 0.
-  double temporal_weight = 0.01;
+  // 0.004: over the 100-frame captures, against 0.01, the back rig's accuracy p90
+  // 7.49 → 6.39 mm and the front rig's 7.11 → 7.21 mm, drift 2.08 → 2.12 / 2.61 → 2.66 mm
+  // (docs/BENCHMARKS.md, issue 4, "Per-frame stereo with the check on, faster"). The term
+  // also holds wrong patches in place; 0 gave the back rig 5.38 mm and the front 7.50 mm.
+  double temporal_weight = 0.004;
   // τ_t, truncation of the temporal term, labels; >= 1.
   int temporal_truncation_labels = 4;
   // Start alpha-expansion from round(k̂) where predicted (else winner-take-all).

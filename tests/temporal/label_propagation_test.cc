@@ -34,14 +34,26 @@ cv::Mat Texture() {
 // Depth that varies along x: 0.6 m + 1 mm per column.
 float DepthAt(float x) { return 0.6f + 1e-3f * x; }
 
-TEST(WarpDepthPrediction, FollowsTheImageMotion) {
+// Two frames of the texture moving by (kShiftX, kShiftY), and frame t−1's depth (DepthAt).
+struct MovingScene {
+  cv::Mat previous, current, depth;
+};
+
+MovingScene MakeMovingScene() {
   const cv::Mat texture = Texture();
-  const cv::Mat previous = texture(cv::Rect(10, 10, kW, kH)).clone();
-  const cv::Mat current = texture(cv::Rect(10 - kShiftX, 10 - kShiftY, kW, kH)).clone();
-  cv::Mat depth(kH, kW, CV_32F);
+  MovingScene scene;
+  scene.previous = texture(cv::Rect(10, 10, kW, kH)).clone();
+  scene.current = texture(cv::Rect(10 - kShiftX, 10 - kShiftY, kW, kH)).clone();
+  scene.depth = cv::Mat(kH, kW, CV_32F);
   for (int y = 0; y < kH; ++y) {
-    for (int x = 0; x < kW; ++x) depth.at<float>(y, x) = DepthAt(static_cast<float>(x));
+    for (int x = 0; x < kW; ++x) scene.depth.at<float>(y, x) = DepthAt(static_cast<float>(x));
   }
+  return scene;
+}
+
+TEST(WarpDepthPrediction, FollowsTheImageMotion) {
+  const MovingScene scene = MakeMovingScene();
+  const cv::Mat &previous = scene.previous, &current = scene.current, &depth = scene.depth;
   const DepthPrediction p = WarpDepthPrediction(depth, previous, current, DepthWarpOptions{});
   // Content at p in t was at p − shift in t−1.
   int followed = 0, total = 0;
@@ -63,13 +75,8 @@ TEST(WarpDepthPrediction, FollowsTheImageMotion) {
 }
 
 TEST(WarpDepthPrediction, FlowAtAPyramidLevelFollowsTheFullResolutionMotion) {
-  const cv::Mat texture = Texture();
-  const cv::Mat previous = texture(cv::Rect(10, 10, kW, kH)).clone();
-  const cv::Mat current = texture(cv::Rect(10 - kShiftX, 10 - kShiftY, kW, kH)).clone();
-  cv::Mat depth(kH, kW, CV_32F);
-  for (int y = 0; y < kH; ++y) {
-    for (int x = 0; x < kW; ++x) depth.at<float>(y, x) = DepthAt(static_cast<float>(x));
-  }
+  const MovingScene scene = MakeMovingScene();
+  const cv::Mat &previous = scene.previous, &current = scene.current, &depth = scene.depth;
   DepthWarpOptions options;
   options.flow_level = 1;
   const DepthPrediction p = WarpDepthPrediction(depth, previous, current, options);

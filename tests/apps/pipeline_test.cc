@@ -296,6 +296,12 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
                                                (local_.path() / "o").string()));
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("--support-level"), std::string::npos) << bad.output;
+  const CommandResult bad_interval = RunCommand(Hair4d("reconstruct --support-interval 0 --capture " +
+                                                        capture_.string() + " --out " +
+                                                        (local_.path() / "o").string()));
+  EXPECT_NE(bad_interval.exit_code, 0);
+  EXPECT_NE(bad_interval.output.find("--support-interval"), std::string::npos) << bad_interval.output;
+  EXPECT_FALSE(fs::exists(local_.path() / "o"));
 }
 
 TEST_F(Pipeline, VisibilityTestsReportTheirDropsInRunJson) {

@@ -91,8 +91,22 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
                   "with --all-references, else support maps of the other cameras at "
                   "--support-level; 0 = off (default 60)")
       ->check(CLI::NonNegativeNumber);
+  app->add_option("--occlusion-research", args->occlusion_research_gap_mm,
+                  "With label propagation, search the full label range at the pixels whose "
+                  "predicted depth lies more than MM millimetres behind points of "
+                  "--occlusion-min-views other maps (as for --free-space-check) on the pixel's "
+                  "ray; 0 = off (default 40)")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--occlusion-check", args->occlusion_check_gap_mm,
+                  "Drop the pixels whose depth lies more than MM millimetres behind points of "
+                  "--occlusion-min-views other maps on the pixel's ray; 0 = off (default 0)")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--occlusion-min-views", args->occlusion_min_views,
+                  "Other maps that must hide a pixel for --occlusion-research and "
+                  "--occlusion-check, [1, 16] (default 2)")
+      ->check(CLI::Range(1, 16));
   app->add_option("--support-level", args->support_level,
-                  "Support maps of the free-space check with one reference view: 1/2^L of the "
+                  "Support maps of the depth-ordering checks with one reference view: 1/2^L of the "
                   "capture's resolution, [0, 3] (default 1)")
       ->check(CLI::Range(0, 3));
   app->add_option("--support-interval", args->support_interval,
@@ -153,6 +167,7 @@ FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
 }
 
 json StereoArgsJson(const StereoArgs& a) {
+  const bool support = a.depth_ordering() && !a.all_references;  // support maps are made
   return {{"reference", a.reference},   {"all_references", a.all_references},
           {"max_labels", a.max_labels},
           {"save_orientation", a.save_orientation}, {"data_term", a.data_term},
@@ -169,8 +184,11 @@ json StereoArgsJson(const StereoArgs& a) {
           {"view_support_min_views", a.view_support_min_views},
           {"free_space_gap_mm", a.free_space_gap_mm},
           {"free_space_min_views", a.free_space_min_views},
-          {"support_level", a.free_space_gap_mm > 0 && !a.all_references ? json(a.support_level) : json(nullptr)},
-          {"support_interval", a.free_space_gap_mm > 0 && !a.all_references ? json(a.support_interval) : json(nullptr)}};
+          {"occlusion_research_gap_mm", a.occlusion_research_gap_mm},
+          {"occlusion_check_gap_mm", a.occlusion_check_gap_mm},
+          {"occlusion_min_views", a.occlusion_min_views},
+          {"support_level", support ? json(a.support_level) : json(nullptr)},
+          {"support_interval", support ? json(a.support_interval) : json(nullptr)}};
 }
 
 ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::path& out,
@@ -195,9 +213,18 @@ ReconstructionWriter::ReconstructionWriter(CaptureReader* capture, const fs::pat
   FreeSpaceOptions free_space;
   free_space.min_violated_views = args.free_space_min_views;
   free_space.Validate();
+  occlusion_research_.min_views = occlusion_check_.min_views = args.occlusion_min_views;
+  if (args.occlusion_research_gap_mm > 0) {
+    occlusion_research_.min_gap_m = 1e-3 * args.occlusion_research_gap_mm;
+  }
+  if (args.occlusion_check_gap_mm > 0) {
+    occlusion_check_.min_gap_m = 1e-3 * args.occlusion_check_gap_mm;
+  }
+  occlusion_research_.Validate();
+  occlusion_check_.Validate();
   const FrameStereoOptions options = MakeStereoOptions(args);
   stereo_ = std::make_unique<FrameStereo>(rig, options);
-  if (args.free_space_gap_mm > 0 && references_.size() == 1) {
+  if (args.depth_ordering() && references_.size() == 1) {
     SupportViewOptions support;
     support.level = args.support_level;
     support.solve_interval = args.support_interval;
@@ -229,7 +256,7 @@ fs::path ReconstructionWriter::UncheckedPath(int reference, int frame) const {
 }
 
 fs::path ReconstructionWriter::PredictionSourcePath(int reference, int frame) const {
-  return args_.free_space_gap_mm > 0 ? UncheckedPath(reference, frame) : DepthPath(reference, frame);
+  return args_.depth_ordering() ? UncheckedPath(reference, frame) : DepthPath(reference, frame);
 }
 
 fs::path ReconstructionWriter::MeshPath(int frame) const {
@@ -240,7 +267,7 @@ std::vector<fs::path> ReconstructionWriter::Outputs(int frame) const {
   std::vector<fs::path> outputs;
   for (int r : references_) outputs.push_back(DepthPath(r, frame));
   outputs.push_back(MeshPath(frame));
-  if (args_.free_space_gap_mm > 0) {
+  if (args_.depth_ordering()) {
     for (int r : references_) outputs.push_back(UncheckedPath(r, frame));
   }
   if (support_) {
@@ -340,8 +367,24 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
     }
   }
 
+  // With one reference view, the support maps come first: --occlusion-research then
+  // sends the pixels whose prediction they hide to the full label range. Such a pixel's
+  // band holds a depth behind a surface other views see, often a patch the stereo
+  // placed behind the true hair in an earlier frame, which the band would otherwise keep
+  // (docs/BENCHMARKS.md, issue 4, "Points behind the hair").
+  std::vector<DepthMap> support_maps;
+  json support_solved;  // the support maps solved this frame (the others carried forward)
+  if (support_) {
+    Timer timer;
+    support_maps = SupportMaps(frame, set.images, propagate, &support_solved);
+    seconds["support"] = timer.ElapsedSeconds();
+  }
+  std::vector<const DepthMap*> support_pointers;
+  for (const DepthMap& map : support_maps) support_pointers.push_back(&map);
+
   std::vector<FrameStereoSummary> summaries(references_.size());
   std::vector<DepthMap> depths(references_.size());
+  std::vector<int> researched(references_.size(), 0);  // predicted pixels sent to the full range
   for (size_t i = 0; i < references_.size(); ++i) {
     const int r = references_[i];
     FrameStereoSummary& summary = summaries[i];
@@ -351,6 +394,10 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
       const DepthMapFile previous = ReadDepthMap(PredictionSourcePath(r, frame - 1));
       prediction = WarpDepthPrediction(previous.depth_m, previous_images_[r], set.images[r],
                                        warp_options_);
+      if (support_ && args_.occlusion_research_gap_mm > 0) {
+        researched[i] = ForgetOccludedPrediction(occlusion_research_, rig.cameras[r],
+                                                 support_pointers, &prediction);
+      }
       seconds["prediction"] = seconds.value("prediction", 0.0) + timer.ElapsedSeconds();
     }
     depths[i] = stereo_->Reconstruct(r, &summary, prediction.empty() ? nullptr : &prediction);
@@ -362,41 +409,36 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
 
   // Depth-ordering clean-up (view_support.h): each reference map is checked against
   // the other reference views' maps as the stereo made them or, with one reference
-  // view, against support maps of the other cameras (support_views.h). The maps as
+  // view, against the support maps of the other cameras (support_views.h). The maps as
   // the stereo made them go to unchecked/: the next frame predicts from them, since
   // a pixel the check drops still holds the depth its matches found, and predicting
   // from the holes instead lost hair over the following frames (docs/BENCHMARKS.md,
   // issue 3, "Fifth pass").
   std::vector<FreeSpaceSummary> free_space(references_.size());
-  json support_solved;  // the support maps solved this frame (the others carried forward)
-  if (args_.free_space_gap_mm > 0) {
+  std::vector<OcclusionSummary> occluded(references_.size());
+  if (args_.depth_ordering()) {
     std::vector<DepthMap> unchecked = depths;  // deep copies: depths[i] is edited in place
     for (size_t i = 0; i < unchecked.size(); ++i) {
       unchecked[i].depth_m = unchecked[i].depth_m.clone();
       unchecked[i].confidence = unchecked[i].confidence.clone();
       WriteDepthMap(UncheckedPath(references_[i], frame), DepthFileFor(rig, unchecked[i], frame));
     }
-    std::vector<DepthMap> support_maps;
-    if (support_) {
-      Timer timer;
-      support_maps = SupportMaps(frame, set.images, propagate, &support_solved);
-      seconds["support"] = timer.ElapsedSeconds();
-    }
     Timer timer;
     FreeSpaceOptions options;
     options.min_gap_m = 1e-3 * args_.free_space_gap_mm;
     options.min_violated_views = args_.free_space_min_views;
     for (size_t i = 0; i < depths.size(); ++i) {
-      std::vector<const DepthMap*> others;
-      if (support_) {
-        for (const DepthMap& map : support_maps) others.push_back(&map);
-      } else {
+      std::vector<const DepthMap*> others = support_pointers;
+      if (!support_) {
         for (size_t o = 0; o < unchecked.size(); ++o) {
           if (o != i) others.push_back(&unchecked[o]);
         }
       }
-      free_space[i] = CheckFreeSpace(options, others, &depths[i]);
-      summaries[i].valid_pixels -= free_space[i].dropped_px;
+      if (args_.free_space_gap_mm > 0) free_space[i] = CheckFreeSpace(options, others, &depths[i]);
+      if (args_.occlusion_check_gap_mm > 0) {
+        occluded[i] = CheckOcclusion(occlusion_check_, others, &depths[i]);
+      }
+      summaries[i].valid_pixels -= free_space[i].dropped_px + occluded[i].dropped_px;
     }
     seconds["free_space"] = timer.ElapsedSeconds();
   }
@@ -446,7 +488,9 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
                           {"prediction_error_p99_mm", summary.prediction_error_p99_mm},
                           {"support_dropped_pixels", summary.view_support.dropped_px},
                           {"support_outside_mask_pixels", summary.view_support.outside_mask_px},
-                          {"free_space_dropped_pixels", free_space[i].dropped_px}};
+                          {"free_space_dropped_pixels", free_space[i].dropped_px},
+                          {"occlusion_dropped_pixels", occluded[i].dropped_px},
+                          {"occlusion_researched_pixels", researched[i]}};
     result.depth.push_back(std::move(depth));
   }
 

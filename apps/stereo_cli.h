@@ -53,6 +53,17 @@ struct StereoArgs {
   // views' maps with --all-references, else against support maps (support_views.h).
   double free_space_gap_mm = 60.0;
   int free_space_min_views = FreeSpaceOptions{}.min_violated_views;
+  // The occlusion test (view_support.h, CheckOcclusion), mm; 0 = off. With label
+  // propagation, occluded predictions search the full label range (research); the
+  // check drops occluded pixels from the output.
+  double occlusion_research_gap_mm = 1e3 * OcclusionOptions{}.min_gap_m;
+  double occlusion_check_gap_mm = 0.0;
+  int occlusion_min_views = OcclusionOptions{}.min_views;
+  // Whether a depth-ordering test is on (they share the maps they test against).
+  bool depth_ordering() const {
+    return free_space_gap_mm > 0 || occlusion_check_gap_mm > 0 ||
+           (occlusion_research_gap_mm > 0 && !no_propagation);
+  }
   int support_level = SupportViewOptions{}.level;  // support maps at 1/2^level resolution
   int support_interval = SupportViewOptions{}.solve_interval;  // frames between solves of a support map
   int threads = 2;
@@ -78,13 +89,13 @@ class ReconstructionWriter {
   std::vector<std::filesystem::path> Outputs(int frame) const;
   std::filesystem::path DepthPath(int reference, int frame) const;
   std::filesystem::path MeshPath(int frame) const;
-  // support/<cam>/<frame>.exr: the support map of camera `camera` (free-space check
-  // with one reference view; support_views.h).
+  // support/<cam>/<frame>.exr: the support map of camera `camera` (depth-ordering
+  // checks with one reference view; support_views.h).
   std::filesystem::path SupportPath(int camera, int frame) const;
   // unchecked/<cam>/<frame>.exr: reference view `reference`'s depth map before the
-  // free-space check, which the next frame's prediction starts from.
+  // depth-ordering checks, which the next frame's prediction starts from.
   std::filesystem::path UncheckedPath(int reference, int frame) const;
-  // The map frame `frame` + 1 predicts from: UncheckedPath with the free-space check
+  // The map frame `frame` + 1 predicts from: UncheckedPath with a depth-ordering check
   // on, else DepthPath.
   std::filesystem::path PredictionSourcePath(int reference, int frame) const;
 
@@ -114,7 +125,9 @@ class ReconstructionWriter {
   std::vector<int> references_;
   DepthMeshOptions mesh_options_;
   std::unique_ptr<FrameStereo> stereo_;
-  std::unique_ptr<SupportViews> support_;  // free-space check with one reference view
+  std::unique_ptr<SupportViews> support_;  // depth-ordering checks with one reference view
+  OcclusionOptions occlusion_research_;    // --occlusion-research (min_gap_m when on)
+  OcclusionOptions occlusion_check_;       // --occlusion-check (min_gap_m when on)
   DepthWarpOptions warp_options_;          // the reference views' predictions
   DepthWarpOptions support_warp_options_;  // the support maps' predictions
   int previous_frame_ = -1;             // frame whose images previous_images_ holds

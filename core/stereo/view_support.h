@@ -23,6 +23,14 @@
 // CheckCrossView (refinement.h) drops right pixels wherever the other map is wrong
 // (docs/BENCHMARKS.md, issue 3: second and third passes).
 //
+// CheckOcclusion is the other direction of the same ordering: another view's surface
+// point that lies on a reference pixel's ray well in front of the pixel's depth would
+// hide that depth from the reference camera, so the depth is dropped. It is what removes
+// the patches a reference map places behind the true hair, which CheckFreeSpace cannot
+// see. Hair is a sparse volume, and the other maps hold wrong points of their own, so
+// one occluding view is not enough by default (docs/BENCHMARKS.md, issue 4, "Points
+// behind the hair").
+//
 // Compute only, no I/O.
 #pragma once
 
@@ -32,6 +40,7 @@
 #include "core/geometry/camera.h"
 #include "core/orientation/orientation_field.h"
 #include "core/stereo/depth_map.h"
+#include "core/stereo/label_band.h"
 #include "core/stereo/orientation_cost.h"
 
 namespace hair4d {
@@ -89,5 +98,46 @@ struct FreeSpaceSummary {
 // must not contain `depth`; their invalid pixels and pixels outside them prove nothing.
 FreeSpaceSummary CheckFreeSpace(const FreeSpaceOptions& options,
                                 const std::vector<const DepthMap*>& others, DepthMap* depth);
+
+struct OcclusionOptions {
+  // Another view's point occludes a pixel when it lies more than this in front of the
+  // pixel's depth (depth along the reference optical axis), metres; > 0.
+  double min_gap_m = 0.04;
+  // Occluding other views a pixel needs to be dropped; [1, 16].
+  int min_views = 2;
+  // Each point of another map covers the reference pixels within this many pixels
+  // (Chebyshev) of its projection's nearest pixel: 1 suits maps at half the
+  // reference's resolution (support maps at level 1); [0, 8].
+  int splat_radius_px = 1;
+
+  // Throws OptionsError naming the field, its value and the rule.
+  void Validate() const;
+};
+
+struct OcclusionSummary {
+  int checked_px = 0;  // valid pixels tested
+  int dropped_px = 0;  // of those, occluded by min_views other maps
+};
+
+// Per pixel of `depth_m` (CV_32F, NaN = none; a depth map of `camera`), how many of
+// `others` occlude it: their valid points, projected into `camera` and splatted over
+// options.splat_radius_px, come nearer than the pixel's depth − min_gap_m (CV_8U,
+// saturating; 0 where depth_m has no depth). Throws MismatchError for a depth_m that is
+// not the camera's size.
+cv::Mat CountOccludingViews(const OcclusionOptions& options, const Camera& camera,
+                            const cv::Mat& depth_m, const std::vector<const DepthMap*>& others);
+
+// Drops (NaN depth, confidence 0) the pixels of `depth` that at least options.min_views
+// of the `others` occlude. `others` must not contain `depth`.
+OcclusionSummary CheckOcclusion(const OcclusionOptions& options,
+                                const std::vector<const DepthMap*>& others, DepthMap* depth);
+
+// Label propagation's use of the same test: the pixels of `prediction` (of `camera`)
+// whose predicted depth at least options.min_views of `others` occlude lose their
+// prediction (depth, near and far NaN), so the stereo searches the full label range
+// there instead of a band around a depth another view contradicts. Returns how many.
+int ForgetOccludedPrediction(const OcclusionOptions& options, const Camera& camera,
+                             const std::vector<const DepthMap*>& others,
+                             DepthPrediction* prediction);
 
 }  // namespace hair4d

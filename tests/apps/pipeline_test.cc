@@ -241,6 +241,9 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   EXPECT_EQ(run["options"]["free_space_gap_mm"].get<double>(), 60.0) << run["options"].dump();
   EXPECT_EQ(run["options"]["support_level"].get<int>(), 1) << run["options"].dump();
   EXPECT_EQ(run["options"]["support_interval"].get<int>(), 3) << run["options"].dump();
+  EXPECT_EQ(run["options"]["occlusion_research_gap_mm"].get<double>(), 40.0) << run["options"].dump();
+  EXPECT_EQ(run["options"]["occlusion_check_gap_mm"].get<double>(), 0.0) << run["options"].dump();
+  EXPECT_EQ(run["options"]["occlusion_min_views"].get<int>(), 2) << run["options"].dump();
   // Frame 0 solves every support map; frame 1 (propagated) only camera v with
   // (1 + v) % 3 == 0, and carries the others forward.
   EXPECT_EQ(run["frames"]["0"]["support_solved"], nlohmann::json({"cam1", "cam2", "cam3"}));
@@ -263,6 +266,7 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
     const cv::Mat kept = depth.depth_m == depth.depth_m;
     EXPECT_EQ(cv::countNonZero(unchecked.depth_m == unchecked.depth_m),
               cv::countNonZero(kept) + view["free_space_dropped_pixels"].get<int>());
+    EXPECT_EQ(view["occlusion_dropped_pixels"].get<int>(), 0);  // the drop is off by default
     EXPECT_EQ(cv::norm(unchecked.depth_m, depth.depth_m, cv::NORM_INF, kept), 0.0);
   }
   // Frame 1 predicts from frame 0's map before the check: with that file blanked, it
@@ -281,8 +285,9 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   EXPECT_EQ(blank_run["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>(), 0);
   EXPECT_EQ(blank_run["frames"]["1"]["support_solved"], nlohmann::json({"cam1", "cam2", "cam3"}));
   const fs::path off = local_.path() / "support_off";
-  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --free-space-check 0 --capture " +
-                              capture_.string() + " --out " + off.string())).exit_code, 0);
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --free-space-check 0 "
+                              "--occlusion-research 0 --capture " + capture_.string() + " --out " +
+                              off.string())).exit_code, 0);
   const nlohmann::json run_off = nlohmann::json::parse(ReadFile(off / "run.json"));
   EXPECT_FALSE(run_off["frames"]["0"]["seconds"].contains("support"));
   EXPECT_EQ(run_off["frames"]["0"]["views"]["cam0"]["free_space_dropped_pixels"].get<int>(), 0);
@@ -302,6 +307,44 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   EXPECT_NE(bad_interval.exit_code, 0);
   EXPECT_NE(bad_interval.output.find("--support-interval"), std::string::npos) << bad_interval.output;
   EXPECT_FALSE(fs::exists(local_.path() / "o"));
+}
+
+// The occlusion test with one reference view (view_support.h, CheckOcclusion): with
+// label propagation, occluded predictions search the full range (on by default);
+// --occlusion-check also drops occluded pixels. One occluding view is enough here, so
+// that the small capture has some.
+TEST_F(Pipeline, OcclusionTestResearchesPredictionsAndDropsPixelsOnRequest) {
+  const std::string common = "reconstruct --quiet --frames 0:2 --occlusion-min-views 1 --capture " +
+                             capture_.string() + " --out ";
+  const fs::path both = local_.path() / "occlusion";
+  const fs::path none = local_.path() / "occlusion_none";
+  ASSERT_EQ(RunCommand(Hair4d(common + both.string() + " --occlusion-check 40")).exit_code, 0);
+  ASSERT_EQ(RunCommand(Hair4d(common + none.string() + " --occlusion-research 0")).exit_code, 0);
+  const nlohmann::json run = nlohmann::json::parse(ReadFile(both / "run.json"));
+  const nlohmann::json run_none = nlohmann::json::parse(ReadFile(none / "run.json"));
+  EXPECT_EQ(run["options"]["occlusion_check_gap_mm"].get<double>(), 40.0);
+  EXPECT_EQ(run_none["options"]["occlusion_research_gap_mm"].get<double>(), 0.0);
+  for (const std::string frame : {"0", "1"}) {
+    const nlohmann::json& view = run["frames"][frame]["views"]["cam0"];
+    const std::string name = FrameFileName(std::stoi(frame), ".exr");
+    const DepthMapFile depth = ReadDepthMap(both / "depth" / "cam0" / name);
+    const DepthMapFile unchecked = ReadDepthMap(both / "unchecked" / "cam0" / name);
+    EXPECT_GT(view["occlusion_dropped_pixels"].get<int>(), 0) << view.dump();
+    EXPECT_EQ(view["valid_pixels"].get<int>(), cv::countNonZero(depth.depth_m == depth.depth_m));
+    EXPECT_EQ(cv::countNonZero(unchecked.depth_m == unchecked.depth_m),
+              view["valid_pixels"].get<int>() + view["free_space_dropped_pixels"].get<int>() +
+                  view["occlusion_dropped_pixels"].get<int>());
+  }
+  // Frame 0 has no prediction; on frame 1 the researched pixels are taken out of it.
+  EXPECT_EQ(run["frames"]["0"]["views"]["cam0"]["occlusion_researched_pixels"].get<int>(), 0);
+  const int researched = run["frames"]["1"]["views"]["cam0"]["occlusion_researched_pixels"].get<int>();
+  const int predicted = run["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>();
+  const int predicted_none = run_none["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>();
+  EXPECT_GT(researched, 0);
+  EXPECT_EQ(run_none["frames"]["1"]["views"]["cam0"]["occlusion_researched_pixels"].get<int>(), 0);
+  // Mask pixels lose their prediction; researched also counts predicted pixels off the mask.
+  EXPECT_GT(predicted_none - predicted, 0);
+  EXPECT_LE(predicted_none - predicted, researched);
 }
 
 TEST_F(Pipeline, VisibilityTestsReportTheirDropsInRunJson) {

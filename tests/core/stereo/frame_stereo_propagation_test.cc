@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/stereo/frame_stereo.h"
+#include "core/stereo/view_support.h"
 #include "tests/core/stereo/plane_scene.h"
 
 namespace hair4d {
@@ -150,6 +151,39 @@ TEST(FrameStereoPropagation, TemporalTermPullsTheDepthTowardThePrediction) {
   const DepthMap pulled = with.Reconstruct(0, &summary, &prediction);
   EXPECT_NEAR(labels.Label(MedianDepth(free.depth_m)), labels.Label(kDepth_m), kLabelFraction);
   EXPECT_NEAR(labels.Label(MedianDepth(pulled.depth_m)), labels.Label(wrong_m), kPulledTolerance);
+}
+
+// The occlusion test's use in label propagation: a patch predicted 100 mm behind the
+// plane keeps its wrong depth inside its band; once the other views' maps of the plane
+// make ForgetOccludedPrediction drop it, the patch searches the full range and finds
+// the plane.
+TEST(FrameStereoPropagation, AnOccludedPredictionSearchesTheFullRangeAndFindsThePlane) {
+  const Scene& scene = PlaneScene();
+  FrameStereo stereo(scene.rig, Options());
+  stereo.SetFrame(scene.images, scene.masks);
+  DepthPrediction prediction = Constant(static_cast<float>(kDepth_m));
+  const cv::Rect patch(50, 30, 30, 30);
+  const double wrong_m = kDepth_m + 0.1;
+  prediction.depth_m(patch).setTo(wrong_m);
+  prediction.near_m(patch).setTo(wrong_m);
+  prediction.far_m(patch).setTo(wrong_m);
+  FrameStereoSummary summary;
+  const DepthMap kept = stereo.Reconstruct(0, &summary, &prediction);
+  const DepthLabels& labels = kept.labels;
+  EXPECT_GT(std::abs(labels.Label(MedianDepth(kept.depth_m(patch))) - labels.Label(kDepth_m)), 4.0);
+
+  std::vector<DepthMap> others;
+  for (int v = 1; v < static_cast<int>(scene.rig.cameras.size()); ++v) {
+    others.push_back(testing::PlaneDepth(scene.rig.cameras[v], kDepth_m));
+  }
+  std::vector<const DepthMap*> pointers;
+  for (const DepthMap& map : others) pointers.push_back(&map);
+  EXPECT_EQ(ForgetOccludedPrediction(OcclusionOptions{}, scene.rig.cameras[0], pointers, &prediction),
+            patch.area());
+  const DepthMap researched = stereo.Reconstruct(0, &summary, &prediction);
+  EXPECT_EQ(summary.predicted_pixels, summary.hair_pixels - patch.area());
+  EXPECT_NEAR(labels.Label(MedianDepth(researched.depth_m(patch))), labels.Label(kDepth_m),
+              kLabelFraction);
 }
 
 }  // namespace

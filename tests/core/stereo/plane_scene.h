@@ -14,6 +14,7 @@
 
 #include "core/geometry/camera.h"
 #include "core/geometry/rig.h"
+#include "core/stereo/depth_map.h"
 
 namespace hair4d::testing {
 
@@ -160,6 +161,24 @@ double ShareAtLabel(const Volume& volume, const cv::Mat& valid, int true_label, 
     }
   }
   return total > 0 ? static_cast<double>(hits) / total : 0.0;
+}
+
+// Depth map of `camera` seeing the plane z = depth_m (depth along the camera's optical
+// axis; confidence 1).
+inline DepthMap PlaneDepth(const Camera& camera, double depth_m) {
+  DepthMap map;
+  map.camera = camera;
+  map.depth_m = cv::Mat(camera.height, camera.width, CV_32F);
+  map.confidence = cv::Mat(camera.height, camera.width, CV_32F, cv::Scalar(1));
+  const Eigen::Vector3d centre = camera.Center();
+  for (int y = 0; y < camera.height; ++y) {
+    for (int x = 0; x < camera.width; ++x) {
+      const Eigen::Vector3d ray = camera.BackProject(Eigen::Vector2d(x, y), 1.0) - centre;
+      const Eigen::Vector3d point = centre + ray * ((depth_m - centre.z()) / ray.z());
+      map.depth_m.at<float>(y, x) = static_cast<float>(camera.CamFromWorld(point).z());
+    }
+  }
+  return map;
 }
 
 }  // namespace hair4d::testing

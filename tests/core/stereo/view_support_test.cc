@@ -10,12 +10,14 @@
 
 #include "core/orientation/filter_bank.h"
 #include "core/orientation/orientation_field.h"
+#include "core/stereo/support_views.h"
 #include "core/util/error.h"
 #include "tests/core/stereo/plane_scene.h"
 
 namespace hair4d {
 namespace {
 
+using testing::PlaneDepth;
 using testing::PlaneRig;
 using testing::RenderPlane;
 using testing::StrandTexture;
@@ -168,20 +170,6 @@ TEST(ViewSupport, SkipsInvalidPixelsAndRejectsMismatchedInputs) {
   }
 }
 
-// Depth map of `camera` seeing the plane z = depth_m (world = reference frame).
-DepthMap PlaneDepth(const Camera& camera, double depth_m) {
-  DepthMap map = ConstantDepth(camera, 0.0);
-  const Eigen::Vector3d centre = camera.Center();
-  for (int y = 0; y < camera.height; ++y) {
-    for (int x = 0; x < camera.width; ++x) {
-      const Eigen::Vector3d ray = camera.BackProject(Eigen::Vector2d(x, y), 1.0) - centre;
-      const Eigen::Vector3d point = centre + ray * ((depth_m - centre.z()) / ray.z());
-      map.depth_m.at<float>(y, x) = static_cast<float>(camera.CamFromWorld(point).z());
-    }
-  }
-  return map;
-}
-
 TEST(FreeSpace, DropsPointsInFrontOfAnotherViewsSurfaceAndKeepsPointsBehindIt) {
   const std::vector<Camera> cameras = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
   const DepthMap left = PlaneDepth(cameras[1], kDepth_m);
@@ -212,6 +200,82 @@ TEST(FreeSpace, DropsPointsInFrontOfAnotherViewsSurfaceAndKeepsPointsBehindIt) {
   EXPECT_THROW(CheckFreeSpace({}, {&depth}, &depth), MismatchError);
   options.min_gap_m = -1;
   EXPECT_THROW(CheckFreeSpace(options, {&left}, &depth), OptionsError);
+}
+
+TEST(Occlusion, DropsPointsBehindOtherViewsSurfacesAndKeepsPointsInFrontOfThem) {
+  const std::vector<Camera> cameras = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
+  const DepthMap left = PlaneDepth(cameras[1], kDepth_m);
+  const DepthMap right = PlaneDepth(cameras[2], kDepth_m);
+  DepthMap depth = PlaneDepth(cameras[0], kDepth_m);
+  const cv::Rect in_front(40, 40, 40, 70), behind(120, 40, 40, 70);
+  depth.depth_m(in_front).setTo(kDepth_m - 0.1);  // hides the plane: not this test's business
+  depth.depth_m(behind).setTo(kDepth_m + 0.1);    // both views see the plane on these rays
+  const cv::Mat original = depth.depth_m.clone();
+  OcclusionOptions options;  // 40 mm, two views
+  const cv::Mat count = CountOccludingViews(options, cameras[0], depth.depth_m, {&left, &right});
+  EXPECT_EQ(cv::countNonZero(count(behind) == 2), behind.area());
+  EXPECT_EQ(cv::countNonZero(count(in_front)), 0);
+  EXPECT_EQ(cv::countNonZero(count(cv::Rect(0, 0, kWidth, 30))), 0);  // on the plane
+
+  OcclusionSummary summary = CheckOcclusion(options, {&left, &right}, &depth);
+  EXPECT_EQ(summary.checked_px, kWidth * kHeight);
+  EXPECT_EQ(summary.dropped_px, behind.area());
+  EXPECT_EQ(KeptShare(depth, behind), 0.0);
+  EXPECT_EQ(KeptShare(depth, in_front), 1.0);
+
+  // One occluding map is not enough for two views; it is for one.
+  DepthMap hole = right;
+  hole.depth_m.setTo(std::numeric_limits<float>::quiet_NaN());
+  depth.depth_m = original.clone();
+  EXPECT_EQ(CheckOcclusion(options, {&left, &hole}, &depth).dropped_px, 0);
+  options.min_views = 1;
+  EXPECT_EQ(CheckOcclusion(options, {&left, &hole}, &depth).dropped_px, behind.area());
+  // A gap larger than the 100 mm offset keeps everything.
+  depth.depth_m = original.clone();
+  options.min_gap_m = 0.15;
+  EXPECT_EQ(CheckOcclusion(options, {&left, &right}, &depth).dropped_px, 0);
+
+  EXPECT_THROW(CheckOcclusion({}, {&depth}, &depth), MismatchError);
+  EXPECT_THROW(CountOccludingViews({}, cameras[0], cv::Mat(10, 10, CV_32F), {&left}), MismatchError);
+}
+
+TEST(Occlusion, SplatRadiusCoversTheReferencePixelsOfACoarserMap) {
+  // The other view's map at half resolution: its points land on every other reference
+  // pixel, so without a splat radius about three in four pixels see no point at all.
+  const std::vector<Camera> cameras = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
+  const DepthMap coarse = PlaneDepth(DownsampledCamera(cameras[1], 1), kDepth_m);
+  cv::Mat behind(kHeight, kWidth, CV_32F, cv::Scalar(kDepth_m + 0.1));
+  const cv::Rect inner(80, 40, 40, 70);
+  OcclusionOptions options;
+  options.min_views = 1;
+  options.splat_radius_px = 0;
+  const int sparse = cv::countNonZero(CountOccludingViews(options, cameras[0], behind, {&coarse})(inner));
+  options.splat_radius_px = 1;
+  const int dense = cv::countNonZero(CountOccludingViews(options, cameras[0], behind, {&coarse})(inner));
+  EXPECT_LT(sparse, inner.area() / 2);
+  EXPECT_EQ(dense, inner.area());
+}
+
+TEST(Occlusion, ForgetsOccludedPredictionsOnly) {
+  const std::vector<Camera> cameras = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
+  const DepthMap left = PlaneDepth(cameras[1], kDepth_m);
+  const DepthMap right = PlaneDepth(cameras[2], kDepth_m);
+  DepthPrediction prediction;
+  prediction.depth_m = PlaneDepth(cameras[0], kDepth_m).depth_m;
+  const cv::Rect behind(120, 40, 40, 70);
+  prediction.depth_m(behind).setTo(kDepth_m + 0.1);
+  prediction.near_m = prediction.depth_m - 0.005;
+  prediction.far_m = prediction.depth_m + 0.005;
+  const DepthPrediction original{prediction.depth_m.clone(), prediction.near_m.clone(),
+                                 prediction.far_m.clone()};
+  EXPECT_EQ(ForgetOccludedPrediction({}, cameras[0], {&left, &right}, &prediction), behind.area());
+  for (const cv::Mat* m : {&prediction.depth_m, &prediction.near_m, &prediction.far_m}) {
+    EXPECT_EQ(cv::countNonZero((*m)(behind) == (*m)(behind)), 0);  // all NaN
+  }
+  cv::Mat kept = prediction.depth_m == original.depth_m;
+  EXPECT_EQ(cv::countNonZero(kept), kWidth * kHeight - behind.area());
+  DepthPrediction empty;
+  EXPECT_EQ(ForgetOccludedPrediction({}, cameras[0], {&left}, &empty), 0);
 }
 
 void ExpectOptionsError(const ViewSupportOptions& options, const std::string& field,
@@ -245,6 +309,29 @@ TEST(FreeSpaceOptions, ValidateNamesFieldValueAndRule) {
     EXPECT_NE(std::string(e.what()).find("FreeSpaceOptions.min_violated_views"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(OcclusionOptions, ValidateNamesFieldValueAndRule) {
+  const auto expect_error = [](const OcclusionOptions& o, const std::string& field,
+                               const std::string& value) {
+    try {
+      o.Validate();
+      FAIL() << "expected OptionsError for " << field;
+    } catch (const OptionsError& e) {
+      EXPECT_NE(std::string(e.what()).find("OcclusionOptions." + field), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(value), std::string::npos) << e.what();
+    }
+  };
+  OcclusionOptions o;
+  EXPECT_NO_THROW(o.Validate());
+  o.min_gap_m = 0;
+  expect_error(o, "min_gap_m", "0");
+  o = {};
+  o.min_views = 17;
+  expect_error(o, "min_views", "17");
+  o = {};
+  o.splat_radius_px = 9;
+  expect_error(o, "splat_radius_px", "9");
 }
 
 TEST(ViewSupportOptions, ValidateNamesFieldValueAndRule) {

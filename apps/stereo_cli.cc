@@ -92,10 +92,10 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
                   "--support-level; 0 = off (default 60)")
       ->check(CLI::NonNegativeNumber);
   app->add_option("--occlusion-research", args->occlusion_research_gap_mm,
-                  "With label propagation, search the full label range at the pixels whose "
-                  "predicted depth lies more than MM millimetres behind points of "
-                  "--occlusion-min-views other maps (as for --free-space-check) on the pixel's "
-                  "ray; 0 = off (default 40)")
+                  "With label propagation, widen the band of the pixels whose predicted depth "
+                  "lies more than MM millimetres behind points of --occlusion-min-views other "
+                  "maps (as for --free-space-check) on the pixel's ray, forward to the nearest "
+                  "such point; 0 = off (default 40)")
       ->check(CLI::NonNegativeNumber);
   app->add_option("--occlusion-check", args->occlusion_check_gap_mm,
                   "Drop the pixels whose depth lies more than MM millimetres behind points of "
@@ -368,10 +368,10 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
   }
 
   // With one reference view, the support maps come first: --occlusion-research then
-  // sends the pixels whose prediction they hide to the full label range. Such a pixel's
-  // band holds a depth behind a surface other views see, often a patch the stereo
-  // placed behind the true hair in an earlier frame, which the band would otherwise keep
-  // (docs/BENCHMARKS.md, issue 4, "Points behind the hair").
+  // widens the band of the pixels whose prediction they hide forward to the hiding
+  // surface. Such a pixel's band holds a depth behind a surface other views see, often a
+  // patch the stereo placed behind the true hair in an earlier frame, which the band
+  // would otherwise keep (docs/BENCHMARKS.md, issue 4, "Points behind the hair").
   std::vector<DepthMap> support_maps;
   json support_solved;  // the support maps solved this frame (the others carried forward)
   if (support_) {
@@ -384,7 +384,7 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
 
   std::vector<FrameStereoSummary> summaries(references_.size());
   std::vector<DepthMap> depths(references_.size());
-  std::vector<int> researched(references_.size(), 0);  // predicted pixels sent to the full range
+  std::vector<int> researched(references_.size(), 0);  // predicted pixels with a widened band
   for (size_t i = 0; i < references_.size(); ++i) {
     const int r = references_[i];
     FrameStereoSummary& summary = summaries[i];
@@ -395,7 +395,7 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
       prediction = WarpDepthPrediction(previous.depth_m, previous_images_[r], set.images[r],
                                        warp_options_);
       if (support_ && args_.occlusion_research_gap_mm > 0) {
-        researched[i] = ForgetOccludedPrediction(occlusion_research_, rig.cameras[r],
+        researched[i] = WidenOccludedPrediction(occlusion_research_, rig.cameras[r],
                                                  support_pointers, &prediction);
       }
       seconds["prediction"] = seconds.value("prediction", 0.0) + timer.ElapsedSeconds();

@@ -54,8 +54,8 @@ struct StereoArgs {
   double free_space_gap_mm = 60.0;
   int free_space_min_views = FreeSpaceOptions{}.min_violated_views;
   // The occlusion test (view_support.h, CheckOcclusion), mm; 0 = off. With label
-  // propagation, occluded predictions search the full label range (research); the
-  // check drops occluded pixels from the output.
+  // propagation, occluded predictions get a band widened to the hiding surface
+  // (research); the check drops occluded pixels from the output.
   double occlusion_research_gap_mm = 1e3 * OcclusionOptions{}.min_gap_m;
   double occlusion_check_gap_mm = 0.0;
   int occlusion_min_views = OcclusionOptions{}.min_views;

@@ -135,7 +135,8 @@ void OcclusionOptions::Validate() const {
 }
 
 cv::Mat CountOccludingViews(const OcclusionOptions& options, const Camera& camera,
-                            const cv::Mat& depth_m, const std::vector<const DepthMap*>& others) {
+                            const cv::Mat& depth_m, const std::vector<const DepthMap*>& others,
+                            cv::Mat* nearest_m) {
   options.Validate();
   if (depth_m.type() != CV_32F || depth_m.cols != camera.width || depth_m.rows != camera.height) {
     throw MismatchError("occlusion check",
@@ -146,6 +147,10 @@ cv::Mat CountOccludingViews(const OcclusionOptions& options, const Camera& camer
   const int r = options.splat_radius_px;
   cv::Mat count(depth_m.size(), CV_8U, cv::Scalar(0));
   cv::Mat nearest(depth_m.size(), CV_32F);  // per other map: its nearest point per pixel
+  if (nearest_m != nullptr) {
+    nearest_m->create(depth_m.size(), CV_32F);
+    nearest_m->setTo(std::numeric_limits<float>::quiet_NaN());
+  }
   for (const DepthMap* other : others) {
     nearest.setTo(std::numeric_limits<float>::infinity());
     for (int y = 0; y < other->depth_m.rows; ++y) {
@@ -172,8 +177,12 @@ cv::Mat CountOccludingViews(const OcclusionOptions& options, const Camera& camer
       const float* z = depth_m.ptr<float>(y);
       const float* near = nearest.ptr<float>(y);
       uchar* n = count.ptr<uchar>(y);
+      float* occluder = nearest_m != nullptr ? nearest_m->ptr<float>(y) : nullptr;
       for (int x = 0; x < depth_m.cols; ++x) {
-        if (std::isfinite(z[x]) && near[x] < z[x] - options.min_gap_m && n[x] < 255) ++n[x];
+        if (!std::isfinite(z[x]) || !(near[x] < z[x] - options.min_gap_m)) continue;
+        if (n[x] < 255) ++n[x];
+        // NaN compares false: the first occluding view sets it.
+        if (occluder != nullptr && !(occluder[x] <= near[x])) occluder[x] = near[x];
       }
     }
   }
@@ -193,24 +202,25 @@ OcclusionSummary CheckOcclusion(const OcclusionOptions& options,
   return summary;
 }
 
-int ForgetOccludedPrediction(const OcclusionOptions& options, const Camera& camera,
-                             const std::vector<const DepthMap*>& others,
-                             DepthPrediction* prediction) {
+int WidenOccludedPrediction(const OcclusionOptions& options, const Camera& camera,
+                            const std::vector<const DepthMap*>& others,
+                            DepthPrediction* prediction) {
   if (prediction->empty()) return 0;
-  const cv::Mat count = CountOccludingViews(options, camera, prediction->depth_m, others);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  int forgotten = 0;
+  cv::Mat occluder;
+  const cv::Mat count =
+      CountOccludingViews(options, camera, prediction->depth_m, others, &occluder);
+  int widened = 0;
   for (int y = 0; y < count.rows; ++y) {
     const uchar* n = count.ptr<uchar>(y);
+    const float* nearest = occluder.ptr<float>(y);
+    float* near = prediction->near_m.ptr<float>(y);
     for (int x = 0; x < count.cols; ++x) {
       if (n[x] < options.min_views) continue;
-      ++forgotten;
-      prediction->depth_m.at<float>(y, x) = nan;
-      prediction->near_m.at<float>(y, x) = nan;
-      prediction->far_m.at<float>(y, x) = nan;
+      ++widened;
+      near[x] = std::min(near[x], nearest[x]);
     }
   }
-  return forgotten;
+  return widened;
 }
 
 }  // namespace hair4d

@@ -122,10 +122,12 @@ struct OcclusionSummary {
 // Per pixel of `depth_m` (CV_32F, NaN = none; a depth map of `camera`), how many of
 // `others` occlude it: their valid points, projected into `camera` and splatted over
 // options.splat_radius_px, come nearer than the pixel's depth − min_gap_m (CV_8U,
-// saturating; 0 where depth_m has no depth). Throws MismatchError for a depth_m that is
-// not the camera's size.
+// saturating; 0 where depth_m has no depth). `nearest_m`, when given, gets per pixel the
+// depth of the nearest such point over the occluding views (CV_32F, NaN where none
+// occludes). Throws MismatchError for a depth_m that is not CV_32F of the camera's size.
 cv::Mat CountOccludingViews(const OcclusionOptions& options, const Camera& camera,
-                            const cv::Mat& depth_m, const std::vector<const DepthMap*>& others);
+                            const cv::Mat& depth_m, const std::vector<const DepthMap*>& others,
+                            cv::Mat* nearest_m = nullptr);
 
 // Drops (NaN depth, confidence 0) the pixels of `depth` that at least options.min_views
 // of the `others` occlude. `others` must not contain `depth`.
@@ -133,11 +135,12 @@ OcclusionSummary CheckOcclusion(const OcclusionOptions& options,
                                 const std::vector<const DepthMap*>& others, DepthMap* depth);
 
 // Label propagation's use of the same test: the pixels of `prediction` (of `camera`)
-// whose predicted depth at least options.min_views of `others` occlude lose their
-// prediction (depth, near and far NaN), so the stereo searches the full label range
-// there instead of a band around a depth another view contradicts. Returns how many.
-int ForgetOccludedPrediction(const OcclusionOptions& options, const Camera& camera,
-                             const std::vector<const DepthMap*>& others,
-                             DepthPrediction* prediction);
+// whose predicted depth at least options.min_views of `others` occlude get their interval
+// widened to the nearest occluding point (near_m lowered to its depth; depth and far_m
+// kept), so their band holds both the predicted depth and the surface the other views
+// see, and the stereo's data term chooses. Returns how many.
+int WidenOccludedPrediction(const OcclusionOptions& options, const Camera& camera,
+                            const std::vector<const DepthMap*>& others,
+                            DepthPrediction* prediction);
 
 }  // namespace hair4d

@@ -310,10 +310,11 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
 }
 
 // The occlusion test with one reference view (view_support.h, CheckOcclusion): with
-// label propagation, occluded predictions search the full range (on by default);
+// label propagation, occluded predictions get a band widened forward to the hiding
+// surface (on by default);
 // --occlusion-check also drops occluded pixels. One occluding view is enough here, so
 // that the small capture has some.
-TEST_F(Pipeline, OcclusionTestResearchesPredictionsAndDropsPixelsOnRequest) {
+TEST_F(Pipeline, OcclusionTestWidensBandsAndDropsPixelsOnRequest) {
   const std::string common = "reconstruct --quiet --frames 0:2 --occlusion-min-views 1 --capture " +
                              capture_.string() + " --out ";
   const fs::path both = local_.path() / "occlusion";
@@ -335,16 +336,15 @@ TEST_F(Pipeline, OcclusionTestResearchesPredictionsAndDropsPixelsOnRequest) {
               view["valid_pixels"].get<int>() + view["free_space_dropped_pixels"].get<int>() +
                   view["occlusion_dropped_pixels"].get<int>());
   }
-  // Frame 0 has no prediction; on frame 1 the researched pixels are taken out of it.
+  // Frame 0 has no prediction; on frame 1 the widened pixels keep theirs, with wider bands.
   EXPECT_EQ(run["frames"]["0"]["views"]["cam0"]["occlusion_researched_pixels"].get<int>(), 0);
-  const int researched = run["frames"]["1"]["views"]["cam0"]["occlusion_researched_pixels"].get<int>();
-  const int predicted = run["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>();
-  const int predicted_none = run_none["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>();
-  EXPECT_GT(researched, 0);
-  EXPECT_EQ(run_none["frames"]["1"]["views"]["cam0"]["occlusion_researched_pixels"].get<int>(), 0);
-  // Mask pixels lose their prediction; researched also counts predicted pixels off the mask.
-  EXPECT_GT(predicted_none - predicted, 0);
-  EXPECT_LE(predicted_none - predicted, researched);
+  const nlohmann::json& view = run["frames"]["1"]["views"]["cam0"];
+  const nlohmann::json& view_none = run_none["frames"]["1"]["views"]["cam0"];
+  EXPECT_GT(view["occlusion_researched_pixels"].get<int>(), 0);
+  EXPECT_EQ(view_none["occlusion_researched_pixels"].get<int>(), 0);
+  EXPECT_EQ(view["predicted_pixels"].get<int>(), view_none["predicted_pixels"].get<int>());
+  EXPECT_GT(view["mean_band_labels"].get<double>(), view_none["mean_band_labels"].get<double>());
+  EXPECT_GT(view["label_work_share"].get<double>(), view_none["label_work_share"].get<double>());
 }
 
 TEST_F(Pipeline, VisibilityTestsReportTheirDropsInRunJson) {

@@ -155,9 +155,8 @@ TEST(FrameStereoPropagation, TemporalTermPullsTheDepthTowardThePrediction) {
 
 // The occlusion test's use in label propagation: a patch predicted 100 mm behind the
 // plane keeps its wrong depth inside its band; once the other views' maps of the plane
-// make ForgetOccludedPrediction drop it, the patch searches the full range and finds
-// the plane.
-TEST(FrameStereoPropagation, AnOccludedPredictionSearchesTheFullRangeAndFindsThePlane) {
+// make WidenOccludedPrediction stretch its band to the plane, the patch finds the plane.
+TEST(FrameStereoPropagation, AnOccludedPredictionsWidenedBandFindsThePlane) {
   const Scene& scene = PlaneScene();
   FrameStereo stereo(scene.rig, Options());
   stereo.SetFrame(scene.images, scene.masks);
@@ -167,7 +166,7 @@ TEST(FrameStereoPropagation, AnOccludedPredictionSearchesTheFullRangeAndFindsThe
   prediction.depth_m(patch).setTo(wrong_m);
   prediction.near_m(patch).setTo(wrong_m);
   prediction.far_m(patch).setTo(wrong_m);
-  FrameStereoSummary summary;
+  FrameStereoSummary summary, full_summary;
   const DepthMap kept = stereo.Reconstruct(0, &summary, &prediction);
   const DepthLabels& labels = kept.labels;
   EXPECT_GT(std::abs(labels.Label(MedianDepth(kept.depth_m(patch))) - labels.Label(kDepth_m)), 4.0);
@@ -178,12 +177,14 @@ TEST(FrameStereoPropagation, AnOccludedPredictionSearchesTheFullRangeAndFindsThe
   }
   std::vector<const DepthMap*> pointers;
   for (const DepthMap& map : others) pointers.push_back(&map);
-  EXPECT_EQ(ForgetOccludedPrediction(OcclusionOptions{}, scene.rig.cameras[0], pointers, &prediction),
+  EXPECT_EQ(WidenOccludedPrediction(OcclusionOptions{}, scene.rig.cameras[0], pointers, &prediction),
             patch.area());
-  const DepthMap researched = stereo.Reconstruct(0, &summary, &prediction);
-  EXPECT_EQ(summary.predicted_pixels, summary.hair_pixels - patch.area());
-  EXPECT_NEAR(labels.Label(MedianDepth(researched.depth_m(patch))), labels.Label(kDepth_m),
+  const DepthMap widened = stereo.Reconstruct(0, &summary, &prediction);
+  EXPECT_NEAR(labels.Label(MedianDepth(widened.depth_m(patch))), labels.Label(kDepth_m),
               kLabelFraction);
+  // Still a band, not the full range.
+  EXPECT_EQ(summary.predicted_pixels, summary.hair_pixels);
+  EXPECT_LT(summary.label_work_share, 0.5);
 }
 
 }  // namespace

@@ -212,8 +212,13 @@ TEST(Occlusion, DropsPointsBehindOtherViewsSurfacesAndKeepsPointsInFrontOfThem) 
   depth.depth_m(behind).setTo(kDepth_m + 0.1);    // both views see the plane on these rays
   const cv::Mat original = depth.depth_m.clone();
   OcclusionOptions options;  // 40 mm, two views
-  const cv::Mat count = CountOccludingViews(options, cameras[0], depth.depth_m, {&left, &right});
+  cv::Mat nearest;
+  const cv::Mat count =
+      CountOccludingViews(options, cameras[0], depth.depth_m, {&left, &right}, &nearest);
   EXPECT_EQ(cv::countNonZero(count(behind) == 2), behind.area());
+  // The nearest occluding point is on the plane; no occluder anywhere else.
+  EXPECT_EQ(cv::countNonZero(cv::abs(nearest(behind) - kDepth_m) < 1e-4), behind.area());
+  EXPECT_EQ(cv::countNonZero(nearest == nearest), behind.area());
   EXPECT_EQ(cv::countNonZero(count(in_front)), 0);
   EXPECT_EQ(cv::countNonZero(count(cv::Rect(0, 0, kWidth, 30))), 0);  // on the plane
 
@@ -256,7 +261,7 @@ TEST(Occlusion, SplatRadiusCoversTheReferencePixelsOfACoarserMap) {
   EXPECT_EQ(dense, inner.area());
 }
 
-TEST(Occlusion, ForgetsOccludedPredictionsOnly) {
+TEST(Occlusion, WidensOccludedPredictionsToTheNearestOccludingPoint) {
   const std::vector<Camera> cameras = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
   const DepthMap left = PlaneDepth(cameras[1], kDepth_m);
   const DepthMap right = PlaneDepth(cameras[2], kDepth_m);
@@ -268,14 +273,20 @@ TEST(Occlusion, ForgetsOccludedPredictionsOnly) {
   prediction.far_m = prediction.depth_m + 0.005;
   const DepthPrediction original{prediction.depth_m.clone(), prediction.near_m.clone(),
                                  prediction.far_m.clone()};
-  EXPECT_EQ(ForgetOccludedPrediction({}, cameras[0], {&left, &right}, &prediction), behind.area());
-  for (const cv::Mat* m : {&prediction.depth_m, &prediction.near_m, &prediction.far_m}) {
-    EXPECT_EQ(cv::countNonZero((*m)(behind) == (*m)(behind)), 0);  // all NaN
-  }
-  cv::Mat kept = prediction.depth_m == original.depth_m;
-  EXPECT_EQ(cv::countNonZero(kept), kWidth * kHeight - behind.area());
+  EXPECT_EQ(WidenOccludedPrediction({}, cameras[0], {&left, &right}, &prediction), behind.area());
+  // The depth and the far end stay; the near end of the hidden pixels moves to the plane
+  // the other views see (reference depth kDepth_m: the plane is fronto-parallel to it).
+  EXPECT_EQ(cv::countNonZero(prediction.depth_m != original.depth_m), 0);
+  EXPECT_EQ(cv::countNonZero(prediction.far_m != original.far_m), 0);
+  cv::Mat moved = prediction.near_m != original.near_m;
+  EXPECT_EQ(cv::countNonZero(moved), behind.area());
+  EXPECT_EQ(cv::countNonZero(moved(behind)), behind.area());
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(prediction.near_m(behind), &lo, &hi);
+  EXPECT_NEAR(lo, kDepth_m, 1e-4);
+  EXPECT_NEAR(hi, kDepth_m, 1e-4);
   DepthPrediction empty;
-  EXPECT_EQ(ForgetOccludedPrediction({}, cameras[0], {&left}, &empty), 0);
+  EXPECT_EQ(WidenOccludedPrediction({}, cameras[0], {&left}, &empty), 0);
 }
 
 void ExpectOptionsError(const ViewSupportOptions& options, const std::string& field,

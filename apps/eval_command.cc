@@ -55,6 +55,13 @@ json ScoresJson(const DepthScores& s) {
           {"depth_error_p90_mm", num(s.depth_error_p90_mm)}};
 }
 
+json OrientationJson(const OrientationScores& o) {
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  return {{"pixels", o.pixels},
+          {"median_error_deg", num(o.median_error_deg)},
+          {"median_error_confident_deg", num(o.median_error_confident_deg)}};
+}
+
 // Running mean of each figure over frames (frames with no valid value are skipped).
 struct MeanOf {
   std::map<std::string, std::pair<double, int>> sums;
@@ -290,7 +297,7 @@ int RunEval(const EvalArgs& args) {
   int done = 0;
   for (const std::string& ref : references) {
     const Camera& camera = rig.cameras[*rig.FindCamera(ref)];
-    MeanOf recon_mean, smooth_mean, orient_mean;
+    MeanOf recon_mean, smooth_mean, orient_mean, orient_smooth_mean;
     json frames = json::array();
     int missing = 0;
     for (int f = range.first; f < range.last; ++f, progress.Update(++done, ref)) {
@@ -327,10 +334,14 @@ int RunEval(const EvalArgs& args) {
         const OrientationScores o = ScoreOrientation(
             est.re, est.im, est.confidence, t.Channel("orientation.re", true_orient_path.string()),
             t.Channel("orientation.im", true_orient_path.string()), hair);
-        row["orientation"] = {{"pixels", o.pixels},
-                              {"median_error_deg", o.median_error_deg},
-                              {"median_error_confident_deg", o.median_error_confident_deg}};
+        row["orientation"] = OrientationJson(o);
         orient_mean.Add(row["orientation"]);
+        const cv::Mat& true_re = t.Channel("orientation.re", true_orient_path.string());
+        const cv::Mat& true_im = t.Channel("orientation.im", true_orient_path.string());
+        const SmoothedOrientation smoothed = BoxSmoothedTrueOrientation(true_re, true_im, hair, 5);
+        row["orientation_smoothed_truth_5x5"] = OrientationJson(ScoreOrientation(
+            smoothed.re, smoothed.im, smoothed.coherence, true_re, true_im, hair));
+        orient_smooth_mean.Add(row["orientation_smoothed_truth_5x5"]);
       }
       frames.push_back(row);
     }
@@ -344,7 +355,10 @@ int RunEval(const EvalArgs& args) {
     json summary = {{"frames", frames.size()},
                     {"reconstruction", recon_mean.Mean()},
                     {"smoothed_truth_5x5", smooth_mean.Mean()}};
-    if (!orient_mean.sums.empty()) summary["orientation"] = orient_mean.Mean();
+    if (!orient_mean.sums.empty()) {
+      summary["orientation"] = orient_mean.Mean();
+      summary["orientation_smoothed_truth_5x5"] = orient_smooth_mean.Mean();
+    }
     report["references"][ref] = {{"summary", summary}, {"frames", frames}};
 
     std::printf("\nreference %s, %zu frames (mean over frames)\n", ref.c_str(), frames.size());
@@ -357,6 +371,9 @@ int RunEval(const EvalArgs& args) {
       std::printf("orientation error: median %.2f deg, above-median confidence %.2f deg\n",
                   Get(summary["orientation"], "median_error_deg"),
                   Get(summary["orientation"], "median_error_confident_deg"));
+      std::printf("  smoothed truth 5x5: median %.2f deg, above-median coherence %.2f deg\n",
+                  Get(summary["orientation_smoothed_truth_5x5"], "median_error_deg"),
+                  Get(summary["orientation_smoothed_truth_5x5"], "median_error_confident_deg"));
     }
   }
   if (fs::exists(out / "sequence" / "hair.pvd")) {

@@ -15,6 +15,25 @@ namespace hair4d::apps {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+namespace {
+
+// σ of SmoothOrientationField, or 0 for off.
+CLI::Validator SmoothingSigma() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double sigma = -1;
+        try {
+          sigma = std::stod(text);
+        } catch (const std::exception&) {
+        }
+        return sigma == 0 || (sigma >= 0.5 && sigma <= 16) ? ""
+                                                           : "must be 0 (off) or in [0.5, 16]";
+      },
+      "0 or [0.5, 16]");
+}
+
+}  // namespace
+
 void AddStereoOptions(CLI::App* app, StereoArgs* args) {
   app->add_option("--reference", args->reference,
                   "Reference camera whose depth map is computed (default: the first in rig.json)");
@@ -45,6 +64,15 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
       ->check(CLI::Range(2, 1024));
   app->add_option("--levels", args->levels, "Orientation pyramid levels, [1, 5]")
       ->check(CLI::Range(1, 5));
+  app->add_option("--orientation-smoothing", args->orientation_smoothing,
+                  "Sigma (px) of a Gaussian average of the complex orientation field over the "
+                  "hair mask; 0 = off, else [0.5, 16]")
+      ->check(SmoothingSigma());
+  app->add_option("--orientation-output-smoothing", args->orientation_output_smoothing,
+                  "Sigma (px) of the same average applied to the orientation fields that "
+                  "--save-orientation writes (not to the field the stereo matches); 0 = write "
+                  "the matching field, else [0.5, 16]")
+      ->check(SmoothingSigma());
   app->add_option("--orientations", args->orientations, "Filter orientations, [4, 360]")
       ->check(CLI::Range(4, 360));
   app->add_flag("--no-refine", args->no_refine, "Skip sub-pixel refinement (integer labels)");
@@ -132,6 +160,7 @@ FrameStereoOptions MakeStereoOptions(const StereoArgs& args) {
                                                       : AggregationMethod::kGuided;
   o.optimizer = args.optimizer == "wta" ? Optimizer::kWinnerTakeAll : Optimizer::kMrf;
   o.orientation.num_levels = args.levels;
+  o.orientation.smoothing_sigma_px = args.orientation_smoothing;
   o.label_range.max_labels = args.max_labels;
   o.orientation_cost.level_weights.assign(args.levels, 1.0);
   o.filter_bank.num_orientations = args.orientations;
@@ -174,6 +203,8 @@ json StereoArgsJson(const StereoArgs& a) {
           {"ncc_weight", a.ncc_weight}, {"ncc_radius", a.ncc_radius},
           {"aggregation", a.aggregation}, {"optimizer", a.optimizer},
           {"levels", a.levels},         {"orientations", a.orientations},
+          {"orientation_smoothing_px", a.orientation_smoothing},
+          {"orientation_output_smoothing_px", a.orientation_output_smoothing},
           {"refine", !a.no_refine},     {"depth_range", a.depth_range},
           {"lambda", a.lambda},         {"aggregation_radius", a.aggregation_radius},
           {"epipolar_eta", a.epipolar_eta}, {"propagation", !a.no_propagation},
@@ -455,7 +486,10 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
     if (args_.save_orientation) {
       const OrientationPyramid& pyramid = stereo_->pyramids()[r];
       for (int l = 0; l < pyramid.num_levels(); ++l) {
-        const OrientationField& f = pyramid.levels[l];
+        const OrientationField f =
+            args_.orientation_output_smoothing > 0
+                ? SmoothOrientationField(pyramid.levels[l], args_.orientation_output_smoothing)
+                : pyramid.levels[l];
         OrientationFile of;
         of.header = HeaderFor(camera, frame, "orientation");
         of.header.units = "level " + std::to_string(l);

@@ -32,6 +32,10 @@ struct StereoArgs {
   int levels = 3;
   int max_labels = LabelRangeOptions{}.max_labels;  // cap on the depth labels N_d
   int orientations = 180;
+  double orientation_smoothing = DefaultFrameOrientation().smoothing_sigma_px;  // σ, px; 0 = off
+  // σ of SmoothOrientationField on the written orientation fields (--save-orientation), px;
+  // 0 = write the matching field as it is.
+  double orientation_output_smoothing = 3.0;
   bool no_refine = false;
   std::string depth_range;                // "MIN:MAX" metres, empty = visual hull
   double lambda = DefaultFrameMrf().lambda;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 namespace hair4d {
 namespace {
@@ -140,6 +141,34 @@ OrientationScores ScoreOrientation(const cv::Mat& re, const cv::Mat& im,
   scores.median_error_confident_deg = Quantile(confident, 0.5);
   scores.median_error_deg = Quantile(errors_deg, 0.5);
   return scores;
+}
+
+SmoothedOrientation BoxSmoothedTrueOrientation(const cv::Mat& true_re, const cv::Mat& true_im,
+                                               const cv::Mat& true_hair, int window) {
+  cv::Mat hair, magnitude, sum_re, sum_im, sum_magnitude;
+  true_hair.convertTo(hair, CV_32F, 1.0 / 255.0);
+  cv::magnitude(true_re, true_im, magnitude);
+  const cv::Size box(window, window);
+  const cv::Point centre(-1, -1);
+  cv::boxFilter(true_re.mul(hair), sum_re, CV_32F, box, centre, false, cv::BORDER_CONSTANT);
+  cv::boxFilter(true_im.mul(hair), sum_im, CV_32F, box, centre, false, cv::BORDER_CONSTANT);
+  cv::boxFilter(magnitude.mul(hair), sum_magnitude, CV_32F, box, centre, false,
+                cv::BORDER_CONSTANT);
+  SmoothedOrientation out;
+  out.re = cv::Mat::zeros(true_re.size(), CV_32F);
+  out.im = cv::Mat::zeros(true_re.size(), CV_32F);
+  out.coherence = cv::Mat::zeros(true_re.size(), CV_32F);
+  for (int y = 0; y < true_re.rows; ++y) {
+    for (int x = 0; x < true_re.cols; ++x) {
+      const float total = sum_magnitude.at<float>(y, x);
+      if (true_hair.at<uchar>(y, x) == 0 || !(total > 0)) continue;
+      const float re = sum_re.at<float>(y, x) / total, im = sum_im.at<float>(y, x) / total;
+      out.re.at<float>(y, x) = re;
+      out.im.at<float>(y, x) = im;
+      out.coherence.at<float>(y, x) = std::hypot(re, im);
+    }
+  }
+  return out;
 }
 
 }  // namespace hair4d

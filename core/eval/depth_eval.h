@@ -65,6 +65,16 @@ OrientationScores ScoreOrientation(const cv::Mat& re, const cv::Mat& im,
                                    const cv::Mat& confidence, const cv::Mat& true_re,
                                    const cv::Mat& true_im, const cv::Mat& true_hair);
 
+// The smoothed-truth reference of the orientation figure: at each hair pixel the true
+// doubled-angle field (re, im) averaged over the hair pixels of a window×window box,
+// and its coherence |average| / (average of |true field|) in [0, 1], to score as the
+// confidence; 0 elsewhere. All CV_32F.
+struct SmoothedOrientation {
+  cv::Mat re, im, coherence;
+};
+SmoothedOrientation BoxSmoothedTrueOrientation(const cv::Mat& true_re, const cv::Mat& true_im,
+                                               const cv::Mat& true_hair, int window);
+
 // Median and p-quantile helpers (NaN for empty input). `values` is reordered.
 double Quantile(std::vector<double>& values, double q);
 

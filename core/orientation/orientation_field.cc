@@ -36,6 +36,8 @@ void OrientationFieldOptions::Validate() const {
   Require(num_levels >= 1 && num_levels <= 8, "num_levels", num_levels, "must be in [1, 8]");
   Require(confidence_percentile > 0 && confidence_percentile <= 1, "confidence_percentile",
           confidence_percentile, "must be in (0, 1]");
+  Require(smoothing_sigma_px == 0 || (smoothing_sigma_px >= 0.5 && smoothing_sigma_px <= 16),
+          "smoothing_sigma_px", smoothing_sigma_px, "must be 0 (off) or in [0.5, 16]");
 }
 
 bool OrientationField::Sample(double x, double y, float* re_out, float* im_out) const {
@@ -76,6 +78,76 @@ cv::Mat GreyImage(const cv::Mat& image) {
   return result;
 }
 
+namespace {
+
+// F's `percentile` quantile over the mask's pixels (0 for an empty mask).
+float MaskQuantile(const cv::Mat& values, const cv::Mat& mask, double percentile) {
+  std::vector<float> inside;
+  inside.reserve(static_cast<size_t>(cv::countNonZero(mask)));
+  for (int y = 0; y < values.rows; ++y) {
+    const float* v = values.ptr<float>(y);
+    const uchar* m = mask.ptr<uchar>(y);
+    for (int x = 0; x < values.cols; ++x) {
+      if (m[x]) inside.push_back(v[x]);
+    }
+  }
+  if (inside.empty()) return 0.0f;
+  const size_t k = std::min(inside.size() - 1,
+                            static_cast<size_t>(percentile * static_cast<double>(inside.size() - 1) + 0.5));
+  std::nth_element(inside.begin(), inside.begin() + k, inside.end());
+  return inside[k];
+}
+
+}  // namespace
+
+OrientationField SmoothOrientationField(const OrientationField& input, double sigma_px,
+                                        double confidence_percentile) {
+  RequireOption(sigma_px >= 0.5 && sigma_px <= 16, "SmoothOrientationField", "sigma_px", sigma_px,
+                "must be in [0.5, 16]");
+  RequireOption(confidence_percentile > 0 && confidence_percentile <= 1, "SmoothOrientationField",
+                "confidence_percentile", confidence_percentile, "must be in (0, 1]");
+  OrientationField out;
+  out.mask = input.mask.clone();
+  out.re = input.re.clone();
+  out.im = input.im.clone();
+  out.confidence = input.confidence.clone();
+  out.theta = input.theta.clone();
+  cv::Mat weight, weight_sum, re, im, magnitude;
+  out.mask.convertTo(weight, CV_32F, 1.0 / 255.0);
+  cv::GaussianBlur(weight, weight_sum, cv::Size(), sigma_px, sigma_px, cv::BORDER_CONSTANT);
+  cv::GaussianBlur(out.re, re, cv::Size(), sigma_px, sigma_px, cv::BORDER_CONSTANT);
+  cv::GaussianBlur(out.im, im, cv::Size(), sigma_px, sigma_px, cv::BORDER_CONSTANT);
+  cv::Mat safe_sum = cv::max(weight_sum, 1e-6);
+  cv::divide(re, safe_sum, re);
+  cv::divide(im, safe_sum, im);
+  cv::magnitude(re, im, magnitude);
+  const float quantile = MaskQuantile(magnitude, out.mask, confidence_percentile);
+  const float scale = quantile > 0 ? 1.0f / quantile : 0.0f;
+  for (int y = 0; y < re.rows; ++y) {
+    const uchar* m = out.mask.ptr<uchar>(y);
+    const float* r = re.ptr<float>(y);
+    const float* i = im.ptr<float>(y);
+    const float* mag = magnitude.ptr<float>(y);
+    float* out_re = out.re.ptr<float>(y);
+    float* out_im = out.im.ptr<float>(y);
+    float* conf = out.confidence.ptr<float>(y);
+    float* theta = out.theta.ptr<float>(y);
+    for (int x = 0; x < re.cols; ++x) {
+      if (!m[x]) continue;  // θ outside the mask stays the filter's
+      const float f = std::min(1.0f, mag[x] * scale);
+      double angle = 0.5 * std::atan2(i[x], r[x]);
+      if (angle < 0) angle += M_PI;
+      if (angle >= M_PI) angle -= M_PI;
+      theta[x] = static_cast<float>(angle);
+      conf[x] = f;
+      const float norm = mag[x] > 0 ? f / mag[x] : 0.0f;
+      out_re[x] = r[x] * norm;
+      out_im[x] = i[x] * norm;
+    }
+  }
+  return out;
+}
+
 OrientationField ComputeOrientationField(const cv::Mat& image, const cv::Mat& mask,
                                          const FilterBank& bank,
                                          const OrientationFieldOptions& options) {
@@ -87,23 +159,8 @@ OrientationField ComputeOrientationField(const cv::Mat& image, const cv::Mat& ma
   const BankMaxResponse response = bank.MaxResponse(grey, field.mask);
 
   // Normalisation: the percentile of F inside the mask.
-  std::vector<float> inside;
-  inside.reserve(static_cast<size_t>(cv::countNonZero(field.mask)));
-  for (int y = 0; y < h; ++y) {
-    const float* best = response.best.ptr<float>(y);
-    const uchar* m = field.mask.ptr<uchar>(y);
-    for (int x = 0; x < w; ++x) {
-      if (m[x]) inside.push_back(best[x]);
-    }
-  }
-  float scale = 0.0f;
-  if (!inside.empty()) {
-    const size_t k = std::min(inside.size() - 1,
-                              static_cast<size_t>(options.confidence_percentile *
-                                                  static_cast<double>(inside.size() - 1) + 0.5));
-    std::nth_element(inside.begin(), inside.begin() + k, inside.end());
-    if (inside[k] > 0) scale = 1.0f / inside[k];
-  }
+  const float quantile = MaskQuantile(response.best, field.mask, options.confidence_percentile);
+  const float scale = quantile > 0 ? 1.0f / quantile : 0.0f;
 
   field.re.create(h, w, CV_32F);
   field.im.create(h, w, CV_32F);
@@ -136,6 +193,9 @@ OrientationField ComputeOrientationField(const cv::Mat& image, const cv::Mat& ma
       re[x] = f * static_cast<float>(std::cos(2 * angle));
       im[x] = f * static_cast<float>(std::sin(2 * angle));
     }
+  }
+  if (options.smoothing_sigma_px > 0) {
+    return SmoothOrientationField(field, options.smoothing_sigma_px, options.confidence_percentile);
   }
   return field;
 }

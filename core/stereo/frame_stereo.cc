@@ -161,7 +161,10 @@ void FrameStereo::SetFrame(const std::vector<cv::Mat>& images, const std::vector
     }
     cv::Mat mask = masks.empty() ? cv::Mat() : masks[v];
     if (mask.empty()) {
-      const OrientationField whole = ComputeOrientationField(images[v], cv::Mat(), bank_, options_.orientation);
+      // The mask estimate thresholds the filter's own confidence, unsmoothed.
+      OrientationFieldOptions unsmoothed = options_.orientation;
+      unsmoothed.smoothing_sigma_px = 0.0;
+      const OrientationField whole = ComputeOrientationField(images[v], cv::Mat(), bank_, unsmoothed);
       mask = EstimateHairMask(whole, options_.mask_estimate);
       mask_estimated_[v] = true;
     } else if (mask.size() != images[v].size()) {

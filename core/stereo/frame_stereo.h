@@ -63,6 +63,18 @@ inline NccCostOptions DefaultFrameNcc() {
   return options;
 }
 
+// OrientationFieldOptions of the per-frame pipeline: the field averaged with σ = 0.5 px
+// (SmoothOrientationField) before matching. On the 10-frame bench captures, against no
+// averaging: accuracy median / p90 1.08 / 7.22 → 1.06 / 6.28 mm, completeness 2 / 5 mm
+// 26.4 / 60.3 → 25.6 / 58.6 % (front rig); 0.89 / 6.57 → 0.85 / 3.53 mm, 36.8 / 73.6 →
+// 36.4 / 71.6 % (back rig); orientation error 9.8° → 8.4° and 19.3° → 17.4°
+// (docs/BENCHMARKS.md, issue 3, "Sixth pass").
+inline OrientationFieldOptions DefaultFrameOrientation() {
+  OrientationFieldOptions options;
+  options.smoothing_sigma_px = 0.5;
+  return options;
+}
+
 // MrfOptions of the per-frame pipeline: λ = 0.15 (see FrameStereoOptions).
 inline MrfOptions DefaultFrameMrf() {
   MrfOptions options;
@@ -80,7 +92,7 @@ struct FrameStereoOptions {
   // stays available (kOrientation) and keeps ALGORITHM.md's pipeline.
   DataTerm data_term = DataTerm::kBlend;
   FilterBankOptions filter_bank;
-  OrientationFieldOptions orientation;
+  OrientationFieldOptions orientation = DefaultFrameOrientation();
   LabelRangeOptions label_range;
   // Depth range of the labels; nullopt = from the masks' visual hull.
   std::optional<DepthRange> depth_range;

@@ -1,4 +1,4 @@
 hair4d_add_test(NAME apps_pipeline_test SRCS pipeline_test.cc
-                DEPS hair4d_io nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+                DEPS hair4d_io hair4d_orientation nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 hair4d_add_test(NAME apps_walkthrough_test SRCS walkthrough_test.cc
                 DEPS hair4d_io nlohmann_json::nlohmann_json ${OpenCV_LIBS})

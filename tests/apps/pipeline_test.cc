@@ -21,6 +21,7 @@
 
 #include "core/io/exr_map.h"
 #include "core/io/vtk_polydata.h"
+#include "core/orientation/orientation_field.h"
 #include "core/util/file_util.h"
 #include "tests/support/full_disk.h"
 #include "tests/support/temp_dir.h"
@@ -137,12 +138,47 @@ TEST_F(Pipeline, ReconstructTrackAndEvalProduceTheDocumentedOutputs) {
   EXPECT_GT(summary["completeness_5mm"].get<double>(), 0.0);
   EXPECT_TRUE(summary["accuracy_median_mm"].is_number());
   EXPECT_NE(r.output.find("smoothed truth"), std::string::npos);
+  const auto& orientation = eval["references"]["cam0"]["summary"]["orientation"];
+  const auto& orientation_reference =
+      eval["references"]["cam0"]["summary"]["orientation_smoothed_truth_5x5"];
+  ASSERT_TRUE(orientation.is_object()) << r.output;
+  ASSERT_TRUE(orientation_reference.is_object()) << r.output;
+  EXPECT_GT(orientation["median_error_deg"].get<double>(), 0.0);
+  EXPECT_GT(orientation_reference["median_error_deg"].get<double>(), 0.0);
   // The tracked sequence is scored too.
   const auto& sequence = eval["sequence"];
   ASSERT_TRUE(sequence.is_object()) << r.output;
   EXPECT_TRUE(sequence["topology_constant"].is_boolean());
   EXPECT_GE(sequence["jitter_truth_mm"].get<double>(), 0.0);
   EXPECT_TRUE(sequence["displacement_error_median_mm"].is_number());
+}
+
+TEST_F(Pipeline, SavedOrientationIsTheMatchingFieldAveragedAsAsked) {
+  const fs::path raw = local_.path() / "raw", averaged = local_.path() / "averaged";
+  for (const auto& [out, sigma] : {std::pair{raw, "0"}, std::pair{averaged, "2"}}) {
+    const CommandResult r = RunCommand(Hair4d(
+        "reconstruct --quiet --frames 0:1 --save-orientation --orientation-output-smoothing " +
+        std::string(sigma) + " --capture " + capture_.string() + " --out " + out.string()));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  const OrientationFile matching = ReadOrientationField(raw / "orientation/cam0/000000.exr");
+  const OrientationFile written = ReadOrientationField(averaged / "orientation/cam0/000000.exr");
+  OrientationField field;
+  field.re = matching.re;
+  field.im = matching.im;
+  field.confidence = matching.confidence;
+  field.theta = cv::Mat::zeros(matching.re.size(), CV_32F);
+  const cv::Mat mask =
+      cv::imread((capture_ / "masks/cam0/000000.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(mask.empty());
+  cv::compare(mask, 0, field.mask, cv::CMP_GT);
+  const OrientationField expected = SmoothOrientationField(field, 2.0);
+  EXPECT_LT(cv::norm(written.re, expected.re, cv::NORM_INF), 1e-6);
+  EXPECT_LT(cv::norm(written.im, expected.im, cv::NORM_INF), 1e-6);
+  EXPECT_LT(cv::norm(written.confidence, expected.confidence, cv::NORM_INF), 1e-6);
+  EXPECT_GT(cv::norm(written.re, matching.re, cv::NORM_INF), 0.01) << "nothing was averaged";
+  const nlohmann::json run = nlohmann::json::parse(ReadFile(averaged / "run.json"));
+  EXPECT_EQ(run["options"]["orientation_output_smoothing_px"].get<double>(), 2.0) << run["options"];
 }
 
 TEST_F(Pipeline, UnknownReferenceCameraIsAClearError) {

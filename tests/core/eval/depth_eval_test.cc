@@ -115,5 +115,34 @@ TEST(ScoreOrientation, ErrorIsTheAngleBetweenLinesInDegrees) {
   EXPECT_NEAR(same.median_error_deg, 0.0, 1e-6);
 }
 
+TEST(BoxSmoothedTrueOrientation, AveragesOverHairAndMeasuresAgreement) {
+  // Left of column 10 the strands run along x (doubled angle 0: re 1), right of it
+  // along y (doubled angle π: re −1). Row 0 is not hair and holds a third orientation
+  // that must not leak into the average.
+  const int width = 20, height = 10;
+  cv::Mat hair(height, width, CV_8U, cv::Scalar(255));
+  hair.row(0).setTo(0);
+  cv::Mat re(height, width, CV_32F, cv::Scalar(1.0f)), im(height, width, CV_32F, cv::Scalar(0.0f));
+  re(cv::Rect(10, 0, 10, height)).setTo(-1.0f);
+  re.row(0).setTo(0.0f);
+  im.row(0).setTo(1.0f);
+  const SmoothedOrientation s = BoxSmoothedTrueOrientation(re, im, hair, 5);
+  // Far from the boundary, next to the non-hair row: the true field, fully coherent.
+  EXPECT_NEAR(s.re.at<float>(1, 3), 1.0f, 1e-6);
+  EXPECT_NEAR(s.im.at<float>(1, 3), 0.0f, 1e-6);
+  EXPECT_NEAR(s.coherence.at<float>(1, 3), 1.0f, 1e-6);
+  // Column 9: its 5-wide window holds 3 columns of one orientation and 2 of the other.
+  EXPECT_NEAR(s.re.at<float>(5, 9), 0.2f, 1e-6);
+  EXPECT_NEAR(s.coherence.at<float>(5, 9), 0.2f, 1e-6);
+  EXPECT_NEAR(s.re.at<float>(5, 10), -0.2f, 1e-6);
+  // Not hair: zero.
+  EXPECT_EQ(s.re.at<float>(0, 3), 0.0f);
+  EXPECT_EQ(s.coherence.at<float>(0, 3), 0.0f);
+  // Scored as an estimate, the average is exact away from the boundary.
+  const OrientationScores scores = ScoreOrientation(s.re, s.im, s.coherence, re, im, hair);
+  EXPECT_EQ(scores.pixels, width * (height - 1));
+  EXPECT_NEAR(scores.median_error_deg, 0.0, 1e-4);
+}
+
 }  // namespace
 }  // namespace hair4d

@@ -18,6 +18,13 @@ constexpr double kMaxCoarseLevelAngleError_deg = 2.0;
 constexpr double kMinStripeToNoiseConfidenceRatio = 2.0;
 constexpr double kMaxSampleError = 1e-5;
 constexpr double kMinConfidenceForAngle = 0.2;
+// Noisy stripes: averaging over σ = 2 px keeps at most this share of the raw field's
+// median error (measured: about a third).
+constexpr double kMaxSmoothedToRawError = 0.6;
+constexpr double kMinRawErrorOfNoisyStripes_deg = 2.0;
+// Normalised convolution: the mask's edge column keeps at least this share of the
+// interior's mean confidence (about half without the normalisation).
+constexpr double kMinEdgeToInteriorConfidence = 0.85;
 
 double Deg(double rad) { return rad * 180.0 / M_PI; }
 
@@ -162,6 +169,83 @@ TEST(OrientationField, MaskZeroesFieldOutsideAndNormalisesInside) {
   const double at_one = std::count(inside.begin(), inside.end(), 1.0f) / double(inside.size());
   EXPECT_GT(at_one, 0.03);
   EXPECT_LT(at_one, 0.08);
+}
+
+TEST(SmoothOrientationField, AveragesNoisyStripesTowardTheirAngle) {
+  const int size = 64;
+  const double theta = 0.6;
+  cv::Mat image = Stripes(size, size, theta, 4.0);
+  cv::Mat noise(size, size, CV_32F);
+  cv::RNG rng(7);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, 0.6);
+  image += noise;
+  const FilterBank bank(FilterBankOptions{});
+  const OrientationField raw =
+      ComputeOrientationField(image, cv::Mat(), bank, OrientationFieldOptions{});
+  const OrientationField smoothed = SmoothOrientationField(raw, 2.0);
+  const double raw_error = MedianInteriorError_deg(raw, theta, 10);
+  const double smoothed_error = MedianInteriorError_deg(smoothed, theta, 10);
+  ASSERT_GT(raw_error, kMinRawErrorOfNoisyStripes_deg) << "the noise must disturb the raw field";
+  EXPECT_LT(smoothed_error, kMaxSmoothedToRawError * raw_error)
+      << "raw " << raw_error << " deg, smoothed " << smoothed_error << " deg";
+  // Still O = F e^{2iθ} with F in [0, 1].
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) {
+      const float f = smoothed.confidence.at<float>(y, x);
+      const float t = smoothed.theta.at<float>(y, x);
+      ASSERT_GE(f, 0.0f);
+      ASSERT_LE(f, 1.0f);
+      ASSERT_GE(t, 0.0f);
+      ASSERT_LT(t, static_cast<float>(M_PI));
+      EXPECT_NEAR(smoothed.re.at<float>(y, x), f * std::cos(2 * t), 1e-5);
+      EXPECT_NEAR(smoothed.im.at<float>(y, x), f * std::sin(2 * t), 1e-5);
+    }
+  }
+}
+
+TEST(SmoothOrientationField, AveragesOnlyOverTheMaskAndCopiesTheRest) {
+  const int width = 48, height = 40, edge = 23;
+  cv::Mat mask = cv::Mat::zeros(height, width, CV_8U);
+  mask(cv::Rect(0, 0, edge + 1, height)).setTo(255);
+  const FilterBank bank(FilterBankOptions{});
+  const OrientationField raw =
+      ComputeOrientationField(Stripes(width, height, 1.2, 4.0), mask, bank, OrientationFieldOptions{});
+  const OrientationField smoothed = SmoothOrientationField(raw, 3.0);
+  const cv::Rect rows(0, 10, 1, height - 20);
+  const double interior =
+      cv::mean(smoothed.confidence(cv::Rect(8, rows.y, 8, rows.height)))[0];
+  const double at_edge = cv::mean(smoothed.confidence(cv::Rect(edge, rows.y, 1, rows.height)))[0];
+  EXPECT_GT(at_edge, kMinEdgeToInteriorConfidence * interior)
+      << "edge " << at_edge << ", interior " << interior;
+  EXPECT_EQ(cv::norm(smoothed.mask, raw.mask, cv::NORM_INF), 0.0);
+  const cv::Rect outside(edge + 1, 0, width - edge - 1, height);
+  EXPECT_EQ(cv::norm(smoothed.re(outside), raw.re(outside), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(smoothed.im(outside), raw.im(outside), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(smoothed.confidence(outside), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(smoothed.theta(outside), raw.theta(outside), cv::NORM_INF), 0.0);
+}
+
+TEST(OrientationPyramid, SmoothingOptionAveragesEveryLevel) {
+  const FilterBank bank(FilterBankOptions{});
+  cv::Mat image = Stripes(64, 48, 2.0, 4.0);
+  cv::Mat noise(48, 64, CV_32F);
+  cv::RNG rng(11);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, 0.3);
+  image += noise;
+  OrientationFieldOptions options;
+  options.num_levels = 2;
+  const OrientationPyramid raw = ComputeOrientationPyramid(image, cv::Mat(), bank, options);
+  options.smoothing_sigma_px = 1.5;
+  const OrientationPyramid smoothed = ComputeOrientationPyramid(image, cv::Mat(), bank, options);
+  ASSERT_EQ(smoothed.num_levels(), 2);
+  for (int l = 0; l < 2; ++l) {
+    const OrientationField expected = SmoothOrientationField(raw.levels[l], 1.5);
+    EXPECT_EQ(cv::norm(smoothed.levels[l].re, expected.re, cv::NORM_INF), 0.0) << "level " << l;
+    EXPECT_EQ(cv::norm(smoothed.levels[l].im, expected.im, cv::NORM_INF), 0.0) << "level " << l;
+    EXPECT_EQ(cv::norm(smoothed.levels[l].confidence, expected.confidence, cv::NORM_INF), 0.0);
+    EXPECT_GT(cv::norm(smoothed.levels[l].re, raw.levels[l].re, cv::NORM_INF), 0.01)
+        << "level " << l << " was not averaged";
+  }
 }
 
 TEST(OrientationPyramid, LevelSizesHalveLikePyrDown) {
@@ -330,6 +414,24 @@ TEST(OrientationFieldOptions, ValidateNamesFieldValueAndRule) {
   } catch (const OptionsError& e) {
     EXPECT_NE(std::string(e.what()).find("confidence_percentile"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("1.5"), std::string::npos);
+  }
+  options = {};
+  options.smoothing_sigma_px = 0.25;
+  try {
+    options.Validate();
+    FAIL();
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("smoothing_sigma_px"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("0.25"), std::string::npos);
+  }
+  const OrientationField field = ComputeOrientationField(Stripes(16, 16, 0.3, 4.0), cv::Mat(),
+                                                         FilterBank(FilterBankOptions{}), {});
+  try {
+    SmoothOrientationField(field, 20.0);
+    FAIL();
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("sigma_px"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("20"), std::string::npos) << e.what();
   }
 }
 

@@ -1,6 +1,6 @@
 // Orientation fields of one frame: 4 views × 3 pyramid levels at 640×480 with
 // the default 180-orientation Gabor bank (ALGORITHM.md §1), and one view's
-// single level, on strand-like synthetic images. The kernel spectra are cached
+// single level, and the field averaging, on strand-like synthetic images. The kernel spectra are cached
 // in the bank by the first iteration (reported separately as BankSetup).
 #include <benchmark/benchmark.h>
 
@@ -73,6 +73,17 @@ void BM_OrientationSingleLevel(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(ComputeOrientationField(image, mask, bank, options));
 }
 BENCHMARK(BM_OrientationSingleLevel)->Arg(180)->Arg(90)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// SmoothOrientationField on one 640×480 level, σ = state.range(0) / 10 px (the per-frame
+// pipeline averages every level of every view with σ 0.5; --save-orientation writes σ 3).
+void BM_SmoothOrientationField(benchmark::State& state) {
+  const FilterBank bank(FilterBankOptions{});
+  const OrientationField field =
+      ComputeOrientationField(StrandImage(11), EllipseMask(), bank, OrientationFieldOptions{});
+  const double sigma = state.range(0) / 10.0;
+  for (auto _ : state) benchmark::DoNotOptimize(SmoothOrientationField(field, sigma));
+}
+BENCHMARK(BM_SmoothOrientationField)->Arg(5)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_BankSetup(benchmark::State& state) {
   const cv::Mat image = StrandImage(9);

@@ -70,7 +70,8 @@ void AddStereoOptions(CLI::App* app, StereoArgs* args) {
       ->check(SmoothingSigma());
   app->add_option("--orientation-output-smoothing", args->orientation_output_smoothing,
                   "Sigma (px) of the same average applied to the orientation fields that "
-                  "--save-orientation writes (not to the field the stereo matches); 0 = write "
+                  "--save-orientation writes (not to the field the stereo matches), whose "
+                  "confidence is then the coherence of the averaged orientations; 0 = write "
                   "the matching field, else [0.5, 16]")
       ->check(SmoothingSigma());
   app->add_option("--orientations", args->orientations, "Filter orientations, [4, 360]")
@@ -488,7 +489,8 @@ ReconstructionWriter::FrameResult ReconstructionWriter::Process(int frame) {
       for (int l = 0; l < pyramid.num_levels(); ++l) {
         const OrientationField f =
             args_.orientation_output_smoothing > 0
-                ? SmoothOrientationField(pyramid.levels[l], args_.orientation_output_smoothing)
+                ? SmoothOrientationField(pyramid.levels[l], args_.orientation_output_smoothing,
+                                         SmoothedConfidence::kCoherence)
                 : pyramid.levels[l];
         OrientationFile of;
         of.header = HeaderFor(camera, frame, "orientation");

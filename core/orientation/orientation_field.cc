@@ -101,6 +101,7 @@ float MaskQuantile(const cv::Mat& values, const cv::Mat& mask, double percentile
 }  // namespace
 
 OrientationField SmoothOrientationField(const OrientationField& input, double sigma_px,
+                                        SmoothedConfidence confidence,
                                         double confidence_percentile) {
   RequireOption(sigma_px >= 0.5 && sigma_px <= 16, "SmoothOrientationField", "sigma_px", sigma_px,
                 "must be in [0.5, 16]");
@@ -123,6 +124,14 @@ OrientationField SmoothOrientationField(const OrientationField& input, double si
   cv::magnitude(re, im, magnitude);
   const float quantile = MaskQuantile(magnitude, out.mask, confidence_percentile);
   const float scale = quantile > 0 ? 1.0f / quantile : 0.0f;
+  // Coherence: |G ∗ O| / (G ∗ |O|); the mask's normalisation cancels in the ratio.
+  cv::Mat mean_length;
+  if (confidence == SmoothedConfidence::kCoherence) {
+    cv::Mat length;
+    cv::magnitude(input.re, input.im, length);
+    cv::GaussianBlur(length, mean_length, cv::Size(), sigma_px, sigma_px, cv::BORDER_CONSTANT);
+    cv::divide(mean_length, safe_sum, mean_length);
+  }
   for (int y = 0; y < re.rows; ++y) {
     const uchar* m = out.mask.ptr<uchar>(y);
     const float* r = re.ptr<float>(y);
@@ -132,9 +141,11 @@ OrientationField SmoothOrientationField(const OrientationField& input, double si
     float* out_im = out.im.ptr<float>(y);
     float* conf = out.confidence.ptr<float>(y);
     float* theta = out.theta.ptr<float>(y);
+    const float* length = mean_length.empty() ? nullptr : mean_length.ptr<float>(y);
     for (int x = 0; x < re.cols; ++x) {
       if (!m[x]) continue;  // θ outside the mask stays the filter's
-      const float f = std::min(1.0f, mag[x] * scale);
+      const float f = length != nullptr ? (length[x] > 0 ? std::min(1.0f, mag[x] / length[x]) : 0.0f)
+                                        : std::min(1.0f, mag[x] * scale);
       double angle = 0.5 * std::atan2(i[x], r[x]);
       if (angle < 0) angle += M_PI;
       if (angle >= M_PI) angle -= M_PI;
@@ -195,7 +206,8 @@ OrientationField ComputeOrientationField(const cv::Mat& image, const cv::Mat& ma
     }
   }
   if (options.smoothing_sigma_px > 0) {
-    return SmoothOrientationField(field, options.smoothing_sigma_px, options.confidence_percentile);
+    return SmoothOrientationField(field, options.smoothing_sigma_px, SmoothedConfidence::kResponse,
+                                  options.confidence_percentile);
   }
   return field;
 }

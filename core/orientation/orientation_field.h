@@ -20,7 +20,8 @@ namespace hair4d {
 struct OrientationFieldOptions {
   int num_levels = 3;                   // pyramid levels L (level 0 = input size); [1, 8]
   double confidence_percentile = 0.95;  // F is divided by this quantile inside the mask; (0, 1]
-  // σ of SmoothOrientationField applied to every level, pixels; 0 = off, else [0.5, 16].
+  // σ of SmoothOrientationField (F: kResponse) applied to every level, pixels; 0 = off,
+  // else [0.5, 16].
   double smoothing_sigma_px = 0.0;
 
   // Throws OptionsError naming the field, its value and the rule.
@@ -44,14 +45,24 @@ struct OrientationField {
   bool Sample(double x, double y, float* re_out, float* im_out) const;
 };
 
-// The field averaged over its mask: O ← (G_σ ∗ O) / (G_σ ∗ mask) at mask pixels
+// What F means after SmoothOrientationField.
+enum class SmoothedConfidence {
+  // |Ō| divided by its confidence_percentile quantile over the mask, clamped to 1: the
+  // filter's response, lowered where the window's orientations disagree.
+  kResponse,
+  // |G_σ ∗ O| / (G_σ ∗ |O|) in [0, 1]: how well the window's orientations agree,
+  // whatever their contrast (the coherence of a structure tensor, for the doubled angle).
+  kCoherence,
+};
+
+// The field averaged over its mask: Ō = (G_σ ∗ O) / (G_σ ∗ mask) at mask pixels
 // (normalised convolution, so pixels at the mask's edge average only hair), then
-// θ = ½ arg O and F = |O| divided by its `confidence_percentile` quantile over the
-// mask, clamped to 1. Averaging O, not θ, weights each pixel by its F and lets
-// disagreeing orientations cancel, so F also measures how well they agree. Outside
-// the mask the field is copied. Throws OptionsError for sigma_px outside [0.5, 16] or
-// a percentile outside (0, 1].
+// θ = ½ arg Ō and F as `confidence` says, O = F·e^{2iθ}. Averaging O, not θ, weights
+// each pixel by its F and lets disagreeing orientations cancel. Outside the mask the
+// field is copied. Throws OptionsError for sigma_px outside [0.5, 16] or a percentile
+// outside (0, 1].
 OrientationField SmoothOrientationField(const OrientationField& field, double sigma_px,
+                                        SmoothedConfidence confidence = SmoothedConfidence::kResponse,
                                         double confidence_percentile = 0.95);
 
 // Levels 0..L-1 of one view, level l at 1/2^l of the input resolution.

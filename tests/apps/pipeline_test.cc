@@ -172,7 +172,8 @@ TEST_F(Pipeline, SavedOrientationIsTheMatchingFieldAveragedAsAsked) {
       cv::imread((capture_ / "masks/cam0/000000.png").string(), cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(mask.empty());
   cv::compare(mask, 0, field.mask, cv::CMP_GT);
-  const OrientationField expected = SmoothOrientationField(field, 2.0);
+  const OrientationField expected =
+      SmoothOrientationField(field, 2.0, SmoothedConfidence::kCoherence);
   EXPECT_LT(cv::norm(written.re, expected.re, cv::NORM_INF), 1e-6);
   EXPECT_LT(cv::norm(written.im, expected.im, cv::NORM_INF), 1e-6);
   EXPECT_LT(cv::norm(written.confidence, expected.confidence, cv::NORM_INF), 1e-6);

@@ -225,6 +225,42 @@ TEST(SmoothOrientationField, AveragesOnlyOverTheMaskAndCopiesTheRest) {
   EXPECT_EQ(cv::norm(smoothed.theta(outside), raw.theta(outside), cv::NORM_INF), 0.0);
 }
 
+TEST(SmoothOrientationField, CoherenceConfidenceMeasuresAgreementNotContrast) {
+  // A field made by hand: strands along x left of column 20 (doubled angle 0) with
+  // F 0.3, along y right of it (doubled angle π) with F 0.9; in rows 4–12 the left part
+  // alternates between the two orientations column by column.
+  const int width = 40, height = 30, boundary = 20, mixed_row = 8;
+  OrientationField field;
+  field.mask = cv::Mat(height, width, CV_8U, cv::Scalar(255));
+  field.re = cv::Mat(height, width, CV_32F);
+  field.im = cv::Mat::zeros(height, width, CV_32F);
+  field.confidence = cv::Mat(height, width, CV_32F);
+  field.theta = cv::Mat::zeros(height, width, CV_32F);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const bool along_y = x >= boundary || (std::abs(y - mixed_row) <= 4 && x % 2 == 1);
+      const float f = x >= boundary ? 0.9f : 0.3f;
+      field.re.at<float>(y, x) = along_y ? -f : f;
+      field.confidence.at<float>(y, x) = f;
+    }
+  }
+  const OrientationField coherent =
+      SmoothOrientationField(field, 1.0, SmoothedConfidence::kCoherence);
+  const OrientationField response = SmoothOrientationField(field, 1.0);
+  // Far from the boundary both halves agree fully, whatever their contrast.
+  EXPECT_NEAR(coherent.confidence.at<float>(20, 8), 1.0f, 1e-5);
+  EXPECT_NEAR(coherent.confidence.at<float>(20, 32), 1.0f, 1e-5);
+  EXPECT_LT(response.confidence.at<float>(20, 8), 0.5f) << "the response keeps the contrast";
+  // Where orientations disagree, the coherence falls: to about 0.01 in the alternating
+  // block, and to about 0.14 beside the boundary, where the right part's larger F
+  // nearly cancels the left part's larger weight.
+  EXPECT_LT(coherent.confidence.at<float>(mixed_row, 8), 0.1f);
+  EXPECT_LT(coherent.confidence.at<float>(20, boundary - 1), 0.3f);
+  EXPECT_NEAR(coherent.theta.at<float>(20, 8), 0.0f, 1e-5);
+  EXPECT_NEAR(coherent.theta.at<float>(20, 32), M_PI / 2, 1e-5);
+  EXPECT_NEAR(coherent.re.at<float>(20, 32), -coherent.confidence.at<float>(20, 32), 1e-5);
+}
+
 TEST(OrientationPyramid, SmoothingOptionAveragesEveryLevel) {
   const FilterBank bank(FilterBankOptions{});
   cv::Mat image = Stripes(64, 48, 2.0, 4.0);

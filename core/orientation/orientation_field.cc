@@ -80,7 +80,7 @@ cv::Mat GreyImage(const cv::Mat& image) {
 
 namespace {
 
-// F's `percentile` quantile over the mask's pixels (0 for an empty mask).
+// The `percentile` quantile of `values` over the mask's pixels (0 for an empty mask).
 float MaskQuantile(const cv::Mat& values, const cv::Mat& mask, double percentile) {
   std::vector<float> inside;
   inside.reserve(static_cast<size_t>(cv::countNonZero(mask)));

@@ -5,7 +5,8 @@
 // O = F·e^{2iθ}, as two CV_32F planes (re, im), so orientations average and
 // interpolate correctly; sample (re, im), never θ. F in [0, 1] is the filter
 // response at the best orientation divided by its 95th percentile inside the
-// hair mask, clamped to 1. Outside the mask O = 0 and F = 0. Pixel (0,0) is the
+// hair mask, clamped to 1 (SmoothOrientationField below averages a field and gives F
+// its own meaning). Outside the mask O = 0 and F = 0. Pixel (0,0) is the
 // centre of the top-left pixel; level l of a pyramid has pixel x_l = x_0 / 2^l
 // (cv::pyrDown: binomial 5×5 blur, keep even pixels).
 #pragma once

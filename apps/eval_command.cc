@@ -331,13 +331,11 @@ int RunEval(const EvalArgs& args) {
       if (fs::exists(orient_path) && fs::exists(true_orient_path)) {
         const OrientationFile est = ReadOrientationField(orient_path);
         const ExrImage t = ReadExr(true_orient_path);
-        const OrientationScores o = ScoreOrientation(
-            est.re, est.im, est.confidence, t.Channel("orientation.re", true_orient_path.string()),
-            t.Channel("orientation.im", true_orient_path.string()), hair);
-        row["orientation"] = OrientationJson(o);
-        orient_mean.Add(row["orientation"]);
         const cv::Mat& true_re = t.Channel("orientation.re", true_orient_path.string());
         const cv::Mat& true_im = t.Channel("orientation.im", true_orient_path.string());
+        row["orientation"] =
+            OrientationJson(ScoreOrientation(est.re, est.im, est.confidence, true_re, true_im, hair));
+        orient_mean.Add(row["orientation"]);
         const SmoothedOrientation smoothed = BoxSmoothedTrueOrientation(true_re, true_im, hair, 5);
         row["orientation_smoothed_truth_5x5"] = OrientationJson(ScoreOrientation(
             smoothed.re, smoothed.im, smoothed.coherence, true_re, true_im, hair));

@@ -75,6 +75,22 @@ double MedianInteriorError_deg(const OrientationField& field, double theta_rad, 
   return Deg(errors[errors.size() / 2]);
 }
 
+// O = F·e^{2iθ} at every pixel, F in [0, 1], θ in [0, π).
+void ExpectComplexFieldOfThetaAndConfidence(const OrientationField& field, double tolerance) {
+  for (int y = 0; y < field.height(); ++y) {
+    for (int x = 0; x < field.width(); ++x) {
+      const float f = field.confidence.at<float>(y, x);
+      const float theta = field.theta.at<float>(y, x);
+      ASSERT_GE(f, 0.0f);
+      ASSERT_LE(f, 1.0f);
+      ASSERT_GE(theta, 0.0f);
+      ASSERT_LT(theta, static_cast<float>(M_PI));
+      EXPECT_NEAR(field.re.at<float>(y, x), f * std::cos(2 * theta), tolerance);
+      EXPECT_NEAR(field.im.at<float>(y, x), f * std::sin(2 * theta), tolerance);
+    }
+  }
+}
+
 class StripeOrientationTest : public ::testing::TestWithParam<FilterKernel> {};
 
 TEST_P(StripeOrientationTest, RecoversStripeAngleWithinSubBinTolerance) {
@@ -99,20 +115,9 @@ INSTANTIATE_TEST_SUITE_P(BothKernels, StripeOrientationTest,
 
 TEST(OrientationField, ComplexFieldMatchesThetaAndConfidence) {
   const FilterBank bank(FilterBankOptions{});
-  const OrientationField field =
-      ComputeOrientationField(Stripes(40, 30, 0.7, 4.0), cv::Mat(), bank, OrientationFieldOptions{});
-  for (int y = 0; y < field.height(); ++y) {
-    for (int x = 0; x < field.width(); ++x) {
-      const float f = field.confidence.at<float>(y, x);
-      const float theta = field.theta.at<float>(y, x);
-      ASSERT_GE(f, 0.0f);
-      ASSERT_LE(f, 1.0f);
-      ASSERT_GE(theta, 0.0f);
-      ASSERT_LT(theta, static_cast<float>(M_PI));
-      EXPECT_NEAR(field.re.at<float>(y, x), f * std::cos(2 * theta), 1e-6);
-      EXPECT_NEAR(field.im.at<float>(y, x), f * std::sin(2 * theta), 1e-6);
-    }
-  }
+  ExpectComplexFieldOfThetaAndConfidence(
+      ComputeOrientationField(Stripes(40, 30, 0.7, 4.0), cv::Mat(), bank, OrientationFieldOptions{}),
+      1e-6);
 }
 
 TEST(OrientationField, ConfidenceHigherOnStripesThanOnFlatOrNoise) {
@@ -188,19 +193,7 @@ TEST(SmoothOrientationField, AveragesNoisyStripesTowardTheirAngle) {
   ASSERT_GT(raw_error, kMinRawErrorOfNoisyStripes_deg) << "the noise must disturb the raw field";
   EXPECT_LT(smoothed_error, kMaxSmoothedToRawError * raw_error)
       << "raw " << raw_error << " deg, smoothed " << smoothed_error << " deg";
-  // Still O = F e^{2iθ} with F in [0, 1].
-  for (int y = 0; y < size; ++y) {
-    for (int x = 0; x < size; ++x) {
-      const float f = smoothed.confidence.at<float>(y, x);
-      const float t = smoothed.theta.at<float>(y, x);
-      ASSERT_GE(f, 0.0f);
-      ASSERT_LE(f, 1.0f);
-      ASSERT_GE(t, 0.0f);
-      ASSERT_LT(t, static_cast<float>(M_PI));
-      EXPECT_NEAR(smoothed.re.at<float>(y, x), f * std::cos(2 * t), 1e-5);
-      EXPECT_NEAR(smoothed.im.at<float>(y, x), f * std::sin(2 * t), 1e-5);
-    }
-  }
+  ExpectComplexFieldOfThetaAndConfidence(smoothed, 1e-5);
 }
 
 TEST(SmoothOrientationField, AveragesOnlyOverTheMaskAndCopiesTheRest) {

@@ -1,7 +1,6 @@
-add_executable(hair4d main.cc commands.cc frame_range.cc run_journal.cc eval_command.cc
-               stereo_cli.cc reconstruct_command.cc track_cli.cc track_command.cc)
-target_link_libraries(hair4d PRIVATE hair4d_io hair4d_eval hair4d_stereo hair4d_mesh hair4d_temporal
-                      CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(hair4d main.cc commands.cc console.cc eval_command.cc reconstruct_command.cc
+               track_command.cc)
+target_link_libraries(hair4d PRIVATE hair4d_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # hair4d synth (data/synth)
 target_sources(hair4d PRIVATE synth_command.cc)

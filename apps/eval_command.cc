@@ -1,22 +1,15 @@
 #include "apps/eval_command.h"
 
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
 
-#include "apps/frame_range.h"
-#include "core/eval/depth_eval.h"
-#include "core/io/exr_map.h"
-#include "core/io/rig_json.h"
-#include "core/io/vtk_polydata.h"
-#include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "core/util/progress.h"
-#include "temporal/temporal_metrics.h"
+#include "pipeline/scoring.h"
 
 namespace hair4d::apps {
 namespace fs = std::filesystem;
@@ -25,60 +18,9 @@ using nlohmann::json;
 namespace {
 
 struct EvalArgs {
-  std::string capture;
-  std::string out;
-  std::string reference;
-  std::string frames;
+  EvalRequest request;
   std::string json_path;
-  int accuracy_every = 10;
   bool quiet = false;
-};
-
-// A hair mask from a ground-truth channel stored as 0/1 float or integer.
-cv::Mat HairMask(const cv::Mat& channel) {
-  cv::Mat as_float, mask;
-  channel.convertTo(as_float, CV_32F);
-  cv::compare(as_float, 0.5, mask, cv::CMP_GT);
-  return mask;
-}
-
-json ScoresJson(const DepthScores& s) {
-  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return {{"valid_pixels", s.valid_pixels},
-          {"accuracy_median_mm", num(s.accuracy_median_mm)},
-          {"accuracy_p90_mm", num(s.accuracy_p90_mm)},
-          {"accuracy_within_2mm", num(s.accuracy_within_2mm)},
-          {"truth_pixels", s.truth_pixels},
-          {"completeness_2mm", num(s.completeness_2mm)},
-          {"completeness_5mm", num(s.completeness_5mm)},
-          {"depth_error_median_mm", num(s.depth_error_median_mm)},
-          {"depth_error_p90_mm", num(s.depth_error_p90_mm)}};
-}
-
-json OrientationJson(const OrientationScores& o) {
-  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-  return {{"pixels", o.pixels},
-          {"median_error_deg", num(o.median_error_deg)},
-          {"median_error_confident_deg", num(o.median_error_confident_deg)}};
-}
-
-// Running mean of each figure over frames (frames with no valid value are skipped).
-struct MeanOf {
-  std::map<std::string, std::pair<double, int>> sums;
-  void Add(const json& row) {
-    for (auto it = row.begin(); it != row.end(); ++it) {
-      if (it->is_number()) {
-        auto& s = sums[it.key()];
-        s.first += it->get<double>();
-        s.second += 1;
-      }
-    }
-  }
-  json Mean() const {
-    json out;
-    for (const auto& [key, s] : sums) out[key] = s.second > 0 ? s.first / s.second : 0.0;
-    return out;
-  }
 };
 
 double Get(const json& j, const std::string& key) {
@@ -93,291 +35,60 @@ void PrintRow(const std::string& name, const json& m) {
               Get(m, "depth_error_p90_mm"));
 }
 
-double FieldValue(const PolyData& data, const std::string& name, double fallback) {
-  for (const auto& [key, value] : data.field_values) {
-    if (key == name) return value;
+void PrintReference(const std::string& ref, const json& summary) {
+  std::printf("\nreference %s, %d frames (mean over frames)\n", ref.c_str(),
+              summary["frames"].get<int>());
+  std::printf("%-22s %9s %9s %9s %9s %9s %9s %9s\n", "", "acc.med", "acc.p90", "acc<2mm",
+              "comp<2mm", "comp<5mm", "dz.med", "dz.p90");
+  std::printf("%-22s %9s %9s %9s %9s %9s %9s %9s\n", "", "mm", "mm", "", "", "", "mm", "mm");
+  PrintRow("reconstruction", summary["reconstruction"]);
+  PrintRow("smoothed truth 5x5", summary["smoothed_truth_5x5"]);
+  if (summary.contains("orientation")) {
+    std::printf("orientation error: median %.2f deg, above-median confidence %.2f deg\n",
+                Get(summary["orientation"], "median_error_deg"),
+                Get(summary["orientation"], "median_error_confident_deg"));
+    std::printf("  smoothed truth 5x5: median %.2f deg, above-median coherence %.2f deg\n",
+                Get(summary["orientation_smoothed_truth_5x5"], "median_error_deg"),
+                Get(summary["orientation_smoothed_truth_5x5"], "median_error_confident_deg"));
   }
-  return fallback;
 }
 
-std::vector<Eigen::Vector3f> ToFloat(const std::vector<Eigen::Vector3d>& points) {
-  std::vector<Eigen::Vector3f> out;
-  out.reserve(points.size());
-  for (const auto& p : points) out.push_back(p.cast<float>());
-  return out;
-}
-
-double MedianOf(std::vector<double> values) { return Quantile(values, 0.5); }
-
-// Temporal figures of OUT/sequence (issue "Temporal module"): constant topology,
-// mesh accuracy beside the independent per-frame meshes, displacement error,
-// jitter beside the truth's and the per-frame meshes', depth flicker.
-json ScoreSequence(const fs::path& out, const fs::path& truth_dir, const Rig& rig,
-                   const FrameRange& range, int accuracy_every, bool quiet) {
-  const std::vector<PvdEntry> entries = ReadPvd(out / "sequence" / "hair.pvd");
-  std::vector<std::pair<int, PolyData>> frames;
-  for (const PvdEntry& e : entries) {
-    const int f = static_cast<int>(std::lround(e.time_s * rig.frame_rate_hz));
-    if (f < range.first || f >= range.last) continue;
-    frames.emplace_back(f, ReadPolyData(out / "sequence" / e.file));
-  }
-  if (frames.size() < 3) {
-    throw IoError((out / "sequence").string(), "fewer than 3 tracked frames in the range");
-  }
-  // Topology and segments.
-  bool constant = true;
-  int segments = 1;
-  for (size_t i = 1; i < frames.size(); ++i) {
-    const PolyData& a = frames[i - 1].second;
-    const PolyData& b = frames[i].second;
-    if (a.triangles != b.triangles || a.points.size() != b.points.size()) constant = false;
-    if (FieldValue(b, "segment", 0) != FieldValue(a, "segment", 0)) ++segments;
-  }
-  // The first segment: frames that share the first frame's topology.
-  size_t segment_end = 1;
-  while (segment_end < frames.size() &&
-         frames[segment_end].second.triangles == frames[0].second.triangles &&
-         frames[segment_end].second.points.size() == frames[0].second.points.size()) {
-    ++segment_end;
-  }
-
-  Progress progress("eval sequence", static_cast<int>(segment_end), quiet);
-  auto strands_of = [&](int f) {
-    return ReadPolyData(truth_dir / "strands" / FrameFileName(f, ".vtp"));
-  };
-  const PolyData first_truth = strands_of(frames[0].first);
-  const StrandDistance first_index(first_truth.points, first_truth.lines, kStrandSpacing_m);
-  const std::vector<Eigen::Vector3f> first_vertices = ToFloat(frames[0].second.points);
-  const std::vector<int> match = MatchToTruth(first_vertices, first_index.index());
-  std::vector<StrandSample> matched;
-  for (int m : match) matched.push_back(first_index.samples().samples[m]);
-
-  std::vector<std::vector<Eigen::Vector3f>> vertex_paths, truth_paths, independent_paths;
-  std::vector<double> tracked_accuracy, independent_accuracy, flicker;
-  cv::Mat previous_depth;
-  const std::string ref = rig.cameras[0].name;
-  for (size_t i = 0; i < segment_end; ++i, progress.Update(static_cast<int>(i))) {
-    const int f = frames[i].first;
-    const PolyData truth = strands_of(f);
-    const std::vector<Eigen::Vector3f> vertices = ToFloat(frames[i].second.points);
-    vertex_paths.push_back(vertices);
-    truth_paths.push_back(LocateSamples(matched, truth.points, truth.lines));
-    const fs::path mesh_path = out / "meshes" / FrameFileName(f, ".vtp");
-    if (fs::exists(mesh_path)) {
-      const PolyData independent = ReadPolyData(mesh_path);
-      const NearestNeighbors3d index(ToFloat(independent.points));
-      std::vector<Eigen::Vector3f> path;
-      for (const auto& n : index.Nearest(truth_paths.back())) {
-        path.push_back(n.index >= 0 ? ToFloat({independent.points[n.index]})[0]
-                                    : Eigen::Vector3f::Zero());
-      }
-      independent_paths.push_back(path);
-      if (static_cast<int>(i) % accuracy_every == 0 || i + 1 == segment_end) {
-        const StrandDistance index_t(truth.points, truth.lines, kStrandSpacing_m);
-        std::vector<double> d = index_t.Distance(vertices);
-        tracked_accuracy.push_back(MedianOf(d) * 1e3);
-        d = index_t.Distance(ToFloat(independent.points));
-        independent_accuracy.push_back(MedianOf(d) * 1e3);
-      }
-    }
-    const fs::path depth_path = out / "depth" / ref / FrameFileName(f, ".exr");
-    if (fs::exists(depth_path)) {
-      const cv::Mat depth = ReadDepthMap(depth_path).depth_m;
-      if (!previous_depth.empty()) {
-        double sum = 0;
-        long n = 0;
-        for (int y = 0; y < depth.rows; ++y) {
-          for (int x = 0; x < depth.cols; ++x) {
-            const float a = depth.at<float>(y, x), b = previous_depth.at<float>(y, x);
-            if (std::isfinite(a) && std::isfinite(b)) {
-              sum += std::abs(a - b);
-              ++n;
-            }
-          }
-        }
-        if (n > 0) flicker.push_back(sum / n * 1e3);
-      }
-      previous_depth = depth;
-    }
-  }
-  progress.Finish();
-  const DisplacementScores d = ScoreDisplacement(first_vertices, vertex_paths.back(),
-                                                 truth_paths.front(), truth_paths.back());
-  // The displacement error split along the reference camera's axis (depth)
-  // and across it (image plane): image tracks see the second, depth maps the first.
-  std::vector<double> error_depth, error_across;
-  {
-    const Camera& camera = rig.cameras[0];
-    for (size_t i = 0; i < first_vertices.size() && i < vertex_paths.back().size(); ++i) {
-      const Eigen::Vector3d dv = (vertex_paths.back()[i] - first_vertices[i]).cast<double>();
-      const Eigen::Vector3d dt = (truth_paths.back()[i] - truth_paths.front()[i]).cast<double>();
-      const Eigen::Vector3d e = camera.R * (dv - dt);
-      error_depth.push_back(std::abs(e.z()) * 1e3);
-      error_across.push_back(e.head<2>().norm() * 1e3);
-    }
-  }
-  auto mean = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x;
-    return v.empty() ? NAN : s / v.size();
-  };
-  json result = {
-      {"frames", frames.size()},
-      {"topology_constant", constant},
-      {"segments", segments},
-      {"first_segment_frames", segment_end},
-      {"displacement_after_frames", segment_end - 1},
-      {"displacement_error_median_mm", d.median_error_mm},
-      {"displacement_error_p90_mm", d.p90_error_mm},
-      {"true_motion_median_mm", d.median_true_motion_mm},
-      {"tracked_motion_median_mm", d.median_tracked_motion_mm},
-      {"followed_share_median", d.median_followed_share},
-      {"displacement_error_depth_median_mm", MedianOf(error_depth)},
-      {"displacement_error_across_median_mm", MedianOf(error_across)},
-      {"vertex_to_truth_median_mm", d.median_match_distance_mm},
-      {"jitter_mm", MeanJitter(vertex_paths) * 1e3},
-      {"jitter_truth_mm", MeanJitter(truth_paths) * 1e3},
-      {"jitter_independent_mm", MeanJitter(independent_paths) * 1e3},
-      {"mesh_accuracy_median_mm", mean(tracked_accuracy)},
-      {"independent_mesh_accuracy_median_mm", mean(independent_accuracy)},
-      {"depth_flicker_mean_mm", mean(flicker)}};
-  std::printf("\nsequence: %zu frames, topology constant: %s (%d segment%s)\n", frames.size(),
-              constant ? "yes" : "no", segments, segments == 1 ? "" : "s");
-  std::printf("  displacement error after %zu frames: median %.2f mm, p90 %.2f mm (true motion "
+void PrintSequence(const json& s) {
+  const int segments = s["segments"].get<int>();
+  std::printf("\nsequence: %d frames, topology constant: %s (%d segment%s)\n",
+              s["frames"].get<int>(), s["topology_constant"].get<bool>() ? "yes" : "no", segments,
+              segments == 1 ? "" : "s");
+  std::printf("  displacement error after %d frames: median %.2f mm, p90 %.2f mm (true motion "
               "median %.2f mm, tracked %.2f mm; share of the true motion followed: median %.2f)\n",
-              segment_end - 1, d.median_error_mm, d.p90_error_mm, d.median_true_motion_mm,
-              d.median_tracked_motion_mm, d.median_followed_share);
+              s["displacement_after_frames"].get<int>(), Get(s, "displacement_error_median_mm"),
+              Get(s, "displacement_error_p90_mm"), Get(s, "true_motion_median_mm"),
+              Get(s, "tracked_motion_median_mm"), Get(s, "followed_share_median"));
+  const std::string ref = s.value("flicker_reference", "");
   std::printf("    along %s's axis (depth) median %.2f mm, across it median %.2f mm\n", ref.c_str(),
-              MedianOf(error_depth), MedianOf(error_across));
+              Get(s, "displacement_error_depth_median_mm"),
+              Get(s, "displacement_error_across_median_mm"));
   std::printf("  jitter: %.3f mm tracked, %.3f mm truth, %.3f mm independent per-frame meshes\n",
-              result["jitter_mm"].get<double>(), result["jitter_truth_mm"].get<double>(),
-              result["jitter_independent_mm"].get<double>());
+              Get(s, "jitter_mm"), Get(s, "jitter_truth_mm"), Get(s, "jitter_independent_mm"));
   std::printf("  mesh accuracy (median vertex-to-strand): %.2f mm tracked, %.2f mm independent\n",
-              mean(tracked_accuracy), mean(independent_accuracy));
-  std::printf("  depth flicker (%s): %.2f mm mean |dz| between frames\n", ref.c_str(), mean(flicker));
-  return result;
+              Get(s, "mesh_accuracy_median_mm"), Get(s, "independent_mesh_accuracy_median_mm"));
+  std::printf("  depth flicker (%s): %.2f mm mean |dz| between frames\n", ref.c_str(),
+              Get(s, "depth_flicker_mean_mm"));
 }
 
 int RunEval(const EvalArgs& args) {
-  const fs::path capture(args.capture), out(args.out);
-  const Rig rig = ReadRigJson(capture / "rig.json");
-  const fs::path truth_dir = capture / "groundtruth";
-  if (!fs::is_directory(truth_dir)) {
-    throw IoError(truth_dir.string(), "no ground truth here: eval needs a synthetic capture");
-  }
-  std::vector<std::string> references;
-  if (!args.reference.empty()) {
-    if (!rig.FindCamera(args.reference)) {
-      throw OptionsError("--reference", "camera '" + args.reference + "' is not in " +
-                                            (capture / "rig.json").string());
-    }
-    references.push_back(args.reference);
-  } else {
-    for (const Camera& cam : rig.cameras) {
-      if (fs::is_directory(out / "depth" / cam.name)) references.push_back(cam.name);
-    }
-    if (references.empty()) {
-      throw IoError((out / "depth").string(), "no depth maps of any rig camera to evaluate");
-    }
-  }
-
-  // Frame count from the ground-truth strands.
-  int frame_count = 0;
-  while (fs::exists(truth_dir / "strands" / FrameFileName(frame_count, ".vtp"))) ++frame_count;
-  if (frame_count == 0) {
-    throw IoError((truth_dir / "strands").string(), "no ground-truth strand files");
-  }
-  const FrameRange range = ParseFrameRange(args.frames, frame_count);
-
-  json report;
-  report["capture"] = fs::absolute(capture).string();
-  report["reconstruction"] = fs::absolute(out).string();
-  report["strand_spacing_m"] = kStrandSpacing_m;
-  Progress progress("eval", range.size() * static_cast<int>(references.size()), args.quiet);
-  int done = 0;
-  for (const std::string& ref : references) {
-    const Camera& camera = rig.cameras[*rig.FindCamera(ref)];
-    MeanOf recon_mean, smooth_mean, orient_mean, orient_smooth_mean;
-    json frames = json::array();
-    int missing = 0;
-    for (int f = range.first; f < range.last; ++f, progress.Update(++done, ref)) {
-      const fs::path depth_path = out / "depth" / ref / FrameFileName(f, ".exr");
-      if (!fs::exists(depth_path)) {
-        ++missing;
-        continue;
-      }
-      const DepthMapFile recon = ReadDepthMap(depth_path);
-      const ExrImage truth = ReadExr(truth_dir / "depth" / ref / FrameFileName(f, ".exr"));
-      const fs::path truth_path = truth_dir / "depth" / ref / FrameFileName(f, ".exr");
-      const cv::Mat& true_z = truth.Channel("Z", truth_path.string());
-      const cv::Mat hair = HairMask(truth.Channel("hair", truth_path.string()));
-      if (recon.depth_m.size() != true_z.size()) {
-        throw MismatchError(depth_path.string(), "size differs from the ground truth " +
-                                                     truth_path.string());
-      }
-      const PolyData strands = ReadPolyData(truth_dir / "strands" / FrameFileName(f, ".vtp"));
-      const StrandDistance strand_index(strands.points, strands.lines, kStrandSpacing_m);
-
-      json row;
-      row["frame"] = f;
-      row["reconstruction"] = ScoresJson(ScoreDepthMap(camera, recon.depth_m, true_z, hair, strand_index));
-      row["smoothed_truth_5x5"] =
-          ScoresJson(ScoreDepthMap(camera, MedianSmoothedTruth(true_z, hair, 5), true_z, hair, strand_index));
-      recon_mean.Add(row["reconstruction"]);
-      smooth_mean.Add(row["smoothed_truth_5x5"]);
-
-      const fs::path orient_path = out / "orientation" / ref / FrameFileName(f, ".exr");
-      const fs::path true_orient_path = truth_dir / "orientation" / ref / FrameFileName(f, ".exr");
-      if (fs::exists(orient_path) && fs::exists(true_orient_path)) {
-        const OrientationFile est = ReadOrientationField(orient_path);
-        const ExrImage t = ReadExr(true_orient_path);
-        const cv::Mat& true_re = t.Channel("orientation.re", true_orient_path.string());
-        const cv::Mat& true_im = t.Channel("orientation.im", true_orient_path.string());
-        row["orientation"] =
-            OrientationJson(ScoreOrientation(est.re, est.im, est.confidence, true_re, true_im, hair));
-        orient_mean.Add(row["orientation"]);
-        const SmoothedOrientation smoothed = BoxSmoothedTrueOrientation(true_re, true_im, hair, 5);
-        row["orientation_smoothed_truth_5x5"] = OrientationJson(ScoreOrientation(
-            smoothed.re, smoothed.im, smoothed.coherence, true_re, true_im, hair));
-        orient_smooth_mean.Add(row["orientation_smoothed_truth_5x5"]);
-      }
-      frames.push_back(row);
-    }
-    progress.Finish();
-    if (frames.empty()) {
-      throw IoError((out / "depth" / ref).string(), "no depth maps in frames " +
-                                                        std::to_string(range.first) + ":" +
-                                                        std::to_string(range.last));
-    }
-    if (missing > 0) Warn(ref + ": " + std::to_string(missing) + " frames have no depth map");
-    json summary = {{"frames", frames.size()},
-                    {"reconstruction", recon_mean.Mean()},
-                    {"smoothed_truth_5x5", smooth_mean.Mean()}};
-    if (!orient_mean.sums.empty()) {
-      summary["orientation"] = orient_mean.Mean();
-      summary["orientation_smoothed_truth_5x5"] = orient_smooth_mean.Mean();
-    }
-    report["references"][ref] = {{"summary", summary}, {"frames", frames}};
-
-    std::printf("\nreference %s, %zu frames (mean over frames)\n", ref.c_str(), frames.size());
-    std::printf("%-22s %9s %9s %9s %9s %9s %9s %9s\n", "", "acc.med", "acc.p90", "acc<2mm",
-                "comp<2mm", "comp<5mm", "dz.med", "dz.p90");
-    std::printf("%-22s %9s %9s %9s %9s %9s %9s %9s\n", "", "mm", "mm", "", "", "", "mm", "mm");
-    PrintRow("reconstruction", summary["reconstruction"]);
-    PrintRow("smoothed truth 5x5", summary["smoothed_truth_5x5"]);
-    if (summary.contains("orientation")) {
-      std::printf("orientation error: median %.2f deg, above-median confidence %.2f deg\n",
-                  Get(summary["orientation"], "median_error_deg"),
-                  Get(summary["orientation"], "median_error_confident_deg"));
-      std::printf("  smoothed truth 5x5: median %.2f deg, above-median coherence %.2f deg\n",
-                  Get(summary["orientation_smoothed_truth_5x5"], "median_error_deg"),
-                  Get(summary["orientation_smoothed_truth_5x5"], "median_error_confident_deg"));
-    }
-  }
-  if (fs::exists(out / "sequence" / "hair.pvd")) {
-    report["sequence"] = ScoreSequence(out, truth_dir, rig, range, args.accuracy_every, args.quiet);
-  }
-  const fs::path json_path = args.json_path.empty() ? out / "eval.json" : fs::path(args.json_path);
+  std::map<std::string, std::unique_ptr<Progress>> bars;
+  const json report = ScoreReconstruction(
+      args.request, [&](const std::string& label, int done, int total) {
+        std::unique_ptr<Progress>& bar = bars[label];
+        if (!bar) bar = std::make_unique<Progress>(label, total, args.quiet);
+        bar->Update(done, label);
+      });
+  for (auto& [label, bar] : bars) bar->Finish();
+  for (const auto& w : report.value("warnings", json::array())) Warn(w.get<std::string>());
+  for (const auto& [ref, scores] : report["references"].items()) PrintReference(ref, scores["summary"]);
+  if (report.contains("sequence")) PrintSequence(report["sequence"]);
+  const fs::path json_path =
+      args.json_path.empty() ? args.request.out / "eval.json" : fs::path(args.json_path);
   WriteFileAtomically(json_path, report.dump(2) + "\n");
   std::printf("\neval: wrote %s\n", json_path.string().c_str());
   return 0;
@@ -389,14 +100,14 @@ void AddEvalCommand(CLI::App& root, CommandRun* run) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* app = root.add_subcommand(
       "eval", "Score a reconstruction against a synthetic capture's ground truth (3D, in mm)");
-  app->add_option("--capture", args->capture, "Synthetic capture folder (with groundtruth/)")
+  app->add_option("--capture", args->request.capture, "Synthetic capture folder (with groundtruth/)")
       ->required();
-  app->add_option("--out", args->out, "Reconstruction folder (with depth/<camera>/)")->required();
-  app->add_option("--reference", args->reference,
+  app->add_option("--out", args->request.out, "Reconstruction folder (with depth/<camera>/)")->required();
+  app->add_option("--reference", args->request.reference,
                   "Reference camera to score (default: every camera with depth maps)");
-  app->add_option("--frames", args->frames, "Frame range A:B, half-open (default: all)");
+  app->add_option("--frames", args->request.frames, "Frame range A:B, half-open (default: all)");
   app->add_option("--json", args->json_path, "Where to write the report (default: OUT/eval.json)");
-  app->add_option("--accuracy-every", args->accuracy_every,
+  app->add_option("--accuracy-every", args->request.accuracy_every,
                   "Sequence mesh accuracy on every n-th tracked frame (and the last), 1-1000")
       ->check(CLI::Range(1, 1000));
   app->add_flag("--quiet", args->quiet, "No progress output");

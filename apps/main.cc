@@ -22,11 +22,11 @@ int main(int argc, char** argv) {
   hair4d::apps::CommandRun run;
   hair4d::apps::AddAllCommands(app, &run);
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
-  try {
+    try {
+      app.parse(argc, argv);  // flags parse into option fields, which may throw hair4d::Error
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
     return run ? run() : 1;
   } catch (const hair4d::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "apps/frame_range.h"
+#include "pipeline/frame_range.h"
 #include "core/io/capture_reader.h"
 #include "core/io/image_io.h"
 #include "core/masks/mask_eval.h"

@@ -3,16 +3,11 @@
 #include <cstdio>
 #include <memory>
 
-#include "apps/frame_range.h"
-#include "apps/run_journal.h"
-#include "apps/stereo_cli.h"
-#include "core/util/file_util.h"
-#include "core/util/progress.h"
+#include "apps/console.h"
 #include "core/util/timer.h"
+#include "pipeline/commands.h"
 
 namespace hair4d::apps {
-namespace fs = std::filesystem;
-using nlohmann::json;
 
 namespace {
 
@@ -21,51 +16,31 @@ struct ReconstructArgs {
   std::string out;
   std::string frames;
   bool quiet = false;
-  StereoArgs stereo;
+  PipelineOptions options;
 };
 
 int RunReconstruct(const ReconstructArgs& args) {
-  CaptureReader capture = CaptureReader::Open(args.capture);
-  const FrameRange range = ParseFrameRange(args.frames, capture.frame_count());
-  ReconstructionWriter writer(&capture, args.out, args.stereo);
-  json options = StereoArgsJson(args.stereo);
-  options["capture"] = fs::absolute(args.capture).string();
-  RunJournal journal(args.out, "reconstruct", options);
-  if (!args.quiet) Info(capture.Describe());
-
-  Progress progress("reconstruct", range.size(), args.quiet);
-  int done = 0, skipped = 0, no_hair = 0;
-  Timer timer;
-  for (int f = range.first; f < range.last; ++f) {
-    if (journal.IsFinished(f, writer.Outputs(f))) {
-      ++skipped;
-    } else {
-      ReconstructionWriter::FrameResult result = writer.Process(f);
-      for (const std::string& w : result.warnings) {
-        journal.AddWarning(w);
-        Warn(w);
-        ++no_hair;
-      }
-      journal.RecordFrame(f, result.figures);
-    }
-    progress.Update(++done, "frame " + std::to_string(f));
-  }
-  progress.Finish();
-  journal.Save();
-
-  const int computed = range.size() - skipped;
-  std::printf("reconstruct: %d frames computed, %d already done (resumed)", computed, skipped);
-  if (computed > 0) std::printf(", %.2f s per frame", timer.ElapsedSeconds() / computed);
+  ConsoleReporter console("reconstruct", args.quiet);
+  const RunReport report = Reconstruct(args.capture, args.out, args.frames, args.options,
+                                       console.Callbacks());
+  console.Finish();
+  const int computed = report.reconstructed;
+  std::printf("reconstruct: %d frames computed, %d already done (resumed)", computed,
+              report.loop.skipped);
+  if (computed > 0) std::printf(", %.2f s per frame", report.loop.seconds / computed);
   std::printf(", peak memory %.0f MB\n", PeakResidentBytes() / 1e6);
-  if (no_hair > 0) std::printf("reconstruct: %d warnings (see %s)\n", no_hair, journal.path().c_str());
+  if (report.loop.stopped) std::printf("reconstruct: stopped; run the same command to resume\n");
+  if (report.warnings > 0) {
+    std::printf("reconstruct: %d warnings (see %s)\n", report.warnings, report.journal.c_str());
+  }
   std::printf("  depth maps   %s/depth/<camera>/NNNNNN.exr\n", args.out.c_str());
   std::printf("  meshes       %s/meshes/NNNNNN.vtp  (ParaView)\n", args.out.c_str());
-  if (args.stereo.save_orientation) {
+  if (args.options.reconstruct.save_orientation) {
     std::printf("  orientation  %s/orientation/<camera>/NNNNNN.exr and .png previews\n",
                 args.out.c_str());
   }
-  std::printf("  report       %s\n", journal.path().c_str());
-  return 0;
+  std::printf("  report       %s\n", report.journal.c_str());
+  return report.loop.stopped ? 130 : 0;
 }
 
 }  // namespace
@@ -81,11 +56,15 @@ void AddReconstructCommand(CLI::App& root, CommandRun* run) {
       ->required();
   app->add_option("--frames", args->frames, "Frame range A:B, half-open (default: all)");
   app->add_flag("--quiet", args->quiet, "No progress output");
-  AddStereoOptions(app, &args->stereo);
+  // The table points into *args, which the callback below keeps alive.
+  auto table = std::make_shared<OptionTable>(
+      MakeOptionTable(&args->options, PipelineKnobs::kReconstruct));
+  BindOptionTable(app, table);
   app->footer(
       "Streams frames (memory bounded by one frame), shows progress, records per-stage seconds\n"
-      "and per-frame figures in OUT/run.json, and skips frames already finished there.");
-  app->callback([args, run] { *run = [args] { return RunReconstruct(*args); }; });
+      "and per-frame figures in OUT/run.json, and skips frames already finished there.\n"
+      "Ctrl-C stops after the frame in progress; the same command resumes.");
+  app->callback([args, table, run] { *run = [args] { return RunReconstruct(*args); }; });
 }
 
 }  // namespace hair4d::apps

@@ -17,7 +17,7 @@
 namespace hair4d {
 
 struct DeformationGraphOptions {
-  double node_spacing_m = 0.01;  // spacing of graph nodes, metres; > 0
+  double node_spacing_m = 0.02;  // spacing of graph nodes, metres; > 0; docs/DEFAULTS.md
   int nodes_per_vertex = 4;      // nodes that influence each vertex; [1, 8]
   int node_neighbors = 6;        // graph edges per node for the smoothness term; [1, 16]
 

@@ -34,9 +34,9 @@ struct DepthWarpOptions {
   int flow_window_px = 15;
   int flow_iterations = 3;
   // The flow is computed on the images taken `flow_level` cv::pyrDown steps down, and
-  // its vectors scaled back up (bilinear, ×2^level); 0 = at the images' resolution.
-  // [0, 3]
-  int flow_level = 0;
+  // its vectors scaled back up (bilinear, ×2^level); 0 = at the images' resolution;
+  // [0, 3]; docs/DEFAULTS.md.
+  int flow_level = 1;
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;

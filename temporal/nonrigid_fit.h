@@ -36,11 +36,9 @@ struct NonRigidFitOptions {
   double plane_weight = 1.0;   // point-to-plane weight per vertex; >= 0
   int icp_iterations = 1;      // correspondence updates per stage; [1, 50]
   int max_solver_iterations = 5;   // Ceres iterations per correspondence set; [1, 200]
-  // Every n-th matched vertex (in vertex order) becomes a residual of the graph
-  // solve; the detail step and the residuals still use every vertex. A graph
-  // node carries ~100 vertices at 2 mm edges and 1 cm spacing, so 2-4 keeps it
-  // well determined and cuts the solve (J^T J) by that factor; [1, 16].
-  int fit_vertex_stride = 2;
+  // Every n-th matched vertex (in vertex order) becomes a residual of the graph solve;
+  // the detail step and the residuals still use every vertex; [1, 16]; docs/DEFAULTS.md.
+  int fit_vertex_stride = 16;
   double max_distance_m = 0.01;    // reject pairs farther apart, metres; > 0
   double max_normal_angle_deg = 60.0;  // reject pairs whose normals differ more; (0, 180]
   // Viewing rays of image tracks (temporal/image_tracks.h), in every stage:

@@ -206,13 +206,6 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
   return out;
 }
 
-namespace {
-constexpr uint32_t kTrackerStateMagic = 0x48345452;  // "RT4H"
-// 3: NonRigidFitSummary.rays, rest_frame; 4: the last key-frame's unmatched share;
-// 5: no rest frame (image tracks keep their own anchor frame); 6: running detail offset
-constexpr uint32_t kTrackerStateVersion = 6;
-}  // namespace
-
 namespace internal {
 
 void PutTrackedFrame(const TrackedFrame& f, StateWriter* w) {
@@ -245,10 +238,8 @@ TrackedFrame GetTrackedFrame(StateReader* r) {
 
 }  // namespace internal
 
-std::string SequenceTracker::SaveState() const {
-  internal::StateWriter w;
-  w.Put(kTrackerStateMagic);
-  w.Put(kTrackerStateVersion);
+void SequenceTracker::SaveState(internal::StateWriter* writer) const {
+  internal::StateWriter& w = *writer;
   w.PutVector(template_.vertices);
   w.PutVector(template_.triangles);
   w.PutVector(template_.vertex_ids);
@@ -259,17 +250,10 @@ std::string SequenceTracker::SaveState() const {
   w.Put<int32_t>(segment_);
   w.Put<double>(rest_unmatched_share_);
   w.PutVector(detail_m_);
-  return w.bytes();
 }
 
-void SequenceTracker::LoadState(const std::string& bytes, const std::string& source) {
-  internal::StateReader r(bytes, source);
-  if (r.Get<uint32_t>() != kTrackerStateMagic) throw FormatError(source, "not a hair4d tracking state");
-  if (r.Get<uint32_t>() != kTrackerStateVersion) {
-    throw FormatError(source,
-                      "tracking state of another hair4d version; delete the sequence/ folder to "
-                      "track afresh");
-  }
+void SequenceTracker::LoadState(internal::StateReader* reader) {
+  internal::StateReader& r = *reader;
   template_.vertices = r.GetPoints();
   template_.triangles = r.GetVector<std::array<int, 3>>();
   template_.vertex_ids = r.GetVector<int>();
@@ -287,7 +271,7 @@ void SequenceTracker::LoadState(const std::string& bytes, const std::string& sou
         (!previous_params.empty() && previous_params.size() != params_.size()) ||
         previous.size() != template_.vertices.size() ||
         detail.size() != template_.vertices.size()) {
-      throw FormatError(source, "tracking state does not match its template");
+      throw FormatError(r.source(), "tracking state does not match its template");
     }
   }
   params_ = std::move(params);

@@ -107,11 +107,11 @@ class SequenceTracker {
 
   int key_frames() const { return key_frames_; }
 
-  // The whole state after the last Track() call, and its restoration, so that
-  // a killed run resumes with the same results. LoadState throws FormatError
-  // naming `source` on corrupt input.
-  std::string SaveState() const;
-  void LoadState(const std::string& bytes, const std::string& source);
+  // The whole state after the last Track() call, and its restoration, so that a killed
+  // run resumes with the same results; part of the sequence's one versioned resume state
+  // (pipeline/sequence_pipeline.h). LoadState throws FormatError on corrupt input.
+  void SaveState(internal::StateWriter* writer) const;
+  void LoadState(internal::StateReader* reader);
 
  private:
   TrackedFrame StartTemplate(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,

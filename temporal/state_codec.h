@@ -89,6 +89,8 @@ class StateReader {
   }
   bool done() const { return offset_ == bytes_.size(); }
 
+  const std::string& source() const { return source_; }
+
  private:
   const std::string& bytes_;
   std::string source_;

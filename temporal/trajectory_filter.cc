@@ -94,21 +94,18 @@ std::vector<TrackedFrame> TrajectoryFilter::Flush() {
   return ready;
 }
 
-std::string TrajectoryFilter::SaveState() const {
-  internal::StateWriter w;
-  w.Put<uint64_t>(pending_);
-  w.Put<uint64_t>(window_.size());
-  for (const TrackedFrame& f : window_) internal::PutTrackedFrame(f, &w);
-  return w.bytes();
+void TrajectoryFilter::SaveState(internal::StateWriter* w) const {
+  w->Put<uint64_t>(pending_);
+  w->Put<uint64_t>(window_.size());
+  for (const TrackedFrame& f : window_) internal::PutTrackedFrame(f, w);
 }
 
-void TrajectoryFilter::LoadState(const std::string& bytes, const std::string& source) {
-  internal::StateReader r(bytes, source);
-  pending_ = r.Get<uint64_t>();
-  const uint64_t n = r.Get<uint64_t>();
-  if (pending_ > n || n > 64) throw FormatError(source, "trajectory filter state is corrupt");
+void TrajectoryFilter::LoadState(internal::StateReader* r) {
+  pending_ = r->Get<uint64_t>();
+  const uint64_t n = r->Get<uint64_t>();
+  if (pending_ > n || n > 64) throw FormatError(r->source(), "trajectory filter state is corrupt");
   window_.clear();
-  for (uint64_t i = 0; i < n; ++i) window_.push_back(internal::GetTrackedFrame(&r));
+  for (uint64_t i = 0; i < n; ++i) window_.push_back(internal::GetTrackedFrame(r));
 }
 
 }  // namespace hair4d

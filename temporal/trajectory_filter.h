@@ -40,9 +40,10 @@ class TrajectoryFilter {
   // Returns the remaining frames at the end of the sequence.
   std::vector<TrackedFrame> Flush();
 
-  // Frames held back (for resuming a killed run with the same results).
-  std::string SaveState() const;
-  void LoadState(const std::string& bytes, const std::string& source);
+  // Frames held back (for resuming a killed run with the same results), as part of the
+  // sequence's resume state (pipeline/sequence_pipeline.h).
+  void SaveState(internal::StateWriter* writer) const;
+  void LoadState(internal::StateReader* reader);
 
  private:
   TrackedFrame Filtered(size_t index) const;

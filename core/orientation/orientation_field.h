@@ -22,8 +22,8 @@ struct OrientationFieldOptions {
   int num_levels = 3;                   // pyramid levels L (level 0 = input size); [1, 8]
   double confidence_percentile = 0.95;  // F is divided by this quantile inside the mask; (0, 1]
   // σ of SmoothOrientationField (F: kResponse) applied to every level, pixels; 0 = off,
-  // else [0.5, 16].
-  double smoothing_sigma_px = 0.0;
+  // else [0.5, 16]; docs/DEFAULTS.md.
+  double smoothing_sigma_px = 0.5;
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;

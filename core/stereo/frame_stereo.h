@@ -47,71 +47,21 @@ struct MaskEstimateOptions {
   void Validate() const;
 };
 
-// AggregationOptions of the per-frame pipeline (see FrameStereoOptions): none by
-// default; radius 3 when a filter is chosen.
-inline AggregationOptions DefaultFrameAggregation() {
-  AggregationOptions options;
-  options.method = AggregationMethod::kNone;
-  options.radius_px = 3;
-  return options;
-}
-
-// NccCostOptions of the per-frame pipeline: a 9×9 window (see FrameStereoOptions).
-inline NccCostOptions DefaultFrameNcc() {
-  NccCostOptions options;
-  options.window_radius_px = 4;
-  return options;
-}
-
-// OrientationFieldOptions of the per-frame pipeline: the field averaged with σ = 0.5 px
-// (SmoothOrientationField) before matching. On the 10-frame bench captures, against no
-// averaging: accuracy median / p90 1.08 / 7.22 → 1.06 / 6.28 mm, completeness 2 / 5 mm
-// 26.4 / 60.3 → 25.6 / 58.6 % (front rig); 0.89 / 6.57 → 0.85 / 3.53 mm, 36.8 / 73.6 →
-// 36.4 / 71.6 % (back rig); orientation error 9.8° → 8.4° and 19.3° → 17.4°
-// (docs/BENCHMARKS.md, issue 3, "Sixth pass").
-inline OrientationFieldOptions DefaultFrameOrientation() {
-  OrientationFieldOptions options;
-  options.smoothing_sigma_px = 0.5;
-  return options;
-}
-
-// MrfOptions of the per-frame pipeline: λ = 0.15 (see FrameStereoOptions).
-inline MrfOptions DefaultFrameMrf() {
-  MrfOptions options;
-  options.lambda = 0.15;
-  return options;
-}
-
 struct FrameStereoOptions {
-  // Data term: the blend of the orientation cost and a 9×9 colour NCC with w = 0.8,
-  // no aggregation, λ = 0.15 (docs/BENCHMARKS.md, issue 3, "Fourth pass"). On frames
-  // 0–2 of the 10-frame bench captures, against the orientation term with guided
-  // aggregation r = 3 and λ = 0.1: accuracy median / p90 2.10 / 53.3 → 1.29 / 30.8 mm,
-  // completeness 2 / 5 mm 15.4 / 38.3 → 26.0 / 59.4 % (front rig); 1.15 / 36.1 →
-  // 0.90 / 9.0 mm, 22.8 / 51.9 → 36.5 / 72.9 % (back rig). The orientation term alone
-  // stays available (kOrientation) and keeps ALGORITHM.md's pipeline.
+  // The blend of the orientation cost and a 9×9 colour NCC; kOrientation is the paper's
+  // term (docs/DEFAULTS.md).
   DataTerm data_term = DataTerm::kBlend;
   FilterBankOptions filter_bank;
-  OrientationFieldOptions orientation = DefaultFrameOrientation();
+  OrientationFieldOptions orientation;
   LabelRangeOptions label_range;
   // Depth range of the labels; nullopt = from the masks' visual hull.
   std::optional<DepthRange> depth_range;
   OrientationCostOptions orientation_cost;
-  NccCostOptions ncc_cost = DefaultFrameNcc();
-  double ncc_weight = 0.8;     // w of DataTerm::kBlend; [0, 1]
-  // Aggregation: none by default. With the blended term, no aggregation beat the
-  // guided filter (r = 1, 3) on both rigs' completeness (docs/BENCHMARKS.md, issue 3,
-  // "Fourth pass"). When a filter is chosen its radius_px = 3, not
-  // AggregationOptions' (and ALGORITHM.md's) 7: on
-  // the synthetic captures (docs/BENCHMARKS.md, issue 3) the raw cost has wide flat
-  // basins and neighbouring pixels see strands at different depths; a wider box
-  // (r = 15, 30) lowered completeness further. r = 3 with epipolar_eta = 1:
-  // completeness 2/5 mm 13.4/32.8% → 14.3/37.6% (front rig), 19.2/43.2% → 21.3/50.7%
-  // (back rig), at the price of accuracy on the back rig (median 1.18 → 1.27 mm,
-  // p90 34.9 → 47.1 mm).
-  AggregationOptions aggregation = DefaultFrameAggregation();
+  NccCostOptions ncc_cost;
+  double ncc_weight = 0.8;     // w of DataTerm::kBlend; [0, 1]; docs/DEFAULTS.md
+  AggregationOptions aggregation;  // none by default (docs/DEFAULTS.md)
   Optimizer optimizer = Optimizer::kMrf;
-  MrfOptions mrf = DefaultFrameMrf();
+  MrfOptions mrf;
   double edge_sigma_w = 0.35;  // σ_w of the orientation-weighted smoothness; > 0
   bool refine = true;          // sub-pixel parabola + Beeler blending; false = integer labels
   RefinementOptions refinement;

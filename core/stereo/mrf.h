@@ -31,8 +31,8 @@ namespace hair4d {
 inline constexpr int kInvalidLabel = -1;
 
 struct MrfOptions {
-  // Smoothness weight λ, cost units per label step; >= 0.
-  double lambda = 0.1;
+  // Smoothness weight λ, cost units per label step; >= 0; docs/DEFAULTS.md.
+  double lambda = 0.15;
   // Truncation τ of the linear smoothness term, labels; >= 1.
   int truncation_labels = 4;
   // Maximum number of sweeps over all labels; >= 1.

@@ -29,7 +29,7 @@ namespace hair4d {
 
 struct NccCostOptions {
   std::vector<int> adjacent_views;  // views matched with the reference; empty = all others
-  int window_radius_px = 2;         // r: (2r+1)² window; [1, 15]
+  int window_radius_px = 4;         // r: (2r+1)² window; [1, 15]; docs/DEFAULTS.md
   double min_variance = 1e-5;       // least grey variance (grey in [0, 1]) of a textured
                                     // window; [0, 1]
   int views_kept = 2;               // best adjacent views per (p, k); [1, 16], capped at the

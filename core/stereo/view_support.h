@@ -79,8 +79,9 @@ ViewSupportSummary CheckViewSupport(const ViewSupportOptions& options,
 
 struct FreeSpaceOptions {
   // A point violates view j's free space when it lies more than this in front of j's
-  // depth map at its projection (nearest pixel; depth along j's optical axis), metres; > 0.
-  double min_gap_m = 0.04;
+  // depth map at its projection (nearest pixel; depth along j's optical axis), metres; > 0;
+  // docs/DEFAULTS.md.
+  double min_gap_m = 0.06;
   // Other views whose free space a pixel must violate to be dropped; [1, 16].
   int min_violated_views = 1;
 

@@ -157,7 +157,7 @@ TEST_F(Pipeline, SavedOrientationIsTheMatchingFieldAveragedAsAsked) {
   const fs::path raw = local_.path() / "raw", averaged = local_.path() / "averaged";
   for (const auto& [out, sigma] : {std::pair{raw, "0"}, std::pair{averaged, "2"}}) {
     const CommandResult r = RunCommand(Hair4d(
-        "reconstruct --quiet --frames 0:1 --save-orientation --orientation-output-smoothing " +
+        "reconstruct --quiet --frames 0:1 --save-orientation --orientation-output-smoothing-sigma-px " +
         std::string(sigma) + " --capture " + capture_.string() + " --out " + out.string()));
     ASSERT_EQ(r.exit_code, 0) << r.output;
   }
@@ -179,7 +179,7 @@ TEST_F(Pipeline, SavedOrientationIsTheMatchingFieldAveragedAsAsked) {
   EXPECT_LT(cv::norm(written.confidence, expected.confidence, cv::NORM_INF), 1e-6);
   EXPECT_GT(cv::norm(written.re, matching.re, cv::NORM_INF), 0.01) << "nothing was averaged";
   const nlohmann::json run = nlohmann::json::parse(ReadFile(averaged / "run.json"));
-  EXPECT_EQ(run["options"]["orientation_output_smoothing_px"].get<double>(), 2.0) << run["options"];
+  EXPECT_EQ(run["options"]["orientation_output_smoothing_sigma_px"].get<double>(), 2.0) << run["options"];
 }
 
 TEST_F(Pipeline, UnknownReferenceCameraIsAClearError) {
@@ -275,11 +275,13 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:2 --capture " + capture_.string() +
                               " --out " + out.string())).exit_code, 0);
   const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
-  EXPECT_EQ(run["options"]["free_space_gap_mm"].get<double>(), 60.0) << run["options"].dump();
+  EXPECT_TRUE(run["options"]["free_space_check"].get<bool>()) << run["options"].dump();
+  EXPECT_EQ(run["options"]["free_space_min_gap_m"].get<double>(), 0.06) << run["options"].dump();
   EXPECT_EQ(run["options"]["support_level"].get<int>(), 1) << run["options"].dump();
   EXPECT_EQ(run["options"]["support_interval"].get<int>(), 3) << run["options"].dump();
-  EXPECT_EQ(run["options"]["occlusion_research_gap_mm"].get<double>(), 40.0) << run["options"].dump();
-  EXPECT_EQ(run["options"]["occlusion_check_gap_mm"].get<double>(), 0.0) << run["options"].dump();
+  EXPECT_TRUE(run["options"]["occlusion_widening"].get<bool>()) << run["options"].dump();
+  EXPECT_EQ(run["options"]["occlusion_min_gap_m"].get<double>(), 0.04) << run["options"].dump();
+  EXPECT_FALSE(run["options"]["occlusion_check"].get<bool>()) << run["options"].dump();
   EXPECT_EQ(run["options"]["occlusion_min_views"].get<int>(), 2) << run["options"].dump();
   // Frame 0 solves every support map; frame 1 (propagated) only camera v with
   // (1 + v) % 3 == 0, and carries the others forward.
@@ -322,14 +324,12 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   EXPECT_EQ(blank_run["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>(), 0);
   EXPECT_EQ(blank_run["frames"]["1"]["support_solved"], nlohmann::json({"cam1", "cam2", "cam3"}));
   const fs::path off = local_.path() / "support_off";
-  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --free-space-check 0 "
-                              "--occlusion-research 0 --capture " + capture_.string() + " --out " +
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --no-free-space-check "
+                              "--no-occlusion-widening --capture " + capture_.string() + " --out " +
                               off.string())).exit_code, 0);
   const nlohmann::json run_off = nlohmann::json::parse(ReadFile(off / "run.json"));
   EXPECT_FALSE(run_off["frames"]["0"]["seconds"].contains("support"));
   EXPECT_EQ(run_off["frames"]["0"]["views"]["cam0"]["free_space_dropped_pixels"].get<int>(), 0);
-  EXPECT_TRUE(run_off["options"]["support_level"].is_null());
-  EXPECT_TRUE(run_off["options"]["support_interval"].is_null());
   EXPECT_FALSE(run_off["frames"]["0"].contains("support_solved"));
   EXPECT_FALSE(fs::exists(off / "unchecked"));
   EXPECT_FALSE(fs::exists(off / "support"));
@@ -356,12 +356,12 @@ TEST_F(Pipeline, OcclusionTestWidensBandsAndDropsPixelsOnRequest) {
                              capture_.string() + " --out ";
   const fs::path both = local_.path() / "occlusion";
   const fs::path none = local_.path() / "occlusion_none";
-  ASSERT_EQ(RunCommand(Hair4d(common + both.string() + " --occlusion-check 40")).exit_code, 0);
-  ASSERT_EQ(RunCommand(Hair4d(common + none.string() + " --occlusion-research 0")).exit_code, 0);
+  ASSERT_EQ(RunCommand(Hair4d(common + both.string() + " --occlusion-check")).exit_code, 0);
+  ASSERT_EQ(RunCommand(Hair4d(common + none.string() + " --no-occlusion-widening")).exit_code, 0);
   const nlohmann::json run = nlohmann::json::parse(ReadFile(both / "run.json"));
   const nlohmann::json run_none = nlohmann::json::parse(ReadFile(none / "run.json"));
-  EXPECT_EQ(run["options"]["occlusion_check_gap_mm"].get<double>(), 40.0);
-  EXPECT_EQ(run_none["options"]["occlusion_research_gap_mm"].get<double>(), 0.0);
+  EXPECT_TRUE(run["options"]["occlusion_check"].get<bool>());
+  EXPECT_FALSE(run_none["options"]["occlusion_widening"].get<bool>());
   for (const std::string frame : {"0", "1"}) {
     const nlohmann::json& view = run["frames"][frame]["views"]["cam0"];
     const std::string name = FrameFileName(std::stoi(frame), ".exr");
@@ -374,11 +374,11 @@ TEST_F(Pipeline, OcclusionTestWidensBandsAndDropsPixelsOnRequest) {
                   view["occlusion_dropped_pixels"].get<int>());
   }
   // Frame 0 has no prediction; on frame 1 the widened pixels keep theirs, with wider bands.
-  EXPECT_EQ(run["frames"]["0"]["views"]["cam0"]["occlusion_researched_pixels"].get<int>(), 0);
+  EXPECT_EQ(run["frames"]["0"]["views"]["cam0"]["occlusion_widened_pixels"].get<int>(), 0);
   const nlohmann::json& view = run["frames"]["1"]["views"]["cam0"];
   const nlohmann::json& view_none = run_none["frames"]["1"]["views"]["cam0"];
-  EXPECT_GT(view["occlusion_researched_pixels"].get<int>(), 0);
-  EXPECT_EQ(view_none["occlusion_researched_pixels"].get<int>(), 0);
+  EXPECT_GT(view["occlusion_widened_pixels"].get<int>(), 0);
+  EXPECT_EQ(view_none["occlusion_widened_pixels"].get<int>(), 0);
   EXPECT_EQ(view["predicted_pixels"].get<int>(), view_none["predicted_pixels"].get<int>());
   EXPECT_GT(view["mean_band_labels"].get<double>(), view_none["mean_band_labels"].get<double>());
   EXPECT_GT(view["label_work_share"].get<double>(), view_none["label_work_share"].get<double>());
@@ -387,12 +387,11 @@ TEST_F(Pipeline, OcclusionTestWidensBandsAndDropsPixelsOnRequest) {
 TEST_F(Pipeline, VisibilityTestsReportTheirDropsInRunJson) {
   const fs::path out = local_.path() / "visibility";
   const CommandResult r = RunCommand(
-      Hair4d("reconstruct --quiet --frames 0:2 --all-references --free-space-check 40 "
+      Hair4d("reconstruct --quiet --frames 0:2 --all-references --free-space-min-gap-m 0.04 "
              "--view-support --capture " + capture_.string() + " --out " + out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
-  EXPECT_NE(run["options"].dump().find("\"free_space_gap_mm\":40"), std::string::npos)
-      << run["options"].dump();
+  EXPECT_EQ(run["options"]["free_space_min_gap_m"].get<double>(), 0.04) << run["options"].dump();
   for (const std::string frame : {"0", "1"}) {
     EXPECT_TRUE(run["frames"][frame]["seconds"].contains("free_space"));
     for (const std::string cam : {"cam0", "cam1", "cam2", "cam3"}) {
@@ -413,7 +412,7 @@ TEST_F(Pipeline, ResumingWithOtherOptionsIsRefusedAndKeepsTheOutputs) {
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --capture " + capture_.string() +
                               " --out " + out.string())).exit_code, 0);
   const auto before = Snapshot(out);
-  ExpectError(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --lambda 0.3 --capture " +
+  ExpectError(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --mrf-lambda 0.3 --capture " +
                                 capture_.string() + " --out " + out.string())),
               "different options");
   // Label propagation is an option of the run too.

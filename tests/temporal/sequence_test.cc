@@ -6,6 +6,7 @@
 
 #include "core/util/error.h"
 #include "temporal/sequence_tracker.h"
+#include "temporal/state_codec.h"
 #include "temporal/trajectory_filter.h"
 
 namespace hair4d {
@@ -258,26 +259,28 @@ TEST(SequenceTracker, ResumedFromItsStateGivesTheSameFrames) {
     expected.push_back(straight.Track(f, s.vertices, s.triangles, s.samples));
     if (f < 3) {
       first_half.Track(f, s.vertices, s.triangles, s.samples);
-      state = first_half.SaveState();
+      internal::StateWriter writer;
+      first_half.SaveState(&writer);
+      state = writer.bytes();
     }
   }
   SequenceTracker resumed{SequenceTrackerOptions{}};
-  resumed.LoadState(state, "state.bin");
+  internal::StateReader reader(state, "state.bin");
+  resumed.LoadState(&reader);
+  EXPECT_TRUE(reader.done());
   for (int f = 3; f < 5; ++f) {
     const Surface s = MovedSheet(MotionAt(f));
     const TrackedFrame t = resumed.Track(f, s.vertices, s.triangles, s.samples);
     EXPECT_EQ(t.vertices, expected[f].vertices) << "frame " << f;
     EXPECT_EQ(t.vertex_ids, expected[f].vertex_ids);
   }
-  EXPECT_THROW(resumed.LoadState(state.substr(0, state.size() / 2), "cut.bin"), FormatError);
-  std::string older = state;
-  older[4] = static_cast<char>(older[4] - 1);  // the version word follows the magic
+  const std::string cut = state.substr(0, state.size() / 2);
+  internal::StateReader cut_reader(cut, "cut.bin");
   try {
-    resumed.LoadState(older, "older.bin");
-    ADD_FAILURE() << "a state of another version was loaded";
+    resumed.LoadState(&cut_reader);
+    ADD_FAILURE() << "a truncated state was loaded";
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("older.bin"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("another hair4d version"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cut.bin"), std::string::npos) << e.what();
   }
 }
 

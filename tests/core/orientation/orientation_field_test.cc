@@ -263,6 +263,7 @@ TEST(OrientationPyramid, SmoothingOptionAveragesEveryLevel) {
   image += noise;
   OrientationFieldOptions options;
   options.num_levels = 2;
+  options.smoothing_sigma_px = 0;
   const OrientationPyramid raw = ComputeOrientationPyramid(image, cv::Mat(), bank, options);
   options.smoothing_sigma_px = 1.5;
   const OrientationPyramid smoothed = ComputeOrientationPyramid(image, cv::Mat(), bank, options);

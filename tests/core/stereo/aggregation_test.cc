@@ -123,6 +123,13 @@ CostVolume NaiveBox(const Inputs& in, int r) {
   return out;
 }
 
+// The guided filter (the default is no aggregation).
+AggregationOptions Guided() {
+  AggregationOptions options;
+  options.method = AggregationMethod::kGuided;
+  return options;
+}
+
 double MaxDifference(const CostVolume& a, const CostVolume& b) {
   double worst = 0;
   for (size_t i = 0; i < a.slice_size() * a.num_labels(); ++i) {
@@ -135,7 +142,7 @@ TEST(AggregateCost, GuidedFilterEqualsNaivePerPixelReference) {
   for (double mask_share : {1.0, 0.7}) {
     for (int threads : {1, 2}) {
       Inputs in = RandomInputs(42, mask_share);
-      AggregationOptions options;
+      AggregationOptions options = Guided();
       options.radius_px = 3;
       options.epsilon = 1e-3;
       options.num_threads = threads;
@@ -147,10 +154,12 @@ TEST(AggregateCost, GuidedFilterEqualsNaivePerPixelReference) {
   }
 }
 
-TEST(AggregateCost, GuidedFilterWithDefaultRadiusEqualsNaive) {
+TEST(AggregateCost, GuidedFilterWithAlgorithmRadiusEqualsNaive) {
   Inputs in = RandomInputs(7, 0.8);
   const CostVolume expected = NaiveGuided(in, 7, 1e-3);
-  AggregateCost(in.re, in.im, in.mask, AggregationOptions{}, &in.cost);
+  AggregationOptions options = Guided();
+  options.radius_px = 7;  // ALGORITHM.md's radius
+  AggregateCost(in.re, in.im, in.mask, options, &in.cost);
   EXPECT_LT(MaxDifference(in.cost, expected), kMaxGuidedError);
 }
 
@@ -195,7 +204,7 @@ TEST(AggregateCost, GuidedFilterKeepsEdgesOfTheGuide) {
       in.cost.at(0, y, x) = (left ? 0.2f : 0.8f) + static_cast<float>(rng.gaussian(0.02));
     }
   }
-  AggregationOptions options;
+  AggregationOptions options = Guided();
   options.radius_px = 4;
   AggregateCost(in.re, in.im, in.mask, options, &in.cost);
   EXPECT_NEAR(in.cost.at(0, kHeight / 2, kWidth / 2 - 1), 0.2f, 0.03f);
@@ -206,12 +215,12 @@ TEST(AggregateCost, RejectsMismatchedGuideAndMask) {
   Inputs in = RandomInputs(4, 1.0);
   const cv::Mat small(5, 5, CV_32F, cv::Scalar(0));
   try {
-    AggregateCost(small, in.im, in.mask, AggregationOptions{}, &in.cost);
+    AggregateCost(small, in.im, in.mask, Guided(), &in.cost);
     FAIL();
   } catch (const MismatchError& e) {
     EXPECT_NE(std::string(e.what()).find("guide_re"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(AggregateCost(in.re, in.im, cv::Mat(5, 5, CV_8U), AggregationOptions{}, &in.cost),
+  EXPECT_THROW(AggregateCost(in.re, in.im, cv::Mat(5, 5, CV_8U), Guided(), &in.cost),
                MismatchError);
 }
 

@@ -78,8 +78,11 @@ TEST(OrientationCost, MinimumAtTrueDepthOnStrandPlane) {
   EXPECT_GT(raw, kMinShareRaw);
 
   MatchingCost aggregated = cost;
-  AggregateCost(scene.pyramids[0].levels[0].re, scene.pyramids[0].levels[0].im, cost.valid, {},
-                &aggregated.volume);
+  AggregationOptions guided_options;  // ALGORITHM.md's guided filter, r = 7
+  guided_options.method = AggregationMethod::kGuided;
+  guided_options.radius_px = 7;
+  AggregateCost(scene.pyramids[0].levels[0].re, scene.pyramids[0].levels[0].im, cost.valid,
+                guided_options, &aggregated.volume);
   const double guided = ShareAtLabel(aggregated.volume, cost.valid, kTrueLabel, kLabelTolerance);
   EXPECT_GT(guided, kMinShareAggregated);
   RecordProperty("share_raw", std::to_string(raw));

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace hair4d::apps {
+namespace hair4d {
 
 class RunJournal {
  public:
@@ -48,4 +48,4 @@ class RunJournal {
   nlohmann::json root_;
 };
 
-}  // namespace hair4d::apps
+}  // namespace hair4d

@@ -1,10 +1,10 @@
-#include "apps/frame_range.h"
+#include "pipeline/frame_range.h"
 
 #include <cctype>
 
 #include "core/util/error.h"
 
-namespace hair4d::apps {
+namespace hair4d {
 namespace {
 
 int ParseIndex(const std::string& text, const std::string& whole) {
@@ -46,4 +46,4 @@ FrameRange ParseFrameRange(const std::string& text, int frame_count) {
   return range;
 }
 
-}  // namespace hair4d::apps
+}  // namespace hair4d

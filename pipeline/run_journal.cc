@@ -1,11 +1,11 @@
-#include "apps/run_journal.h"
+#include "pipeline/run_journal.h"
 
 #include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "core/util/progress.h"
 #include "core/util/timer.h"
 
-namespace hair4d::apps {
+namespace hair4d {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -28,11 +28,17 @@ RunJournal::RunJournal(const fs::path& out_dir, const std::string& command,
                                              root_.value("command", std::string("?")) +
                                              "'); use another --out");
     }
-    if (root_["options"] != options) {
+    // The thread count changes how fast, not what: a run may resume on another machine.
+    auto without_threads = [](json o) {
+      if (o.is_object()) o.erase("threads");
+      return o;
+    };
+    if (without_threads(root_["options"]) != without_threads(options)) {
       throw OptionsError(path_.string(),
                          "an earlier run with different options wrote this folder; use another "
                          "--out, or delete it to start afresh");
     }
+    root_["options"] = options;
   } else {
     root_ = {{"command", command},
              {"version", "hair4d 0.1.0"},
@@ -73,4 +79,4 @@ void RunJournal::Save() {
   WriteFileAtomically(path_, root_.dump(2) + "\n");
 }
 
-}  // namespace hair4d::apps
+}  // namespace hair4d

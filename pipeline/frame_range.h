@@ -4,7 +4,7 @@
 
 #include <string>
 
-namespace hair4d::apps {
+namespace hair4d {
 
 struct FrameRange {
   int first = 0;  // inclusive
@@ -16,4 +16,4 @@ struct FrameRange {
 // naming "--frames" and the reason (not a number, empty range, out of range).
 FrameRange ParseFrameRange(const std::string& text, int frame_count);
 
-}  // namespace hair4d::apps
+}  // namespace hair4d

@@ -1,0 +1,15 @@
+hair4d_add_library(
+  NAME hair4d_pipeline
+  SRCS
+    commands.cc
+    frame_pipeline.cc
+    frame_range.cc
+    option_table.cc
+    options.cc
+    output_folder.cc
+    run_journal.cc
+    scoring.cc
+    sequence_pipeline.cc
+    sequence_runner.cc
+  PUBLIC_DEPS hair4d_temporal hair4d_stereo hair4d_mesh hair4d_io hair4d_eval
+              nlohmann_json::nlohmann_json)

@@ -1,0 +1,235 @@
+#include "pipeline/commands.h"
+
+#include <memory>
+#include <optional>
+
+#include "core/io/rig_json.h"
+#include "core/util/error.h"
+#include "core/util/file_util.h"
+#include "core/util/timer.h"
+#include "pipeline/frame_pipeline.h"
+#include "pipeline/output_folder.h"
+#include "pipeline/sequence_pipeline.h"
+
+namespace hair4d {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+void Warn(const RunCallbacks& callbacks, RunJournal* journal, const std::string& text,
+          RunReport* report) {
+  journal->AddWarning(text);
+  if (callbacks.warn) callbacks.warn(text);
+  ++report->warnings;
+}
+
+// Reads frame `f`, reconstructs it from *state (read back from OUT when it is not frame
+// f − 1's, e.g. on resume), writes its outputs and makes *state frame f's.
+FrameResult ReconstructFrame(int f, CaptureReader* capture, FramePipeline* pipeline,
+                             const OutputFolder& folder, FrameState* state) {
+  Timer read_timer;
+  FrameSet set = capture->Read(f);
+  if (pipeline->Propagates(f) && state->frame != f - 1) {
+    *state = folder.ReadState(*pipeline, f - 1, [capture](int g) { return capture->Read(g).images; });
+  }
+  const double read_s = read_timer.ElapsedSeconds();
+  FrameResult result = pipeline->Process(std::move(set), *state);
+  json& seconds = result.figures["seconds"];
+  seconds["read"] = read_s;
+  seconds["write"] = folder.WriteFrame(*pipeline, result);
+  double total = 0;
+  for (auto it = seconds.begin(); it != seconds.end(); ++it) total += it->get<double>();
+  seconds["total"] = total;
+  *state = pipeline->NextState(result);
+  return result;
+}
+
+// The sequence pipeline with the state an earlier run left in OUT, if any.
+std::unique_ptr<SequencePipeline> OpenSequence(const OutputFolder& folder,
+                                               const PipelineOptions& options, FrameReader reader) {
+  auto sequence = std::make_unique<SequencePipeline>(options.TrackWithThreads(), folder.rig(),
+                                                     std::move(reader));
+  if (const std::optional<std::string> bytes = folder.ReadSequenceState()) {
+    sequence->LoadState(*bytes, folder.SequenceStatePath().string());
+  }
+  return sequence;
+}
+
+// Writes the frames the step released, the .pvd and then the resume state, so that a kill
+// at any point leaves a state whose frames are all written.
+void WriteSequence(const OutputFolder& folder, const SequencePipeline& sequence,
+                   const std::vector<SequenceFrame>& released) {
+  for (const SequenceFrame& f : released) folder.WriteSequenceFrame(f.frame, f.mesh);
+  if (!sequence.released_frames().empty()) folder.WritePvd(sequence.released_frames());
+  folder.WriteSequenceState(sequence.SaveState());
+}
+
+// Tracks frame `f`, writes what it releases; returns the step's figures with its seconds.
+json TrackFrame(int f, const std::vector<DepthMap>& depths, const PolyData& mesh,
+                const FrameSet* frames, const OutputFolder& folder, SequencePipeline* sequence) {
+  Timer timer;
+  SequencePipeline::Step step = sequence->Process(f, depths, mesh, frames);
+  WriteSequence(folder, *sequence, step.released);
+  step.figures["seconds"] = timer.ElapsedSeconds();
+  return step.figures;
+}
+
+json CaptureOptions(const PipelineOptions& options, PipelineKnobs knobs, const fs::path& capture) {
+  json out = OptionsJson(options, knobs);
+  out["capture"] = fs::absolute(capture).string();
+  return out;
+}
+
+}  // namespace
+
+RunReport Reconstruct(const fs::path& capture_dir, const fs::path& out, const std::string& frames,
+                      const PipelineOptions& options, const RunCallbacks& callbacks) {
+  ValidateOptions(options, PipelineKnobs::kReconstruct);
+  CaptureReader capture = CaptureReader::Open(capture_dir);
+  const FrameRange range = ParseFrameRange(frames, capture.frame_count());
+  FramePipeline pipeline(capture.rig(), options.ReconstructWithThreads());
+  const OutputFolder folder(out, capture.rig());
+  RunJournal journal(out, "reconstruct",
+                     CaptureOptions(options, PipelineKnobs::kReconstruct, capture_dir));
+  if (callbacks.info) callbacks.info(capture.Describe());
+
+  RunReport report;
+  FrameState state;
+  FrameLoop loop;
+  loop.finished = [&](int f) { return journal.IsFinished(f, folder.FrameOutputs(pipeline, f)); };
+  loop.process = [&](int f) -> std::optional<json> {
+    FrameResult result = ReconstructFrame(f, &capture, &pipeline, folder, &state);
+    for (const std::string& w : result.warnings) Warn(callbacks, &journal, w, &report);
+    ++report.reconstructed;
+    return result.figures;
+  };
+  report.loop = RunFrameLoop(range, loop, &journal, callbacks);
+  report.journal = journal.path();
+  return report;
+}
+
+RunReport Track(const fs::path& recon, const std::string& frames, const PipelineOptions& options,
+                const RunCallbacks& callbacks) {
+  ValidateOptions(options, PipelineKnobs::kTrack);
+  const fs::path run_path = recon / "run.json";
+  if (!fs::exists(run_path)) {
+    throw IoError(run_path.string(), "not a reconstruction folder (run `hair4d reconstruct` first)");
+  }
+  json run;
+  try {
+    run = json::parse(ReadFile(run_path));
+  } catch (const json::parse_error&) {
+    throw FormatError(run_path.string(), "malformed JSON");
+  }
+  const std::string capture_dir = run["options"].value("capture", "");
+  if (capture_dir.empty()) throw FormatError(run_path.string(), "names no capture folder");
+  const OutputFolder folder(recon, ReadRigJson(fs::path(capture_dir) / "rig.json"));
+  int frame_count = 0;
+  for (auto it = run["frames"].begin(); it != run["frames"].end(); ++it) {
+    frame_count = std::max(frame_count, std::stoi(it.key()) + 1);
+  }
+  if (frame_count == 0) throw IoError(run_path.string(), "records no reconstructed frame");
+  const FrameRange range = ParseFrameRange(frames, frame_count);
+  const std::vector<int> references = folder.ReferencesOnDisk();
+  if (references.empty()) {
+    throw IoError((recon / "depth").string(), "holds no depth maps of rig cameras");
+  }
+
+  RunReport report;
+  RunJournal journal(recon, "track", OptionsJson(options, PipelineKnobs::kTrack), "track.json");
+  // Image tracks need the capture's images; without them the fit uses the depth only.
+  std::optional<CaptureReader> capture;
+  if (options.track.image_tracks) {
+    try {
+      capture = CaptureReader::Open(capture_dir);
+    } catch (const Error& e) {
+      Warn(callbacks, &journal, std::string("no image tracks: ") + e.what(), &report);
+    }
+  }
+  FrameReader reader;
+  if (capture) reader = [&capture](int f) { return capture->Read(f); };
+  std::unique_ptr<SequencePipeline> sequence = OpenSequence(folder, options, reader);
+
+  FrameLoop loop;
+  loop.finished = [&](int f) { return sequence->last_frame() && f <= *sequence->last_frame(); };
+  loop.process = [&](int f) -> std::optional<json> {
+    if (!run["frames"].contains(std::to_string(f))) {
+      journal.AddWarning("frame " + std::to_string(f) + ": not reconstructed, skipped");
+      return std::nullopt;
+    }
+    json figures = TrackFrame(f, folder.ReadDepthMaps(references, f), folder.ReadMesh(f),
+                              nullptr, folder, sequence.get());
+    const double seconds = figures["seconds"].get<double>();
+    figures["seconds"] = {{"track", seconds}};
+    ++report.tracked;
+    return figures;
+  };
+  report.loop = RunFrameLoop(range, loop, &journal, callbacks);
+  // A stopped run keeps the filter's frames in its state, to resume as a killed one does.
+  if (!report.loop.stopped) WriteSequence(folder, *sequence, sequence->Finish());
+  report.key_frames = sequence->key_frames();
+  report.journal = journal.path();
+  report.pvd = folder.PvdPath();
+  return report;
+}
+
+RunReport Run(const fs::path& capture_dir, const fs::path& out, const std::string& frames,
+              const PipelineOptions& options, const RunCallbacks& callbacks) {
+  ValidateOptions(options, PipelineKnobs::kRun);
+  CaptureReader capture = CaptureReader::Open(capture_dir);
+  const FrameRange range = ParseFrameRange(frames, capture.frame_count());
+  FramePipeline pipeline(capture.rig(), options.ReconstructWithThreads());
+  const OutputFolder folder(out, capture.rig());
+  RunJournal journal(out, "run", CaptureOptions(options, PipelineKnobs::kRun, capture_dir));
+  std::unique_ptr<SequencePipeline> sequence =
+      OpenSequence(folder, options, [&capture](int f) { return capture.Read(f); });
+  if (callbacks.info) callbacks.info(capture.Describe());
+
+  RunReport report;
+  FrameState state;
+  auto tracked = [&](int f) { return sequence->last_frame() && f <= *sequence->last_frame(); };
+  auto reconstructed = [&](int f) {
+    return journal.IsFinished(f, folder.FrameOutputs(pipeline, f));
+  };
+  FrameLoop loop;
+  loop.finished = [&](int f) { return tracked(f) && reconstructed(f); };
+  loop.process = [&](int f) -> std::optional<json> {
+    json figures;
+    std::vector<DepthMap> depths;
+    PolyData mesh;
+    FrameSet images;  // empty when read back: the sequence pipeline reads them itself
+    if (reconstructed(f)) {
+      // Reconstructed before a kill, not yet tracked: read it back.
+      figures = journal.root()["frames"][std::to_string(f)];
+      depths = folder.ReadDepthMaps(pipeline.references(), f);
+      mesh = folder.ReadMesh(f);
+    } else {
+      FrameResult result = ReconstructFrame(f, &capture, &pipeline, folder, &state);
+      for (const std::string& w : result.warnings) Warn(callbacks, &journal, w, &report);
+      figures = std::move(result.figures);
+      depths = std::move(result.depth);
+      mesh = std::move(result.mesh);
+      images = std::move(result.frames);
+      ++report.reconstructed;
+    }
+    if (!tracked(f)) {
+      json track = TrackFrame(f, depths, mesh, images.images.empty() ? nullptr : &images, folder,
+                              sequence.get());
+      figures["seconds"]["track"] = track["seconds"];
+      track.erase("seconds");
+      figures["track"] = std::move(track);
+      ++report.tracked;
+    }
+    return figures;
+  };
+  report.loop = RunFrameLoop(range, loop, &journal, callbacks);
+  // A stopped run keeps the filter's frames in its state, to resume as a killed one does.
+  if (!report.loop.stopped) WriteSequence(folder, *sequence, sequence->Finish());
+  report.key_frames = sequence->key_frames();
+  report.journal = journal.path();
+  report.pvd = folder.PvdPath();
+  return report;
+}
+
+}  // namespace hair4d

@@ -1,0 +1,301 @@
+#include "pipeline/options.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/util/error.h"
+
+namespace hair4d {
+namespace {
+
+std::string NumberText(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", value);
+  return text;
+}
+
+// --depth-range-m MIN:MAX (metres; empty = from the masks' visual hull).
+OptionTable::Entry DepthRangeEntry(std::optional<DepthRange>* range) {
+  OptionTable::Entry e;
+  e.name = "depth_range_m";
+  e.help = "Depth range MIN:MAX of the labels, metres (default: the masks' visual hull)";
+  e.field = "FrameStereoOptions.depth_range";
+  e.value_name = "MIN:MAX";
+  e.set = [range](const std::string& text) {
+    const size_t colon = text.find(':');
+    char* end = nullptr;
+    const double a = colon == std::string::npos ? NAN : std::strtod(text.c_str(), &end);
+    const bool a_ok = colon != std::string::npos && end == text.c_str() + colon;
+    const std::string rest = colon == std::string::npos ? "" : text.substr(colon + 1);
+    const double b = std::strtod(rest.c_str(), &end);
+    if (!a_ok || rest.empty() || end != rest.c_str() + rest.size()) {
+      ThrowBadValue("--depth-range-m", text, "MIN:MAX in metres");
+    }
+    *range = DepthRange{a, b};
+  };
+  e.get = [range]() -> nlohmann::json {
+    if (!*range) return nullptr;
+    return NumberText((*range)->depth_min_m) + ":" + NumberText((*range)->depth_max_m);
+  };
+  return e;
+}
+
+// --view-support-max-cost C and --view-support-mask-only (the optional's two states).
+void AddViewSupportCost(ViewSupportOptions* options, OptionTable* table) {
+  OptionTable::Entry cost;
+  cost.name = "view_support_max_cost";
+  cost.help = "Largest per-view orientation cost that counts as support, cost units, (0, 2]";
+  cost.field = "ViewSupportOptions.max_view_cost";
+  cost.value_name = "C";
+  cost.set = [options](const std::string& text) {
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size()) {
+      ThrowBadValue("--view-support-max-cost", text, "a number");
+    }
+    options->max_view_cost = value;
+  };
+  cost.get = [options]() -> nlohmann::json {
+    return options->max_view_cost ? nlohmann::json(*options->max_view_cost) : nullptr;
+  };
+  table->Custom(cost);
+  OptionTable::Entry mask_only;
+  mask_only.name = "view_support_mask_only";
+  mask_only.help = "View support from the masks alone (no cost threshold)";
+  mask_only.is_flag = true;
+  mask_only.set_flag = [options] { options->max_view_cost.reset(); };
+  mask_only.get = [options] { return nlohmann::json(!options->max_view_cost.has_value()); };
+  table->Custom(mask_only);
+}
+
+}  // namespace
+
+void ReconstructOptions::Validate() const {
+  stereo.Validate();
+  if (key_frame_interval < 0) {
+    throw OptionsError("ReconstructOptions.key_frame_interval",
+                       std::to_string(key_frame_interval) + " must be >= 0");
+  }
+  const double sigma = orientation_output_smoothing_sigma_px;
+  if (!(sigma == 0 || (sigma >= 0.5 && sigma <= 16))) {
+    throw OptionsError("ReconstructOptions.orientation_output_smoothing_sigma_px",
+                       NumberText(sigma) + " must be 0 (off) or in [0.5, 16]");
+  }
+  warp.Validate();
+  free_space.Validate();
+  occlusion.Validate();
+  support.Validate();
+}
+
+void TrackOptions::Validate() const {
+  tracker.Validate();
+  filter.Validate();
+  samples.Validate();
+  tracks.Validate();
+  if (!(anchor_refresh >= 0 && anchor_refresh <= 1)) {
+    throw OptionsError("TrackOptions.anchor_refresh",
+                       NumberText(anchor_refresh) + " must be in [0, 1]");
+  }
+}
+
+ReconstructOptions PipelineOptions::ReconstructWithThreads() const {
+  ReconstructOptions o = reconstruct;
+  FrameStereoOptions& s = o.stereo;
+  s.filter_bank.num_threads = s.orientation_cost.num_threads = s.ncc_cost.num_threads =
+      s.aggregation.num_threads = s.label_range.num_threads = num_threads;
+  return o;
+}
+
+TrackOptions PipelineOptions::TrackWithThreads() const {
+  TrackOptions o = track;
+  o.tracker.fit.num_threads = num_threads;
+  return o;
+}
+
+void PipelineOptions::Validate() const {
+  if (num_threads < 1 || num_threads > 64) {
+    throw OptionsError("PipelineOptions.num_threads",
+                       std::to_string(num_threads) + " must be in [1, 64]");
+  }
+  ReconstructWithThreads().Validate();
+  TrackWithThreads().Validate();
+}
+
+namespace {
+
+void AddThreadOption(PipelineOptions* options, OptionTable* table) {
+  table->Int("threads", &options->num_threads, "PipelineOptions.num_threads",
+             "Worker threads of every stage, [1, 64]");
+}
+
+void AddReconstructOptions(PipelineOptions* options, OptionTable* t) {
+  ReconstructOptions& r = options->reconstruct;
+  FrameStereoOptions& s = r.stereo;
+  t->String("reference", &r.reference,
+            "Reference camera whose depth map is computed (default: the first in rig.json)");
+  t->Flag("all_references", &r.all_references, "Compute a depth map for every camera as reference");
+  t->Flag("save_orientation", &r.save_orientation,
+          "Also write orientation fields: orientation/<cam>/<frame>.exr (+ _l1, _l2 levels) and a "
+          "colour preview .png (hue = orientation, brightness = confidence)");
+  t->Double("orientation_output_smoothing_sigma_px", &r.orientation_output_smoothing_sigma_px,
+            "ReconstructOptions.orientation_output_smoothing_sigma_px",
+            "Sigma of the average applied to the fields --save-orientation writes (confidence = "
+            "coherence), px; 0 = the matching field, else [0.5, 16]");
+  // The data term.
+  t->Choice("data_term", &s.data_term,
+            {{"orientation", DataTerm::kOrientation},
+             {"ncc", DataTerm::kColorNcc},
+             {"blend", DataTerm::kBlend}},
+            "Matching cost: orientation (Luo et al. 2012), colour ncc, or their blend");
+  t->Double("ncc_weight", &s.ncc_weight, "FrameStereoOptions.ncc_weight",
+            "Weight w of the colour NCC in the blend, [0, 1]");
+  t->Int("ncc_window_radius_px", &s.ncc_cost.window_radius_px, "NccCostOptions.window_radius_px",
+         "Half-size r of the NCC window ((2r+1)^2 px), [1, 15]");
+  t->Choice("aggregation_method", &s.aggregation.method,
+            {{"guided", AggregationMethod::kGuided},
+             {"box", AggregationMethod::kBox},
+             {"none", AggregationMethod::kNone}},
+            "Cost aggregation");
+  t->Int("aggregation_radius_px", &s.aggregation.radius_px, "AggregationOptions.radius_px",
+         "Aggregation box half-size r ((2r+1)^2 px), [1, 64]");
+  t->Double("epipolar_eta", &s.orientation_cost.epipolar_eta, "OrientationCostOptions.epipolar_eta",
+            "Eta of the orientation cost's epipolar-transversality weight, [0, 10]");
+  // Orientation fields.
+  OptionTable::Entry levels;
+  levels.name = "orientation_levels";
+  levels.help = "Orientation pyramid levels, each weighted equally in the cost, [1, 8]";
+  levels.field = "OrientationFieldOptions.num_levels";
+  levels.value_name = "N";
+  levels.set = [&s](const std::string& text) {
+    char* end = nullptr;
+    const long n = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || end != text.c_str() + text.size() || n < 0 || n > 64) {
+      ThrowBadValue("--orientation-levels", text, "an integer in [1, 8]");
+    }
+    s.orientation.num_levels = static_cast<int>(n);
+    s.orientation_cost.level_weights.assign(static_cast<size_t>(n), 1.0);
+  };
+  levels.get = [&s] { return nlohmann::json(s.orientation.num_levels); };
+  t->Custom(levels);
+  t->Int("num_orientations", &s.filter_bank.num_orientations, "FilterBankOptions.num_orientations",
+         "Filter orientations, [4, 1024]");
+  t->Double("orientation_smoothing_sigma_px", &s.orientation.smoothing_sigma_px,
+            "OrientationFieldOptions.smoothing_sigma_px",
+            "Sigma of a Gaussian average of the orientation field over the hair mask before "
+            "matching, px; 0 = off, else [0.5, 16]");
+  // Labels and optimisation.
+  t->Int("max_labels", &s.label_range.max_labels, "LabelRangeOptions.max_labels",
+         "Cap on the depth labels N_d, [2, 1024]");
+  t->Custom(DepthRangeEntry(&s.depth_range));
+  t->Choice("optimizer", &s.optimizer,
+            {{"mrf", Optimizer::kMrf}, {"wta", Optimizer::kWinnerTakeAll}},
+            "mrf (alpha-expansion graph cuts) or wta (winner-take-all)");
+  t->Double("mrf_lambda", &s.mrf.lambda, "MrfOptions.lambda", "MRF smoothness weight, >= 0");
+  t->NegatedFlag("refine", &s.refine, "Skip sub-pixel refinement (integer labels)");
+  // Label propagation.
+  t->NegatedFlag("propagation", &r.propagation,
+                 "Search the full label range in every frame (default: a band around frame t-1's "
+                 "depth warped by optical flow)");
+  t->Double("max_speed_m_per_s", &s.propagation.max_speed_m_per_s,
+            "LabelPropagationOptions.max_speed_m_per_s",
+            "Fastest hair motion the propagation band covers, m/s, > 0");
+  t->Double("temporal_weight", &s.propagation.temporal_weight,
+            "LabelPropagationOptions.temporal_weight",
+            "Weight of the temporal data term per label from the prediction, >= 0");
+  t->Int("key_frame_interval", &r.key_frame_interval, "ReconstructOptions.key_frame_interval",
+         "Full label range every N frames (frame % N == 0); 0 = first frame only");
+  t->NegatedFlag("flow", &r.warp.use_flow,
+                 "Propagate the previous depth at the same pixel (no optical flow)");
+  // Clean-up: view support and depth ordering.
+  t->Flag("view_support", &s.view_support.enabled,
+          "Drop pixels no other view's mask and orientation support");
+  AddViewSupportCost(&s.view_support, t);
+  t->Int("view_support_min_views", &s.view_support.min_views, "ViewSupportOptions.min_views",
+         "Supporting views a pixel needs, [1, 16]");
+  t->NegatedFlag("free_space_check", &r.free_space_check,
+                 "Keep pixels that lie in front of the surface another view sees (default: drop "
+                 "them)");
+  t->Double("free_space_min_gap_m", &r.free_space.min_gap_m, "FreeSpaceOptions.min_gap_m",
+            "A pixel violates another view's free space this far in front of its surface, m, > 0");
+  t->Int("free_space_min_views", &r.free_space.min_violated_views,
+         "FreeSpaceOptions.min_violated_views",
+         "Other views whose free space a pixel must violate to be dropped, [1, 16]");
+  t->NegatedFlag("occlusion_widening", &r.occlusion_widening,
+                 "Do not widen the band of predictions that other views' surfaces hide");
+  t->Flag("occlusion_check", &r.occlusion_check,
+          "Drop pixels that other views' surfaces hide (--occlusion-min-gap-m in front)");
+  t->Double("occlusion_min_gap_m", &r.occlusion.min_gap_m, "OcclusionOptions.min_gap_m",
+            "Another view's point hides a pixel this far in front of its depth, m, > 0");
+  t->Int("occlusion_min_views", &r.occlusion.min_views, "OcclusionOptions.min_views",
+         "Hiding views a pixel needs for either occlusion test, [1, 16]");
+  t->Int("support_level", &r.support.level, "SupportViewOptions.level",
+         "Support maps of the depth-ordering tests at 1/2^level resolution, [0, 3]");
+  t->Int("support_interval", &r.support.solve_interval, "SupportViewOptions.solve_interval",
+         "With propagation, solve each support map every K frames and carry it forward by "
+         "optical flow in between, [1, 64]");
+}
+
+void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
+  TrackOptions& k = options->track;
+  SequenceTrackerOptions& s = k.tracker;
+  t->Double("node_spacing_m", &s.fit.graph.node_spacing_m, "DeformationGraphOptions.node_spacing_m",
+            "Deformation-graph node spacing, m, > 0");
+  t->Double("template_edge_m", &s.template_options.edge_m, "TemplateOptions.edge_m",
+            "Template edge length, m, > 0");
+  t->Int("fit_stride", &s.fit.fit_vertex_stride, "NonRigidFitOptions.fit_vertex_stride",
+         "Every n-th matched template vertex is a depth residual of the graph fit, [1, 16]");
+  t->Int("tracked_stages", &s.tracked_stages, "SequenceTrackerOptions.tracked_stages",
+         "Stiffness stages of a fit from the last frame: the last n of 3, [1, 3]");
+  t->Double("detail_smoothing", &s.detail_smoothing, "SequenceTrackerOptions.detail_smoothing",
+            "Share of a frame's own detail step in the running detail offset, (0, 1]");
+  t->Double("unmatched_margin", &s.keyframe_unmatched_margin,
+            "SequenceTrackerOptions.keyframe_unmatched_margin",
+            "A key-frame starts above max(0.35, the last key-frame's unmatched share + this), "
+            "[0, 1]");
+  t->Double("ray_weight", &s.fit.ray_weight, "NonRigidFitOptions.ray_weight",
+            "Weight of a viewing ray against a depth sample's point-to-plane term, >= 0");
+  t->Int("filter_radius_frames", &k.filter.radius_frames, "TrajectoryFilterOptions.radius_frames",
+         "Trajectory de-noising half-window, frames; 0 = off, up to 10");
+  t->Int("sample_stride_px", &k.samples.stride_px, "DepthSampleOptions.stride_px",
+         "Depth pixels used as fitting targets: every n-th in x and y, [1, 16]");
+  t->NegatedFlag("image_tracks", &k.image_tracks,
+                 "Fit to the depth samples only: no viewing rays from image tracks");
+  t->NegatedFlag("key_anchor", &k.key_anchor,
+                 "Chain image tracks frame to frame only: no re-track from an anchor frame");
+  t->Int("ray_stride", &k.tracks.vertex_stride, "ImageTrackOptions.vertex_stride",
+         "Image tracks of every n-th template vertex, [1, 64]");
+  t->Double("key_agreement_px", &k.tracks.max_key_disagreement_px,
+            "ImageTrackOptions.max_key_disagreement_px",
+            "Keep a re-track from the anchor frame that lands this close to the chained track, "
+            "px, > 0");
+  t->Double("multiview_px", &k.tracks.max_multiview_px, "ImageTrackOptions.max_multiview_px",
+            "Drop image tracks whose rays from different views miss each other by more, px; "
+            "0 = keep all");
+  t->Double("anchor_refresh", &k.anchor_refresh, "TrackOptions.anchor_refresh",
+            "Move the anchor frame when fewer than this share of rays re-track from it; 0 = "
+            "never, [0, 1]");
+  t->Flag("template_all_views", &k.template_all_views,
+          "With several reference views: the template from all their meshes");
+}
+
+}  // namespace
+
+OptionTable MakeOptionTable(PipelineOptions* options, PipelineKnobs knobs) {
+  OptionTable table;
+  if (knobs != PipelineKnobs::kTrack) AddReconstructOptions(options, &table);
+  if (knobs != PipelineKnobs::kReconstruct) AddTrackOptions(options, &table);
+  AddThreadOption(options, &table);
+  return table;
+}
+
+nlohmann::json OptionsJson(const PipelineOptions& options, PipelineKnobs knobs) {
+  PipelineOptions copy = options;
+  return MakeOptionTable(&copy, knobs).ToJson();
+}
+
+void ValidateOptions(const PipelineOptions& options, PipelineKnobs knobs) {
+  PipelineOptions copy = options;
+  MakeOptionTable(&copy, knobs).Validate([&options] { options.Validate(); });
+}
+
+}  // namespace hair4d

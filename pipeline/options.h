@@ -1,0 +1,102 @@
+// Options of hair4d's two pipelines beyond their core stages: for one frame, which views
+// are references, label propagation, the depth-ordering tests and their support maps, and
+// what is written; for the sequence, the tracking policy. A knob's default is the field's
+// initialiser, here or in the core struct the field belongs to, and nowhere else:
+// `hair4d run` with no flags is these structs as they are. ReconstructOptionTable and
+// TrackOptionTable give every knob its one name (flag and run.json key, option_table.h).
+// Metres, seconds, radians; docs/DEFAULTS.md says why each non-obvious default is what it is.
+#pragma once
+
+#include <string>
+
+#include "core/stereo/frame_stereo.h"
+#include "core/stereo/support_views.h"
+#include "core/stereo/view_support.h"
+#include "pipeline/option_table.h"
+#include "temporal/depth_samples.h"
+#include "temporal/image_tracks.h"
+#include "temporal/label_propagation.h"
+#include "temporal/sequence_tracker.h"
+#include "temporal/trajectory_filter.h"
+
+namespace hair4d {
+
+// One frame: FrameStereo on each reference view, then the depth-ordering tests against
+// the other views (view_support.h), and the outputs.
+struct ReconstructOptions {
+  FrameStereoOptions stereo;
+  std::string reference;        // reference camera's name; empty = the first in rig.json
+  bool all_references = false;  // every camera is a reference view
+  // Label propagation (ALGORITHM.md §8.1): frame t searches a band around frame t−1's
+  // depth warped by optical flow (`warp`); the first frame and key-frames search all labels.
+  bool propagation = true;
+  int key_frame_interval = 0;  // full label range when frame % N == 0; 0 = frame 0 only; >= 0
+  // The reference views' prediction; the support maps' uses the same options with
+  // flow_level 0, since their images are at 1/2^support.level already.
+  DepthWarpOptions warp;
+  // Depth ordering against the other views (view_support.h): the other reference views'
+  // maps with all_references, else support maps of the other cameras (support_views.h).
+  bool free_space_check = true;    // drop pixels in front of another view's surface
+  FreeSpaceOptions free_space;
+  bool occlusion_widening = true;  // with propagation: widen an occluded prediction's band
+  bool occlusion_check = false;    // drop pixels another view's surface hides
+  OcclusionOptions occlusion;      // both occlusion tests
+  SupportViewOptions support;
+  bool save_orientation = false;   // write orientation/<cam>/<frame>.exr (+ levels, .png)
+  // σ of SmoothOrientationField (confidence = coherence) on the written fields, pixels;
+  // 0 = write the matching field; else [0.5, 16].
+  double orientation_output_smoothing_sigma_px = 3.0;
+
+  // Whether any depth-ordering test runs (they share the maps they test against).
+  bool DepthOrdering() const {
+    return free_space_check || occlusion_check || (occlusion_widening && propagation);
+  }
+  // Whether support maps are made: a depth-ordering test with one reference view.
+  bool UsesSupportMaps() const { return DepthOrdering() && !all_references; }
+  // Throws OptionsError naming the field ("ReconstructOptions.<field>" or a stage's).
+  void Validate() const;
+};
+
+// The sequence: SequenceTracker fitted to each frame's depth samples and image tracks,
+// then TrajectoryFilter, as SequencePipeline (sequence_pipeline.h) runs them.
+struct TrackOptions {
+  SequenceTrackerOptions tracker;
+  TrajectoryFilterOptions filter;
+  DepthSampleOptions samples;    // depth pixels that are fitting targets
+  bool image_tracks = true;      // viewing rays from Lucas–Kanade tracks of the vertices
+  ImageTrackOptions tracks;
+  bool key_anchor = true;        // re-track from an anchor frame against drift
+  // The anchor moves to the current frame when fewer than this share of its rays
+  // re-track from it; 0 = never; [0, 1].
+  double anchor_refresh = 0.5;
+  // With several reference views: the template from all their meshes, not the first
+  // view's only (every view's depth is a fitting target either way).
+  bool template_all_views = false;
+
+  void Validate() const;
+};
+
+// What one command runs with: the knobs of both pipelines and one thread count, which
+// every stage gets (filter bank, costs, aggregation, label range, graph fit).
+struct PipelineOptions {
+  ReconstructOptions reconstruct;
+  TrackOptions track;
+  int num_threads = 2;  // worker threads of every stage; [1, 64]
+
+  // The options as the stages run them: num_threads in every stage's struct.
+  ReconstructOptions ReconstructWithThreads() const;
+  TrackOptions TrackWithThreads() const;
+  void Validate() const;
+};
+
+// Which knobs a command has: reconstruct's, track's, or both (run); all have --threads.
+enum class PipelineKnobs { kReconstruct, kTrack, kRun };
+
+// The knobs of `knobs`, bound to the fields of *options (flags and run.json keys).
+OptionTable MakeOptionTable(PipelineOptions* options, PipelineKnobs knobs);
+// The knobs' values as run.json records them.
+nlohmann::json OptionsJson(const PipelineOptions& options, PipelineKnobs knobs);
+// PipelineOptions::Validate, with an error naming the flag of the field it names.
+void ValidateOptions(const PipelineOptions& options, PipelineKnobs knobs);
+
+}  // namespace hair4d

@@ -1,0 +1,81 @@
+// Every path under a reconstruction folder OUT, and the only code that reads or writes
+// them (docs/FORMATS.md):
+//   depth/<cam>/NNNNNN.exr        reference views' depth maps (after the clean-up)
+//   unchecked/<cam>/NNNNNN.exr    the same before the depth-ordering tests (the next
+//                                 frame predicts from them); only when a test runs
+//   support/<cam>/NNNNNN.exr      support maps of the other cameras (one reference view)
+//   orientation/<cam>/NNNNNN.exr  (+ _l1, _l2 levels, .png preview) with --save-orientation
+//   meshes/NNNNNN.vtp             per-frame surface
+//   sequence/hair_NNNNNN.vtp, sequence/hair.pvd, sequence/tracker_state.bin
+//   run.json, track.json, eval.json
+// Each file is written atomically (temporary name, then rename), so a killed run leaves
+// only complete files; a frame's previous state is read back once, when a run resumes.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/geometry/rig.h"
+#include "core/io/vtk_polydata.h"
+#include "core/stereo/depth_map.h"
+#include "pipeline/frame_pipeline.h"
+
+namespace hair4d {
+
+class OutputFolder {
+ public:
+  OutputFolder(std::filesystem::path out, Rig rig);
+
+  const std::filesystem::path& path() const { return out_; }
+  const Rig& rig() const { return rig_; }
+
+  std::filesystem::path DepthPath(int camera, int frame) const;
+  std::filesystem::path UncheckedPath(int camera, int frame) const;
+  std::filesystem::path SupportPath(int camera, int frame) const;
+  // Level 0: orientation/<cam>/NNNNNN.exr, level l > 0: NNNNNN_l<l>.exr.
+  std::filesystem::path OrientationPath(int camera, int frame, int level = 0) const;
+  std::filesystem::path OrientationPreviewPath(int camera, int frame) const;
+  std::filesystem::path MeshPath(int frame) const;
+  std::filesystem::path SequenceFramePath(int frame) const;
+  std::filesystem::path PvdPath() const;
+  std::filesystem::path SequenceStatePath() const;
+  std::filesystem::path ReportPath(const std::string& name) const;  // OUT/<name>
+
+  // Cameras (rig order) that have a depth/<cam>/ folder.
+  std::vector<int> ReferencesOnDisk() const;
+
+  // ---- the per-frame pipeline
+  // The files frame `frame` writes (all exist = the frame is finished).
+  std::vector<std::filesystem::path> FrameOutputs(const FramePipeline& pipeline, int frame) const;
+  // Writes every output of `result`; returns the seconds it took.
+  double WriteFrame(const FramePipeline& pipeline, const FrameResult& result) const;
+  // Frame `frame`'s state as an earlier run left it: empty when no reference view has a
+  // map to predict from; else its maps and `read_images(frame)`.
+  FrameState ReadState(const FramePipeline& pipeline, int frame,
+                       const std::function<std::vector<cv::Mat>(int)>& read_images) const;
+  // depth/<cam>/NNNNNN.exr of each camera of `cameras`, checked against the rig.
+  std::vector<DepthMap> ReadDepthMaps(const std::vector<int>& cameras, int frame) const;
+  PolyData ReadMesh(int frame) const;
+
+  // ---- the sequence
+  void WriteSequenceFrame(int frame, const PolyData& mesh) const;
+  // sequence/hair.pvd listing `frames`, at frame / frame_rate_hz seconds.
+  void WritePvd(const std::vector<int>& frames) const;
+  std::optional<std::string> ReadSequenceState() const;
+  void WriteSequenceState(const std::string& bytes) const;
+
+ private:
+  std::filesystem::path CameraFrame(const std::string& folder, int camera, int frame) const;
+
+  std::filesystem::path out_;
+  Rig rig_;
+};
+
+// Reads a depth map that hair4d wrote for `camera`: the camera from the rig, the label
+// range from the header. Throws MismatchError naming `path` when the sizes differ.
+DepthMap ReadDepthMapForCamera(const std::filesystem::path& path, const Camera& camera);
+
+}  // namespace hair4d

@@ -1,0 +1,229 @@
+#include "pipeline/sequence_pipeline.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "core/mesh/depth_mesh.h"
+#include "core/util/error.h"
+#include "core/util/timer.h"
+#include "temporal/state_codec.h"
+
+namespace hair4d {
+using nlohmann::json;
+
+namespace {
+
+// The resume state: "H4SQ", then a version. Older hair4d wrote "WS4H" and "WS4I" states
+// around separate tracker and filter states.
+constexpr uint32_t kStateMagic = 0x51533448;
+constexpr uint32_t kStateVersion = 1;
+constexpr uint32_t kOlderStateMagics[] = {0x48345357, 0x49345357};
+constexpr double kConfidenceResidual_m = 0.001;  // confidence = exp(-residual / this)
+
+}  // namespace
+
+SequencePipeline::SequencePipeline(const TrackOptions& options, const Rig& rig,
+                                   FrameReader read_frame)
+    : options_(options),
+      rig_(rig),
+      read_frame_(std::move(read_frame)),
+      image_tracks_(options.image_tracks && read_frame_ != nullptr),
+      tracker_(options.tracker),
+      filter_(options.filter) {
+  options_.Validate();
+}
+
+int SequencePipeline::key_frames() const { return tracker_.key_frames(); }
+
+SequencePipeline::GreyFrame SequencePipeline::Grey(int frame, const FrameSet* frames) const {
+  FrameSet read;
+  if (frames == nullptr) {
+    read = read_frame_(frame);
+    frames = &read;
+  }
+  GreyFrame out;
+  out.frame = frame;
+  for (const cv::Mat& image : frames->images) {
+    cv::Mat grey;
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    out.grey.push_back(grey);
+  }
+  out.masks = frames->masks;
+  return out;
+}
+
+std::vector<RayConstraint> SequencePipeline::ImageTracks(int frame, const FrameSet* frames,
+                                                         json* figures,
+                                                         ImageTrackSummary* summary) {
+  if (!image_tracks_) return {};
+  Timer timer;
+  GreyFrame current = Grey(frame, frames);
+  std::vector<RayConstraint> rays;
+  // Tracks start at the template's pose of frame − 1: only when that frame was tracked.
+  if (!tracker_.last_vertices().empty() && last_frame_ && *last_frame_ == frame - 1) {
+    if (previous_grey_.frame != frame - 1) previous_grey_ = Grey(frame - 1, nullptr);
+    const bool anchored = options_.key_anchor && anchor_frame_ >= 0 &&
+                          anchor_vertices_.size() == tracker_.last_vertices().size();
+    if (anchored && anchor_grey_.frame != anchor_frame_) {
+      anchor_grey_ = anchor_frame_ == frame - 1 ? previous_grey_ : Grey(anchor_frame_, nullptr);
+    }
+    std::vector<TrackView> views;
+    for (size_t c = 0; c < rig_.cameras.size(); ++c) {
+      TrackView view;
+      view.camera = rig_.cameras[c];
+      view.previous_grey = previous_grey_.grey[c];
+      view.grey = current.grey[c];
+      if (!previous_grey_.masks.empty()) view.previous_mask = previous_grey_.masks[c];
+      if (anchored) {
+        view.key_grey = anchor_grey_.grey[c];
+        if (!anchor_grey_.masks.empty()) view.key_mask = anchor_grey_.masks[c];
+      }
+      views.push_back(std::move(view));
+    }
+    rays = TrackVertexRays(tracker_.last_vertices(), tracker_.triangles(), views, options_.tracks,
+                           summary, anchored ? &anchor_vertices_ : nullptr);
+    (*figures)["image_tracks"] = {{"candidates", summary->candidates},
+                                  {"visible", summary->visible},
+                                  {"rays", summary->tracked},
+                                  {"anchored", summary->anchored},
+                                  {"inconsistent", summary->inconsistent},
+                                  {"anchor_frame", anchored ? anchor_frame_ : -1}};
+  }
+  previous_grey_ = std::move(current);
+  (*figures)["image_track_seconds"] = timer.ElapsedSeconds();
+  return rays;
+}
+
+SequenceFrame SequencePipeline::Release(const TrackedFrame& frame) {
+  SequenceFrame out;
+  out.frame = frame.frame;
+  PolyData& data = out.mesh;
+  data.points = frame.vertices;
+  data.triangles = frame.triangles;
+  const std::vector<Eigen::Vector3d> normals = VertexNormals(frame.vertices, frame.triangles);
+  PointArray ids{"vertex_id", 1, PointArray::Type::kInt32, {}};
+  PointArray normal{"normal", 3, PointArray::Type::kFloat32, {}};
+  PointArray confidence{"confidence", 1, PointArray::Type::kFloat32, {}};
+  PointArray velocity{"velocity", 3, PointArray::Type::kFloat32, {}};
+  const TrackedFrame& last = last_released_;
+  const bool same_topology = !last.vertices.empty() && last.segment == frame.segment &&
+                             last.frame == frame.frame - 1 &&
+                             last.vertices.size() == frame.vertices.size();
+  const double rate_hz = rig_.frame_rate_hz;
+  for (size_t v = 0; v < frame.vertices.size(); ++v) {
+    ids.values.push_back(frame.vertex_ids[v]);
+    for (int c = 0; c < 3; ++c) normal.values.push_back(normals[v][c]);
+    const double r = v < frame.vertex_residual_m.size() ? frame.vertex_residual_m[v] : NAN;
+    confidence.values.push_back(std::isfinite(r) ? std::exp(-r / kConfidenceResidual_m) : 0.0);
+    const Eigen::Vector3d vel =
+        same_topology ? Eigen::Vector3d((frame.vertices[v] - last.vertices[v]) * rate_hz)
+                      : Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) velocity.values.push_back(vel[c]);
+  }
+  data.point_arrays = {ids, normal, confidence, velocity};
+  data.field_values = {{"frame", frame.frame},
+                       {"time_s", frame.frame / rate_hz},
+                       {"key_frame", frame.key_frame ? 1.0 : 0.0},
+                       {"segment", frame.segment}};
+  released_.push_back(frame.frame);
+  last_released_ = frame;
+  return out;
+}
+
+SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<DepthMap>& depths,
+                                                 const PolyData& mesh, const FrameSet* frames) {
+  Step step;
+  json track_figures = json::object();
+  ImageTrackSummary track_summary;
+  const std::vector<RayConstraint> rays = ImageTracks(frame, frames, &track_figures, &track_summary);
+  SurfaceSamples target;
+  for (const DepthMap& d : depths) {
+    SurfaceSamples s = SampleDepthMap(d, options_.samples);
+    target.points.insert(target.points.end(), s.points.begin(), s.points.end());
+    target.normals.insert(target.normals.end(), s.normals.begin(), s.normals.end());
+  }
+  PolyData first_view;
+  const bool one_view =
+      tracker_.last_vertices().empty() && depths.size() > 1 && !options_.template_all_views;
+  if (one_view) first_view = DepthMapToMesh(DepthMeshOptions{}, depths[0]);
+  const PolyData& surface = one_view ? first_view : mesh;
+  TrackedFrame tracked = tracker_.Track(frame, surface.points, surface.triangles, target, rays);
+  step.figures = {{"tracked", !tracked.vertices.empty()},
+                  {"vertices", tracked.vertices.size()},
+                  {"key_frame", tracked.key_frame},
+                  {"key_frame_reason", tracked.key_frame_reason},
+                  {"segment", tracked.segment},
+                  {"fit_mean_residual_mm", tracked.fit.mean_residual_m * 1e3},
+                  {"fit_unmatched_share", tracked.fit.unmatched_share},
+                  {"fit_seconds", tracked.fit.seconds},
+                  {"edge_stretch_p95", tracked.edge_stretch_p95}};
+  step.figures.update(track_figures);
+  if (!tracked.vertices.empty()) {
+    // Anchor the image tracks here when there is no anchor yet, or when the anchor's
+    // images no longer re-track most rays (the hair changed its look).
+    if (options_.key_anchor && image_tracks_ &&
+        (anchor_frame_ < 0 || anchor_vertices_.size() != tracker_.last_vertices().size() ||
+         (track_summary.tracked > 0 &&
+          track_summary.anchored < options_.anchor_refresh * track_summary.tracked))) {
+      anchor_frame_ = frame;
+      anchor_vertices_ = tracker_.last_vertices();
+    }
+    for (const TrackedFrame& ready : filter_.Push(std::move(tracked))) {
+      step.released.push_back(Release(ready));
+    }
+  }
+  last_frame_ = frame;
+  return step;
+}
+
+std::vector<SequenceFrame> SequencePipeline::Finish() {
+  std::vector<SequenceFrame> released;
+  for (const TrackedFrame& ready : filter_.Flush()) released.push_back(Release(ready));
+  return released;
+}
+
+std::string SequencePipeline::SaveState() const {
+  internal::StateWriter w;
+  w.Put(kStateMagic);
+  w.Put(kStateVersion);
+  w.Put<int32_t>(last_frame_.value_or(-1));
+  tracker_.SaveState(&w);
+  filter_.SaveState(&w);
+  w.PutVector(released_);
+  w.Put<uint8_t>(last_released_.vertices.empty() ? 0 : 1);
+  if (!last_released_.vertices.empty()) internal::PutTrackedFrame(last_released_, &w);
+  w.Put<int32_t>(anchor_frame_);
+  w.PutVector(anchor_vertices_);
+  return w.bytes();
+}
+
+void SequencePipeline::LoadState(const std::string& bytes, const std::string& source) {
+  internal::StateReader r(bytes, source);
+  const uint32_t magic = r.Get<uint32_t>();
+  for (uint32_t older : kOlderStateMagics) {
+    if (magic == older) {
+      throw FormatError(source, "tracking state of an older hair4d; delete the sequence/ folder "
+                                "to track afresh");
+    }
+  }
+  if (magic != kStateMagic) {
+    throw FormatError(source, "not a hair4d tracking state; delete it to start afresh");
+  }
+  const uint32_t version = r.Get<uint32_t>();
+  if (version != kStateVersion) {
+    throw FormatError(source, "tracking state of format " + std::to_string(version) +
+                                  ", this hair4d reads " + std::to_string(kStateVersion) +
+                                  "; delete the sequence/ folder to track afresh");
+  }
+  const int32_t last = r.Get<int32_t>();
+  last_frame_ = last >= 0 ? std::optional<int>(last) : std::nullopt;
+  tracker_.LoadState(&r);
+  filter_.LoadState(&r);
+  released_ = r.GetVector<int>();
+  last_released_ = TrackedFrame();
+  if (r.Get<uint8_t>() != 0) last_released_ = internal::GetTrackedFrame(&r);
+  anchor_frame_ = r.Get<int32_t>();
+  anchor_vertices_ = r.GetPoints();
+}
+
+}  // namespace hair4d

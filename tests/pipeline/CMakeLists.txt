@@ -1,0 +1,7 @@
+hair4d_add_test(NAME pipeline_options_test SRCS options_test.cc DEPS hair4d_pipeline)
+hair4d_add_test(NAME pipeline_frame_pipeline_test SRCS frame_pipeline_test.cc
+                DEPS hair4d_pipeline hair4d_synth)
+hair4d_add_test(NAME pipeline_sequence_pipeline_test SRCS sequence_pipeline_test.cc
+                DEPS hair4d_pipeline hair4d_synth)
+hair4d_add_test(NAME pipeline_sequence_runner_test SRCS sequence_runner_test.cc
+                DEPS hair4d_pipeline)

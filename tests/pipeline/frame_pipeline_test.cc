@@ -1,0 +1,167 @@
+// FramePipeline and OutputFolder on a small synthetic capture: what a frame leaves for
+// the next one in memory is what a resumed run reads back from OUT, so both give the
+// same next frame; the depth-ordering tests only remove pixels; outputs are where
+// OutputFolder says.
+#include "pipeline/frame_pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include "core/io/exr_map.h"
+#include "core/util/error.h"
+#include "pipeline/output_folder.h"
+#include "tests/pipeline/small_capture.h"
+#include "tests/support/temp_dir.h"
+
+namespace hair4d {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Bitwise equality of two float maps, NaN equal to NaN.
+bool SameMap(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  const cv::Mat both_nan = (a != a) & (b != b);
+  const cv::Mat differ = (a != b) & ~both_nan;
+  return cv::countNonZero(differ) == 0;
+}
+
+int Valid(const cv::Mat& depth_m) { return cv::countNonZero(depth_m == depth_m); }
+
+class FramePipelineTest : public ::testing::Test {
+ protected:
+  FramePipelineTest() : capture_(CaptureReader::Open(testing::SmallCapture())) {}
+  CaptureReader capture_;
+  testing::TempDir dir_;
+};
+
+TEST_F(FramePipelineTest, StateFromMemoryAndFromTheFolderGiveTheSameNextFrame) {
+  PipelineOptions options;
+  FramePipeline pipeline(capture_.rig(), options.ReconstructWithThreads());
+  const OutputFolder folder(dir_.path(), capture_.rig());
+  ASSERT_TRUE(pipeline.support_rig() != nullptr) << "one reference view: support maps by default";
+
+  const FrameResult first = pipeline.Process(capture_.Read(0), FrameState());
+  folder.WriteFrame(pipeline, first);
+  for (const fs::path& p : folder.FrameOutputs(pipeline, 0)) EXPECT_TRUE(fs::exists(p)) << p;
+  const FrameState in_memory = pipeline.NextState(first);
+  const FrameState on_disk =
+      folder.ReadState(pipeline, 0, [this](int f) { return capture_.Read(f).images; });
+  ASSERT_EQ(on_disk.frame, 0);
+  ASSERT_EQ(on_disk.prediction_depth_m.size(), in_memory.prediction_depth_m.size());
+  EXPECT_TRUE(SameMap(on_disk.prediction_depth_m[0], in_memory.prediction_depth_m[0]));
+  ASSERT_EQ(on_disk.support_depth_m.size(), in_memory.support_depth_m.size());
+  for (size_t c = 1; c < on_disk.support_depth_m.size(); ++c) {
+    EXPECT_TRUE(SameMap(on_disk.support_depth_m[c], in_memory.support_depth_m[c])) << c;
+  }
+
+  ASSERT_TRUE(pipeline.Propagates(1));
+  const FrameResult from_memory = pipeline.Process(capture_.Read(1), in_memory);
+  const FrameResult from_disk = pipeline.Process(capture_.Read(1), on_disk);
+  EXPECT_TRUE(SameMap(from_memory.depth[0].depth_m, from_disk.depth[0].depth_m));
+  EXPECT_GT(from_memory.figures["views"]["cam0"]["predicted_pixels"].get<int>(), 0);
+  // Without a state, frame 1 searches the full range, and differs.
+  const FrameResult cold = pipeline.Process(capture_.Read(1), FrameState());
+  EXPECT_EQ(cold.figures["views"]["cam0"]["predicted_pixels"].get<int>(), 0);
+}
+
+TEST_F(FramePipelineTest, DepthOrderingTestsOnlyRemovePixels) {
+  PipelineOptions options;
+  options.reconstruct.occlusion_check = true;
+  options.reconstruct.occlusion.min_views = 1;
+  FramePipeline pipeline(capture_.rig(), options.ReconstructWithThreads());
+  const FrameResult r = pipeline.Process(capture_.Read(0), FrameState());
+  ASSERT_EQ(r.depth.size(), 1u);
+  ASSERT_EQ(r.unchecked.size(), 1u);
+  ASSERT_EQ(r.support.size(), 3u);
+  const cv::Mat kept = r.depth[0].depth_m == r.depth[0].depth_m;
+  EXPECT_EQ(cv::norm(r.unchecked[0].depth_m, r.depth[0].depth_m, cv::NORM_INF, kept), 0.0);
+  const nlohmann::json& view = r.figures["views"]["cam0"];
+  EXPECT_EQ(Valid(r.unchecked[0].depth_m),
+            Valid(r.depth[0].depth_m) + view["free_space_dropped_pixels"].get<int>() +
+                view["occlusion_dropped_pixels"].get<int>());
+  EXPECT_GT(view["occlusion_dropped_pixels"].get<int>(), 0);
+  EXPECT_EQ(view["valid_pixels"].get<int>(), Valid(r.depth[0].depth_m));
+}
+
+TEST_F(FramePipelineTest, WithoutDepthOrderingThereAreNoSupportOrUncheckedMaps) {
+  PipelineOptions options;
+  options.reconstruct.free_space_check = false;
+  options.reconstruct.occlusion_widening = false;
+  options.reconstruct.save_orientation = true;
+  FramePipeline pipeline(capture_.rig(), options.ReconstructWithThreads());
+  EXPECT_EQ(pipeline.support_rig(), nullptr);
+  const FrameResult r = pipeline.Process(capture_.Read(0), FrameState());
+  EXPECT_TRUE(r.unchecked.empty());
+  EXPECT_TRUE(r.support.empty());
+  ASSERT_EQ(r.orientation.size(), 1u);
+  EXPECT_EQ(r.orientation[0].size(), 3u);  // one field per pyramid level
+  const OutputFolder folder(dir_.path(), capture_.rig());
+  folder.WriteFrame(pipeline, r);
+  EXPECT_FALSE(fs::exists(dir_.path() / "support"));
+  EXPECT_FALSE(fs::exists(dir_.path() / "unchecked"));
+  EXPECT_TRUE(fs::exists(folder.OrientationPath(0, 0, 2)));
+  EXPECT_TRUE(fs::exists(folder.OrientationPreviewPath(0, 0)));
+  // The next frame predicts from the depth map itself.
+  const FrameState state =
+      folder.ReadState(pipeline, 0, [this](int f) { return capture_.Read(f).images; });
+  EXPECT_TRUE(SameMap(state.prediction_depth_m[0], r.depth[0].depth_m));
+}
+
+TEST_F(FramePipelineTest, AllReferencesGiveAMapPerCameraAndTheUnionMesh) {
+  PipelineOptions options;
+  options.reconstruct.all_references = true;
+  FramePipeline pipeline(capture_.rig(), options.ReconstructWithThreads());
+  EXPECT_EQ(pipeline.references().size(), 4u);
+  EXPECT_EQ(pipeline.support_rig(), nullptr) << "the other reference views are the support";
+  const FrameResult r = pipeline.Process(capture_.Read(0), FrameState());
+  ASSERT_EQ(r.depth.size(), 4u);
+  EXPECT_EQ(r.figures["mesh_vertices"].get<size_t>(), r.mesh.points.size());
+  EXPECT_GT(r.mesh.points.size(), 0u);
+}
+
+TEST_F(FramePipelineTest, UnknownReferenceIsNamedWithTheCameras) {
+  PipelineOptions options;
+  options.reconstruct.reference = "cam9";
+  try {
+    FramePipeline pipeline(capture_.rig(), options.ReconstructWithThreads());
+    ADD_FAILURE() << "cam9 was accepted";
+  } catch (const OptionsError& e) {
+    EXPECT_EQ(e.subject(), "--reference");
+    EXPECT_NE(e.reason().find("cam0, cam1, cam2, cam3"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(FramePipelineTest, KeyFramesDoNotPropagate) {
+  PipelineOptions options;
+  options.reconstruct.key_frame_interval = 2;
+  FramePipeline pipeline(capture_.rig(), options.ReconstructWithThreads());
+  EXPECT_FALSE(pipeline.Propagates(0));
+  EXPECT_TRUE(pipeline.Propagates(1));
+  EXPECT_FALSE(pipeline.Propagates(2));
+  options.reconstruct.propagation = false;
+  FramePipeline off(capture_.rig(), options.ReconstructWithThreads());
+  EXPECT_FALSE(off.Propagates(1));
+}
+
+TEST(OutputFolder, ReadsBackADepthMapOfTheWrongSizeAsAClearError) {
+  testing::TempDir dir;
+  Camera camera;
+  camera.name = "cam0";
+  camera.width = 16;
+  camera.height = 12;
+  DepthMapFile file;
+  file.depth_m = cv::Mat(6, 8, CV_32F, cv::Scalar(1.0f));
+  const fs::path path = dir.path() / "d.exr";
+  WriteDepthMap(path, file);
+  try {
+    ReadDepthMapForCamera(path, camera);
+    ADD_FAILURE() << "a map of the wrong size was read";
+  } catch (const MismatchError& e) {
+    EXPECT_NE(std::string(e.what()).find("d.exr"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("8x6"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("16x12"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace hair4d

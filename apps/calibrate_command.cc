@@ -22,18 +22,11 @@ namespace {
 struct CalibrateArgs {
   std::string streams;
   std::vector<std::string> cameras;
-  int board_cols = 9;
-  int board_rows = 6;
-  double square_size_m = 0.025;
   std::string out = "rig.json";
   std::string report;
-  double frame_rate_hz = 100.0;
-  std::string distortion = "radial";
-  std::string robust_loss = "huber";
-  double robust_loss_px = 1.0;
-  int max_frames = 0;
-  int min_shared_frames = 2;
+  int max_frames = 0;  // frames per camera looked at, evenly spaced; 0 = all
   bool quiet = false;
+  calib::CalibrationOptions options;  // the flags bind to its fields
 };
 
 calib::RobustLoss ParseLoss(const std::string& name) {
@@ -44,19 +37,7 @@ calib::RobustLoss ParseLoss(const std::string& name) {
 }
 
 int RunCalibrate(const CalibrateArgs& args) {
-  calib::CalibrationOptions options;
-  options.board.inner_cols = args.board_cols;
-  options.board.inner_rows = args.board_rows;
-  options.board.square_m = args.square_size_m;
-  const auto distortion = calib::ParseDistortionModel(args.distortion);
-  if (!distortion) {
-    throw OptionsError("--distortion", "'" + args.distortion + "'; must be none, radial or full");
-  }
-  options.distortion = *distortion;
-  options.frame_rate_hz = args.frame_rate_hz;
-  options.min_shared_frames = args.min_shared_frames;
-  options.bundle_adjustment.loss = ParseLoss(args.robust_loss);
-  options.bundle_adjustment.loss_scale_px = args.robust_loss_px;
+  const calib::CalibrationOptions& options = args.options;
   if (args.max_frames < 0) {
     throw OptionsError("--max-frames", std::to_string(args.max_frames) + "; must be >= 0 (0 = all)");
   }
@@ -141,29 +122,37 @@ void AddCalibrateCommand(CLI::App& root, CommandRun* run) {
                   "Camera names, comma-separated, in rig order; the first is the world frame "
                   "(default: every stream in --streams, sorted)")
       ->delimiter(',');
-  app->add_option("--board-cols", args->board_cols, "Inner corners along a board row")
+  calib::CalibrationOptions& o = args->options;
+  app->add_option("--board-cols", o.board.inner_cols, "Inner corners along a board row")
       ->capture_default_str();
-  app->add_option("--board-rows", args->board_rows, "Inner corners along a board column")
+  app->add_option("--board-rows", o.board.inner_rows, "Inner corners along a board column")
       ->capture_default_str();
-  app->add_option("--square-size", args->square_size_m, "Board square side, metres")
+  app->add_option("--square-size", o.board.square_m, "Board square side, metres")
       ->capture_default_str();
   app->add_option("--out", args->out, "rig.json to write")->capture_default_str();
   app->add_option("--report", args->report,
                   "Calibration report to write (default: calibration.json beside --out)");
-  app->add_option("--frame-rate", args->frame_rate_hz, "Frame rate written to rig.json, Hz")
+  app->add_option("--frame-rate", o.frame_rate_hz, "Frame rate written to rig.json, Hz")
       ->capture_default_str();
-  app->add_option("--distortion", args->distortion,
-                  "Distortion estimated: none, radial (k1, k2) or full (k1 k2 p1 p2 k3)")
-      ->capture_default_str();
-  app->add_option("--robust-loss", args->robust_loss, "Bundle adjustment loss: huber, cauchy, none")
-      ->capture_default_str();
-  app->add_option("--robust-loss-px", args->robust_loss_px,
+  app->add_option_function<std::string>(
+      "--distortion",
+      [&o](const std::string& name) {
+        const auto model = calib::ParseDistortionModel(name);
+        if (!model) throw OptionsError("--distortion", "'" + name + "'; must be none, radial or full");
+        o.distortion = *model;
+      },
+      "Distortion estimated: none, radial (k1, k2; the default) or full (k1 k2 p1 p2 k3)");
+  app->add_option_function<std::string>(
+      "--robust-loss",
+      [&o](const std::string& name) { o.bundle_adjustment.loss = ParseLoss(name); },
+      "Bundle adjustment loss: huber (the default), cauchy, none");
+  app->add_option("--robust-loss-px", o.bundle_adjustment.loss_scale_px,
                   "Residual where the robust loss bends, pixels")
       ->capture_default_str();
   app->add_option("--max-frames", args->max_frames,
                   "Look at most at this many frames per camera, evenly spaced (0 = all)")
       ->capture_default_str();
-  app->add_option("--min-shared-frames", args->min_shared_frames,
+  app->add_option("--min-shared-frames", o.min_shared_frames,
                   "Frames two cameras must both see the board in to be linked")
       ->capture_default_str();
   app->add_flag("--quiet", args->quiet, "No progress output");

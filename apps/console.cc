@@ -34,6 +34,16 @@ void BindOptionTable(CLI::App* app, const std::shared_ptr<OptionTable>& table) {
           ->default_str(DefaultText(entry.get()));
     }
   }
+  for (const OptionTable::Deprecated& d : table->deprecated()) {
+    app->add_option_function<std::string>(
+           d.old_flag,
+           [d](const std::string& text) {
+             Warn(d.old_flag + " is deprecated and goes in the next release; use " + d.replacement);
+             d.set(text);
+           },
+           "")
+        ->group("");  // not in --help
+  }
 }
 
 ConsoleReporter::ConsoleReporter(std::string label, bool quiet)

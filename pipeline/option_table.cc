@@ -1,6 +1,7 @@
 #include "pipeline/option_table.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdlib>
 
@@ -108,6 +109,16 @@ void OptionTable::String(const std::string& name, std::string* field, const std:
 }
 
 void OptionTable::Custom(Entry entry) { Add(std::move(entry)); }
+
+void OptionTable::Alias(const std::string& old_flag, const std::string& name) {
+  for (const Entry& e : entries_) {
+    if (e.name == name) {
+      deprecated_.push_back({old_flag, e.FlagName(), e.set});
+      return;
+    }
+  }
+  assert(false && "Alias of an unknown option");
+}
 
 nlohmann::json OptionTable::ToJson() const {
   nlohmann::json out = nlohmann::json::object();

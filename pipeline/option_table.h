@@ -51,7 +51,20 @@ class OptionTable {
   // An entry with its own parsing and JSON (e.g. a range "MIN:MAX", an optional value).
   void Custom(Entry entry);
 
+  // A flag of an earlier release kept for one release: `old_flag` ("--lambda") takes a
+  // value and `set` applies it to the fields; `replacement` is what to use instead. Not
+  // in --help, not in run.json.
+  struct Deprecated {
+    std::string old_flag;
+    std::string replacement;
+    std::function<void(const std::string&)> set;
+  };
+  // `old_flag` as another spelling of the entry called `name`.
+  void Alias(const std::string& old_flag, const std::string& name);
+  void AddDeprecated(Deprecated deprecated) { deprecated_.push_back(std::move(deprecated)); }
+
   const std::vector<Entry>& entries() const { return entries_; }
+  const std::vector<Deprecated>& deprecated() const { return deprecated_; }
   // Every entry's value, keyed by name.
   nlohmann::json ToJson() const;
   // Runs `validate`; an OptionsError whose subject is an entry's `field` is re-thrown as
@@ -61,6 +74,7 @@ class OptionTable {
  private:
   Entry& Add(Entry entry);
   std::vector<Entry> entries_;
+  std::vector<Deprecated> deprecated_;
 };
 
 // Throws OptionsError(flag, "'text' is not <what>").

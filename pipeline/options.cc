@@ -278,12 +278,61 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
           "With several reference views: the template from all their meshes");
 }
 
+// The flags of the release before one name per knob (README, "Renamed options").
+void AddDeprecatedReconstructOptions(PipelineOptions* options, OptionTable* t) {
+  t->Alias("--ncc-radius", "ncc_window_radius_px");
+  t->Alias("--aggregation", "aggregation_method");
+  t->Alias("--aggregation-radius", "aggregation_radius_px");
+  t->Alias("--levels", "orientation_levels");
+  t->Alias("--orientation-smoothing", "orientation_smoothing_sigma_px");
+  t->Alias("--orientation-output-smoothing", "orientation_output_smoothing_sigma_px");
+  t->Alias("--orientations", "num_orientations");
+  t->Alias("--depth-range", "depth_range_m");
+  t->Alias("--lambda", "mrf_lambda");
+  t->Alias("--max-speed", "max_speed_m_per_s");
+  // Millimetres, 0 = off.
+  ReconstructOptions& r = options->reconstruct;
+  auto millimetres = [](const std::string& flag, const std::string& text) {
+    char* end = nullptr;
+    const double mm = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || !(mm >= 0)) {
+      ThrowBadValue(flag, text, "a number of millimetres >= 0");
+    }
+    return mm;
+  };
+  t->AddDeprecated({"--free-space-check", "--free-space-min-gap-m M, or --no-free-space-check",
+                    [&r, millimetres](const std::string& text) {
+                      const double mm = millimetres("--free-space-check", text);
+                      r.free_space_check = mm > 0;
+                      if (mm > 0) r.free_space.min_gap_m = 1e-3 * mm;
+                    }});
+  t->AddDeprecated({"--occlusion-research", "--occlusion-min-gap-m M, or --no-occlusion-widening",
+                    [&r, millimetres](const std::string& text) {
+                      const double mm = millimetres("--occlusion-research", text);
+                      r.occlusion_widening = mm > 0;
+                      if (mm > 0) r.occlusion.min_gap_m = 1e-3 * mm;
+                    }});
+}
+
+void AddDeprecatedTrackOptions(OptionTable* t) {
+  t->Alias("--node-spacing", "node_spacing_m");
+  t->Alias("--template-edge", "template_edge_m");
+  t->Alias("--filter-radius", "filter_radius_frames");
+  t->Alias("--sample-stride", "sample_stride_px");
+}
+
 }  // namespace
 
 OptionTable MakeOptionTable(PipelineOptions* options, PipelineKnobs knobs) {
   OptionTable table;
-  if (knobs != PipelineKnobs::kTrack) AddReconstructOptions(options, &table);
-  if (knobs != PipelineKnobs::kReconstruct) AddTrackOptions(options, &table);
+  if (knobs != PipelineKnobs::kTrack) {
+    AddReconstructOptions(options, &table);
+    AddDeprecatedReconstructOptions(options, &table);
+  }
+  if (knobs != PipelineKnobs::kReconstruct) {
+    AddTrackOptions(options, &table);
+    AddDeprecatedTrackOptions(&table);
+  }
   AddThreadOption(options, &table);
   return table;
 }

@@ -41,13 +41,11 @@ struct NonRigidFitOptions {
   int fit_vertex_stride = 16;
   double max_distance_m = 0.01;    // reject pairs farther apart, metres; > 0
   double max_normal_angle_deg = 60.0;  // reject pairs whose normals differ more; (0, 180]
-  // Viewing rays of image tracks (temporal/image_tracks.h), in every stage:
-  // weight per ray (residual in metres; >= 0) and the Huber scale of its
-  // robust loss (metres; >= 0, 0 = plain least squares), so a ray from a wrong
-  // track pulls at most linearly. 10: on the 100-frame front capture of docs/BENCHMARKS.md, 1 follows
-  // less of the motion; 100 pulls the mesh off the depth (fit residual 0.9 ->
-  // 1.4 mm) until the unmatched share forces a key-frame every frame.
+  // Viewing rays of image tracks (temporal/image_tracks.h), in every stage: weight per
+  // ray (residual in metres); >= 0; docs/DEFAULTS.md.
   double ray_weight = 10.0;
+  // Huber scale of a ray's robust loss, metres (a wrong track pulls at most linearly);
+  // >= 0, 0 = plain least squares.
   double ray_loss_m = 0.001;
   bool detail_step = true;             // per-vertex step along the normal at the end
   double max_detail_m = 0.002;         // bound of that step, metres; >= 0

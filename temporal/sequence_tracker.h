@@ -43,19 +43,12 @@ struct SequenceTrackerOptions {
   double keyframe_max_edge_stretch = 2.0;   // p95 of edge length / template edge length; > 1
   RigidAlignOptions reregister_align;       // rigid pre-alignment at a key-frame
   bool constant_velocity = true;            // predict from the last two frames
-  // A frame that starts from the prediction uses only the last this-many
-  // stiffness stages of `fit` (a key-frame's fresh fit uses them all): the
-  // stiffest stage serves a fit from the identity. 2 of 3 halves the fit's time
-  // on the 20-frame back capture of docs/BENCHMARKS.md (3.3 -> 1.6 s/frame) at
-  // the same displacement error, jitter and mesh accuracy; [1, stages of `fit`].
+  // Stiffness stages of `fit` a frame tracked from the prediction uses: the last n (a
+  // key-frame's fresh fit uses them all); [1, stages of `fit`]; docs/DEFAULTS.md.
   int tracked_stages = 2;
-  // The per-vertex detail step (NonRigidFitOptions::detail_step) reaches the
-  // output through a running offset along the normal, d ← d + s·(step − d),
-  // with step = 0 where the frame took none: s is the share of a frame's own
-  // step. 1 gives each frame its raw step, whose frame-to-frame noise is half
-  // the jitter on the 20-frame captures of docs/BENCHMARKS.md; 0.1 halves the
-  // jitter there (front 0.248 -> 0.121 mm, back 0.293 -> 0.126 mm) at the same
-  // mesh accuracy and slightly lower displacement error (0.25: 0.137 / 0.145 mm); (0, 1].
+  // The per-vertex detail step (NonRigidFitOptions::detail_step) reaches the output
+  // through a running offset along the normal, d ← d + s·(step − d), step = 0 where the
+  // frame took none: s, the share of a frame's own step; (0, 1]; docs/DEFAULTS.md.
   double detail_smoothing = 0.1;
 
   // Throws OptionsError naming the field, value and rule.

@@ -17,11 +17,7 @@
 namespace hair4d {
 
 struct TrajectoryFilterOptions {
-  // Window half-width; [0, 10]; 0 disables the filter. 4, not ALGORITHM.md's 2: with the
-  // detail offset smoothed (SequenceTrackerOptions::detail_smoothing), the interior frames
-  // of the 20-frame front capture of docs/BENCHMARKS.md go from 0.110 to 0.090 mm jitter
-  // (truth 0.06) at the same mesh accuracy; its bias on a constant acceleration a is
-  // ~1.7·a (2: 0.8·a), ~0.1 mm for hair.
+  // Window half-width, frames; [0, 10]; 0 disables the filter; docs/DEFAULTS.md.
   int radius_frames = 4;
   double sigma_time_frames = 2.0;  // σ_t, frames; > 0
   double sigma_range_m = 0.004;    // σ_r, metres; > 0 (above the tracked noise, below real detail)

@@ -24,8 +24,8 @@ namespace hair4d::calib {
 struct CalibrationOptions {
   CalibrationBoard board;
   // Distortion coefficients estimated, by cv::calibrateCamera and by the
-  // bundle adjustment (this overrides bundle_adjustment.distortion).
-  DistortionModel distortion = DistortionModel::kNone;
+  // bundle adjustment (this overrides bundle_adjustment.distortion); docs/DEFAULTS.md.
+  DistortionModel distortion = DistortionModel::kRadial;
   int min_views_per_camera = 4;   // frames a camera must see the whole board in, >= 3
   int max_intrinsics_views = 40;  // views given to cv::calibrateCamera, >= min_views_per_camera
   int min_shared_frames = 2;      // frames two cameras must share to be linked, >= 1

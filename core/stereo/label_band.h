@@ -37,18 +37,13 @@ struct DepthPrediction {
 };
 
 struct LabelPropagationOptions {
-  // Fastest hair motion the band covers, metres per second; > 0. ALGORITHM.md §8.1
-  // names 3 m/s (30 mm at 100 fps); the default is 1 m/s (10 mm per frame), which
-  // covers the synthetic captures' motion with a wide margin (docs/BENCHMARKS.md,
-  // label propagation).
+  // Fastest hair motion the band covers, metres per second; > 0 (ALGORITHM.md §8.1: 3);
+  // docs/DEFAULTS.md.
   double max_speed_m_per_s = 1.0;
   // Extra labels on each side of the band; [0, 64].
   int margin_labels = 2;
-  // λ_t of the temporal data term λ_t·min(|k − k̂|, τ_t), cost units per label; >= 0.
-  // 0.004: over the 100-frame captures, against 0.01, the back rig's accuracy p90
-  // 7.49 → 6.39 mm and the front rig's 7.11 → 7.21 mm, drift 2.08 → 2.12 / 2.61 → 2.66 mm
-  // (docs/BENCHMARKS.md, issue 4, "Per-frame stereo with the check on, faster"). The term
-  // also holds wrong patches in place; 0 gave the back rig 5.38 mm and the front 7.50 mm.
+  // λ_t of the temporal data term λ_t·min(|k − k̂|, τ_t), cost units per label; >= 0;
+  // docs/DEFAULTS.md.
   double temporal_weight = 0.004;
   // τ_t, truncation of the temporal term, labels; >= 1.
   int temporal_truncation_labels = 4;

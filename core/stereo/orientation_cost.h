@@ -62,11 +62,7 @@ struct OrientationCostOptions {
                                              // size ≤ the pyramids' level count
   double truncation = 1.0;                   // T_d, cap of one sample's |ΔO| (|ΔO| ≤ 2); (0, 2]
   double axis_angle_sigma_rad = 0.6;         // σ of the optical-axis-angle falloff, radians; (0, π]
-  // η of the epipolar-transversality factor; [0, 10]. 1, not ALGORITHM.md's 0.1: with 0.1
-  // the factor weights pairs by up to 11:1 on a θ_r that is off by ~10° on the
-  // synthetic hair; η = 1 keeps a 2:1 preference for transverse pairs and raised
-  // completeness on both synthetic rigs (tuned with aggregation r = 3; figures in
-  // FrameStereoOptions::aggregation and docs/BENCHMARKS.md, issue 3).
+  // η of the epipolar-transversality factor; [0, 10] (ALGORITHM.md: 0.1); docs/DEFAULTS.md.
   double epipolar_eta = 1.0;
   bool epipolar_weighting = true;            // false: transversality factor 1 (ablation)
   bool roll_compensation = true;             // false: ρ_rj = 1 (ablation)

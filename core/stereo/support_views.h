@@ -11,10 +11,8 @@
 // distortion, and fx, fy, cx, cy are divided by 2^l. Masks and orientation fields are
 // level l and below of the full-resolution orientation pyramid.
 // Windows measured in pixels shrink with the image (SupportStereoOptions): the NCC
-// window and the aggregation box keep their size in the scene. On frames 0–2 of the
-// bench captures, level 1 with the reference's 9×9 NCC window gave the front rig an
-// accuracy p90 of 14.4 mm, with the 5×5 window 9.2 mm (full-resolution support maps:
-// 7.5 mm, at 4.5× the time; docs/BENCHMARKS.md, issue 3, "Fifth pass").
+// window and the aggregation box keep their size in the scene (docs/DEFAULTS.md, "Fixed
+// choices").
 // Label propagation works as for the reference view: given a prediction per view
 // (e.g. the view's previous support map warped by optical flow), a view searches a
 // band around it. The caller keeps the maps between frames (hair4d writes them to
@@ -33,16 +31,11 @@ namespace hair4d {
 
 struct SupportViewOptions {
   int level = 1;  // support maps at 1/2^level of the capture's resolution; [0, 3]
-  // Winner-take-all by default: half the time of the MRF, and the check only needs
-  // the depth ordering (frames 0–2 of the bench captures, accuracy p90 front 9.2 →
-  // 8.7 mm, back 8.4 → 7.8 mm; docs/BENCHMARKS.md, issue 3, "Fifth pass").
+  // Optimiser of the support maps; docs/DEFAULTS.md.
   Optimizer optimizer = Optimizer::kWinnerTakeAll;
-  // With predictions, view v's map is solved on the frames where
-  // (frame + v) % solve_interval == 0 and carried forward otherwise: its prediction
-  // (the previous map warped by optical flow) inside the view's mask becomes the map.
-  // 1 = solve every frame. At 3 with four cameras, one support map is solved per frame
-  // (docs/BENCHMARKS.md, issue 4, "Per-frame stereo with the check on, faster").
-  // [1, 64]
+  // With predictions, view v's map is solved on the frames where (frame + v) %
+  // solve_interval == 0 and carried forward otherwise (its prediction inside the view's
+  // mask becomes the map); frames, [1, 64], 1 = every frame; docs/DEFAULTS.md.
   int solve_interval = 3;
 
   // Throws OptionsError naming the field, its value and the rule.

@@ -30,15 +30,15 @@ using testing::RunCommand;
 const char* const kSize = " --width 320 --height 240";
 constexpr int kBoardFrames = 24;
 constexpr int kFrames = 2;
-// Bounds, with margin over what the chain gives (docs/BENCHMARKS.md, issue 5).
+// Bounds, with margin over what the chain gives (docs/notes/2026-12-14-hair-masks-and-walkthrough.md).
 constexpr double kMinMaskQuality = 0.8;
 // Per-pixel depth error mostly measures which hair layer a pixel sees: the
 // pipeline with the true rig and true masks has a median of 16.5 mm at 640x480
-// (docs/BENCHMARKS.md); this chain gives ~21 mm at 320x240. A rig whose scale is
+// (docs/BENCHMARKS.md, walk-through); this chain gives ~21 mm at 320x240. A rig whose scale is
 // off by 6% would add ~30 mm.
 constexpr double kMaxMedianDepthError_m = 30e-3;
 // Calibrated distances between camera centres against the true rig's: 24 board
-// frames at 320x240 pin positions to a few mm (docs/BENCHMARKS.md, calibration:
+// frames at 320x240 pin positions to a few mm (docs/notes/2026-12-14-calibration.md:
 // 4.2 mm with 30 frames at 640x480); a wrong scale of 1% moves them by ~5 mm.
 constexpr double kMaxBaselineError_m = 6e-3;
 constexpr double kMinValidShare = 0.2;

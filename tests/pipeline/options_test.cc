@@ -115,5 +115,34 @@ TEST(OptionTable, OutOfRangeFieldsAreRefusedByValidateNamingTheFlag) {
   }
 }
 
+const OptionTable::Deprecated& FindOld(const OptionTable& table, const std::string& flag) {
+  for (const OptionTable::Deprecated& d : table.deprecated()) {
+    if (d.old_flag == flag) return d;
+  }
+  throw std::runtime_error("no deprecated flag " + flag);
+}
+
+TEST(OptionTable, FlagsOfTheLastReleaseStillWorkForOneRelease) {
+  PipelineOptions options;
+  const OptionTable table = MakeOptionTable(&options, PipelineKnobs::kRun);
+  FindOld(table, "--lambda").set("0.3");
+  FindOld(table, "--node-spacing").set("0.01");
+  EXPECT_EQ(options.reconstruct.stereo.mrf.lambda, 0.3);
+  EXPECT_EQ(options.track.tracker.fit.graph.node_spacing_m, 0.01);
+  EXPECT_EQ(FindOld(table, "--lambda").replacement, "--mrf-lambda");
+  // Millimetres, 0 = off.
+  FindOld(table, "--free-space-check").set("40");
+  EXPECT_TRUE(options.reconstruct.free_space_check);
+  EXPECT_DOUBLE_EQ(options.reconstruct.free_space.min_gap_m, 0.04);
+  FindOld(table, "--occlusion-research").set("0");
+  EXPECT_FALSE(options.reconstruct.occlusion_widening);
+  FindOld(table, "--free-space-check").set("0");
+  EXPECT_FALSE(options.reconstruct.free_space_check);
+  EXPECT_NE(Message([&] { FindOld(table, "--free-space-check").set("-3"); }).find("millimetres"),
+            std::string::npos);
+  // Not recorded under their old names.
+  EXPECT_FALSE(table.ToJson().contains("lambda"));
+}
+
 }  // namespace
 }  // namespace hair4d

@@ -2,7 +2,7 @@
 
 #include "core/util/error.h"
 #include "core/util/timer.h"
-#include "temporal/label_propagation.h"
+#include "temporal/depth_warp.h"
 
 namespace hair4d {
 using nlohmann::json;

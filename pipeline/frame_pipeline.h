@@ -6,7 +6,7 @@
 //   2. with one reference view and a depth-ordering test: support maps of the other
 //      cameras (support_views.h), each predicted from its frame t−1 map;
 //   3. per reference view: the prediction (frame t−1's map warped by optical flow,
-//      temporal/label_propagation.h), its band widened where support maps hide it
+//      temporal/depth_warp.h), its band widened where support maps hide it
 //      (WidenOccludedPrediction), then FrameStereo::Reconstruct;
 //   4. the depth-ordering tests (CheckFreeSpace, CheckOcclusion) against the support
 //      maps or the other reference views' maps; the maps before them are kept, since

@@ -15,7 +15,7 @@
 #include "pipeline/option_table.h"
 #include "temporal/depth_samples.h"
 #include "temporal/image_tracks.h"
-#include "temporal/label_propagation.h"
+#include "temporal/depth_warp.h"
 #include "temporal/sequence_tracker.h"
 #include "temporal/trajectory_filter.h"
 

@@ -2,5 +2,5 @@ hair4d_add_test(NAME temporal_nonrigid_fit_test SRCS nonrigid_fit_test.cc DEPS h
 hair4d_add_test(NAME temporal_template_mesh_test SRCS template_mesh_test.cc DEPS hair4d_temporal)
 hair4d_add_test(NAME temporal_sequence_test SRCS sequence_test.cc DEPS hair4d_temporal)
 hair4d_add_test(NAME temporal_metrics_test SRCS temporal_metrics_test.cc DEPS hair4d_temporal)
-hair4d_add_test(NAME temporal_label_propagation_test SRCS label_propagation_test.cc DEPS hair4d_temporal)
+hair4d_add_test(NAME temporal_depth_warp_test SRCS depth_warp_test.cc DEPS hair4d_temporal)
 hair4d_add_test(NAME temporal_image_tracks_test SRCS image_tracks_test.cc DEPS hair4d_temporal)

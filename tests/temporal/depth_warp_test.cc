@@ -1,4 +1,4 @@
-#include "temporal/label_propagation.h"
+#include "temporal/depth_warp.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Fuzz target: timestamps.csv parsing and stream synchronisation
-// (core/io/capture_reader: ParseTimestampsCsv, SynchronizeStreams,
-// DescribeTiming). The first input byte picks the frame rate (1..128 Hz), whether
+// (core/io/capture_reader: ParseTimestampsCsv; core/io/stream_sync:
+// SynchronizeStreams, DescribeTiming). The first input byte picks the frame rate (1..128 Hz), whether
 // the second camera has timestamps (by time) or not (by index), and its offset;
 // the rest is the first camera's timestamps.csv. The second camera's times are
 // the first's shifted by the offset. Whatever the input: only hair4d::Error may be
@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/io/capture_reader.h"
+#include "core/io/stream_sync.h"
 #include "core/util/error.h"
 #include "fuzz/fuzz_support.h"
 

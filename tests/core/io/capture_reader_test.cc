@@ -614,39 +614,6 @@ TEST(CaptureReader, TimestampsInOtherUnitsThanSecondsAreRefused) {
                 "and the rate right?");
 }
 
-TEST(SynchronizeStreams, JitterWithinHalfAPeriodKeepsEveryFrameAndNearestWins) {
-  const double rate_hz = 100.0;
-  StreamTimes a{"a", "a/", TimeSource::kTimestampsFile, "a.csv", 5,
-                {0.0, 0.0103, 0.0198, 0.0304, 0.0399}, 0.0};
-  // b's frames 1 and 2 are both nearest to 0.01 s (2 is nearer), so b has no
-  // frame at 0.02 s; its frame 3 jitters but stays within half a period of 0.03 s.
-  StreamTimes b{"b", "b/", TimeSource::kTimestampsFile, "b.csv", 5,
-                {0.0, 0.0055, 0.0110, 0.0320, 0.0401}, 0.0};
-  const CaptureTiming t = SynchronizeStreams({a, b}, rate_hz, "capture");
-  ASSERT_EQ(t.frame_count(), 4);
-  const std::vector<int> expected_a = {0, 1, 3, 4}, expected_b = {0, 2, 3, 4};
-  for (int f = 0; f < 4; ++f) {
-    EXPECT_EQ(t.SourceFrame(f, 0), expected_a[f]) << f;
-    EXPECT_EQ(t.SourceFrame(f, 1), expected_b[f]) << f;
-  }
-  ASSERT_EQ(t.skipped.size(), 1u);
-  EXPECT_NEAR(t.skipped[0].time_s, 0.02, 1e-12);
-  EXPECT_EQ(t.streams[1].used_frames, 4);
-  EXPECT_TRUE(t.streams[0].dropped.empty());
-  EXPECT_TRUE(t.streams[0].duplicated.empty());
-}
-
-TEST(SynchronizeStreams, ByIndexWithoutTimestampsKeepsFrameIndices) {
-  StreamTimes a{"a", "a/", TimeSource::kNominal, "none", 3, {}, 0.0};
-  StreamTimes b{"b", "b/", TimeSource::kNominal, "none", 3, {}, 0.3};  // offset of 0.3 s
-  const CaptureTiming t = SynchronizeStreams({a, b}, 10.0, "capture");
-  EXPECT_FALSE(t.by_time);
-  ASSERT_EQ(t.frame_count(), 3);
-  for (int f = 0; f < 3; ++f) EXPECT_EQ(t.SourceFrame(f, 1), f);
-  EXPECT_NEAR(t.streams[1].first_time_s, 0.3, 1e-12);
-  EXPECT_NEAR(t.streams[1].last_time_s, 0.5, 1e-12);
-}
-
 TEST(CaptureReader, VideosOfDifferentLengthsAreCutToTheCommonSpan) {
   Capture capture(2);  // offsets 0 and 1 ms
   capture.WriteVideo(0, 7, ".mp4", "mp4v");

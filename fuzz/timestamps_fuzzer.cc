@@ -1,18 +1,18 @@
 // Fuzz target: timestamps.csv parsing and stream synchronisation
-// (core/io/capture_reader: ParseTimestampsCsv; core/io/stream_sync:
-// SynchronizeStreams, DescribeTiming). The first input byte picks the frame rate (1..128 Hz), whether
-// the second camera has timestamps (by time) or not (by index), and its offset;
-// the rest is the first camera's timestamps.csv. The second camera's times are
-// the first's shifted by the offset. Whatever the input: only hair4d::Error may be
-// thrown, and a synchronisation that succeeds has at least one frame, source
-// frames in range and increasing per camera, and every used frame within half a
-// period of the time its views were matched at.
+// (core/io/timestamps_csv: ParseTimestampsCsv; core/io/stream_sync:
+// SynchronizeStreams, DescribeTiming). The first input byte picks the frame rate
+// (1..128 Hz), whether the second camera has timestamps (by time) or not (by
+// index), and its offset; the rest is the first camera's timestamps.csv. The
+// second camera's times are the first's shifted by the offset. Whatever the
+// input: only hair4d::Error may be thrown, and a synchronisation that succeeds has
+// at least one frame, source frames in range and increasing per camera, and every
+// used frame within half a period of the time its views were matched at.
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "core/io/capture_reader.h"
 #include "core/io/stream_sync.h"
+#include "core/io/timestamps_csv.h"
 #include "core/util/error.h"
 #include "fuzz/fuzz_support.h"
 

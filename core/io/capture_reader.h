@@ -9,15 +9,15 @@
 //                                        frame of the camera's stream
 //
 // Open() checks the whole capture before any frame is processed: every camera
-// has exactly one stream, frame numbering has no gaps, and the first frame of
-// each stream has the rig's image size. Videos are decoded once on open to count
-// their frames (the container's frame count is not trusted, so a truncated video
-// is reported, naming the camera and frame) and to read their presentation times.
-// Read() then checks every image it decodes. Memory holds one FrameSet at a time.
-//
-// Open() synchronises the streams (stream_sync.h): by time when every camera has
-// timestamps, else by frame index, which needs the same number of frames in every
-// stream. Describe() prints what was used.
+// has exactly one stream, frame numbering has no gaps, the
+// first frame of each stream has the rig's image size, and a timestamps.csv
+// (timestamps_csv.h) has one line per frame file. Videos are decoded once on
+// open to count their frames (the container's frame count is not trusted, so a
+// truncated video is reported, naming the camera and frame) and to read their
+// presentation times. The streams are then synchronised (stream_sync.h): by time
+// when every camera has timestamps, else by frame index, which needs the same
+// number of frames in every stream. Read() then checks every image it decodes.
+// Memory holds one FrameSet at a time. Describe() prints what was used.
 //
 // Errors: IoError (missing rig, stream or frame file), FormatError (undecodable
 // image or video, ambiguous streams, malformed timestamps.csv: "<file>:<line>"),
@@ -50,13 +50,6 @@ struct FrameSet {
 };
 
 enum class StreamKind { kImageFolder, kVideo };
-
-// Parses a timestamps.csv: the header line "frame,time_s", then one line
-// "<frame>,<time_s>" per frame, frames 0, 1, 2, ... in order, times finite,
-// |time_s| <= 1e9, never decreasing (an equal time is a duplicated frame).
-// Blank lines are ignored; CRLF line ends and spaces around fields are accepted.
-// Returns time_s per frame. Throws FormatError "<source>:<line>: <reason>".
-std::vector<double> ParseTimestampsCsv(const std::string& text, const std::string& source);
 
 class CaptureReader {
  public:

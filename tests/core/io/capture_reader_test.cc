@@ -397,6 +397,8 @@ TEST(CaptureReader, GarbageVideoIsFormatError) {
 }
 
 // ---- timestamps and synchronisation ------------------------------------------
+// The CSV format and the matching rules are tested directly in timestamps_csv_test.cc
+// and stream_sync_test.cc; these tests go through whole captures.
 
 constexpr double kPeriod_s = 1.0 / 50.0;  // MakeRig's frame rate
 
@@ -412,47 +414,6 @@ std::vector<int> SourceFramesOf(const CaptureReader& reader, int camera) {
     frames.push_back(reader.timing().SourceFrame(f, camera));
   }
   return frames;
-}
-
-TEST(TimestampsCsv, ParsesHeaderLinesSpacesCrlfAndBlankLines) {
-  EXPECT_EQ(ParseTimestampsCsv("frame,time_s\n0,0\n1,0.01\n2,0.02\n", "t.csv"),
-            (std::vector<double>{0.0, 0.01, 0.02}));
-  EXPECT_EQ(ParseTimestampsCsv(" frame , time_s \r\n\r\n0 , 1.5\r\n1,1.5\r\n2,\t2e0\n\n", "t.csv"),
-            (std::vector<double>{1.5, 1.5, 2.0}));
-  EXPECT_EQ(ParseTimestampsCsv("frame,time_s\n0,-0.25", "t.csv"), (std::vector<double>{-0.25}));
-}
-
-TEST(TimestampsCsv, MalformedLinesNameTheFileAndLine) {
-  const auto error = [](const std::string& text) {
-    return Thrown<FormatError>([&] { ParseTimestampsCsv(text, "cam0/timestamps.csv"); });
-  };
-  EXPECT_EQ(error(""), "cam0/timestamps.csv: file is empty (expected the header 'frame,time_s', "
-                       "then one line '<frame>,<time_s>' per frame)");
-  EXPECT_EQ(error("frame,time_s\n\n"),
-            "cam0/timestamps.csv: no frames after the header 'frame,time_s'");
-  EXPECT_EQ(error("frame,time\n0,0\n"),
-            "cam0/timestamps.csv:1: expected the header 'frame,time_s', got 'frame,time'");
-  EXPECT_EQ(error("0,0.0\n1,0.01\n"),
-            "cam0/timestamps.csv:1: expected the header 'frame,time_s', got '0,0.0'");
-  EXPECT_EQ(error("frame,time_s\n0,0\n1;0.02\n"),
-            "cam0/timestamps.csv:3: expected '<frame>,<time_s>' (two fields), got '1;0.02'");
-  EXPECT_EQ(error("frame,time_s\n0,0,7\n"),
-            "cam0/timestamps.csv:2: expected '<frame>,<time_s>' (two fields), got '0,0,7'");
-  EXPECT_EQ(error("frame,time_s\n0,0\n1.0,0.02\n"),
-            "cam0/timestamps.csv:3: frame '1.0' is not an integer");
-  EXPECT_EQ(error("frame,time_s\n0,0\n2,0.02\n"),
-            "cam0/timestamps.csv:3: frame 2 where frame 1 was expected (one line per frame "
-            "file, in order from 0)");
-  EXPECT_EQ(error("frame,time_s\n0,0\n1,\n"), "cam0/timestamps.csv:3: time_s '' is not a number");
-  EXPECT_EQ(error("frame,time_s\n0,0.0\n1,0.02s\n"),
-            "cam0/timestamps.csv:3: time_s '0.02s' is not a number");
-  EXPECT_EQ(error("frame,time_s\n0,nan\n"),
-            "cam0/timestamps.csv:2: time_s 'nan' is not a finite number of seconds within +-1e9");
-  EXPECT_EQ(error("frame,time_s\n0,1e10\n"),
-            "cam0/timestamps.csv:2: time_s '1e10' is not a finite number of seconds within +-1e9");
-  EXPECT_EQ(error("frame,time_s\n\n0,0.04\n1,0.03\n"),
-            "cam0/timestamps.csv:4: time_s 0.03 is before the previous frame's 0.04 (times must "
-            "not decrease)");
 }
 
 TEST(CaptureReader, MalformedTimestampsFileIsRefusedOnOpen) {

@@ -1,11 +1,8 @@
 #include "core/io/capture_reader.h"
 
-#include <algorithm>
-#include <cctype>
-#include <map>
 #include <opencv2/videoio.hpp>
-#include <set>
 #include <sstream>
+#include <utility>
 
 #include "core/io/image_io.h"
 #include "core/io/internal/capture_messages.h"
@@ -21,74 +18,11 @@ using internal::Plural;
 
 namespace {
 
-const std::vector<std::string> kImageExtensions = {".png", ".jpg"};
-const std::vector<std::string> kMaskExtensions = {".png"};
-const std::vector<std::string> kVideoExtensions = {".mp4", ".avi", ".mkv", ".mov"};
-const char kTimestampsFileName[] = "timestamps.csv";
 // Reading forward by decoding is cheaper than seeking for a few frames.
 constexpr int kMaxForwardDecode = 8;
 
 std::string SizeText(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
-}
-
-// The frame files of one folder: their extension and how many there are.
-struct FrameFolder {
-  std::string extension;
-  int frame_count = 0;
-};
-
-bool AllDigits(const std::string& s) {
-  return !s.empty() &&
-         std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c) != 0; });
-}
-
-// Lists <folder>/%06d<ext> frames; requires one extension and frames 0..n-1.
-FrameFolder ScanFrameFolder(const fs::path& folder, const std::string& camera,
-                            const std::vector<std::string>& extensions) {
-  std::map<std::string, std::set<int>> frames_by_extension;
-  std::error_code ec;
-  for (fs::directory_iterator it(folder, ec), end; it != end; it.increment(ec)) {
-    if (ec) break;
-    if (!it->is_regular_file(ec)) continue;
-    const fs::path& file = it->path();
-    const std::string extension = file.extension().string();
-    if (std::find(extensions.begin(), extensions.end(), extension) == extensions.end()) continue;
-    const std::string stem = file.stem().string();
-    if (!AllDigits(stem)) continue;  // other images (previews, notes) are not frames
-    if (stem.size() > 9) throw FormatError(file.string(), "frame number too large");
-    const int frame = std::stoi(stem);
-    if (FrameFileName(frame, extension) != file.filename().string()) {
-      throw FormatError(file.string(), "frame file names must be %06d" + extension + " (" +
-                                           FrameFileName(frame, extension) + ")");
-    }
-    frames_by_extension[extension].insert(frame);
-  }
-  if (ec) throw IoError(folder.string(), "cannot list folder: " + ec.message());
-  if (frames_by_extension.empty()) {
-    std::string names;
-    for (const std::string& e : extensions) names += (names.empty() ? "" : " or ") + e;
-    throw IoError(folder.string(), "no frames for " + CameraText(camera) +
-                                       " (expected 000000" + names + ", 000001...)");
-  }
-  if (frames_by_extension.size() > 1) {
-    throw FormatError(folder.string(), "mixes " + frames_by_extension.begin()->first + " and " +
-                                           frames_by_extension.rbegin()->first +
-                                           " frames; use one format per camera");
-  }
-  const auto& [extension, frames] = *frames_by_extension.begin();
-  const int last = *frames.rbegin();
-  int expected = 0;
-  for (int frame : frames) {
-    if (frame != expected) break;
-    ++expected;
-  }
-  if (expected != last + 1) {
-    throw IoError((folder / FrameFileName(expected, extension)).string(),
-                  "frame " + std::to_string(expected) + " is missing (" + CameraText(camera) +
-                      " has frames up to " + FrameFileName(last, extension) + ")");
-  }
-  return {extension, last + 1};
 }
 
 void CheckSize(const cv::Mat& image, const Camera& camera, const std::string& subject) {
@@ -247,48 +181,21 @@ CaptureReader CaptureReader::Open(const fs::path& capture_dir) {
   }
   auto impl = std::make_unique<Impl>();
   impl->capture_dir = capture_dir;
-  const fs::path rig_path = capture_dir / "rig.json";
-  impl->rig = ReadRigJson(rig_path);
+  impl->rig = ReadRigJson(capture_dir / "rig.json");
   const Rig& rig = impl->rig;
 
   for (const Camera& camera : rig.cameras) {
-    if (camera.name == "." || camera.name == ".." || camera.name == "masks" ||
-        camera.name.find('/') != std::string::npos) {
-      throw FormatError(rig_path.string() + ": " + CameraText(camera.name),
-                        "camera name must be a plain folder name (not 'masks', '.', '..', "
-                        "or containing '/') to find its stream");
-    }
+    const StreamLocation location = FindCameraStream(capture_dir, camera.name);
     Impl::Stream stream;
-    const fs::path folder = capture_dir / camera.name;
-    std::vector<fs::path> videos;
-    for (const std::string& extension : kVideoExtensions) {
-      const fs::path video = capture_dir / (camera.name + extension);
-      if (fs::is_regular_file(video, ec)) videos.push_back(video);
-    }
-    const bool has_folder = fs::is_directory(folder, ec);
-    if (!has_folder && videos.empty()) {
-      throw IoError(folder.string(),
-                    "no stream for " + CameraText(camera.name) + ": expected folder " +
-                        folder.string() + "/ with 000000.png, 000001.png, ... or a video " +
-                        (capture_dir / camera.name).string() + ".{mp4,avi,mkv,mov}");
-    }
-    if ((has_folder ? 1 : 0) + videos.size() > 1) {
-      std::string found = has_folder ? folder.string() + "/" : "";
-      for (const fs::path& v : videos) found += (found.empty() ? "" : ", ") + v.string();
-      throw FormatError(capture_dir.string(), CameraText(camera.name) +
-                                                  " has more than one stream (" + found +
-                                                  "); keep one");
-    }
-    if (has_folder) {
-      stream.kind = StreamKind::kImageFolder;
-      stream.path = folder;
-      const FrameFolder frames = ScanFrameFolder(folder, camera.name, kImageExtensions);
-      stream.extension = frames.extension;
-      stream.frame_count = frames.frame_count;
-      const fs::path first = folder / FrameFileName(0, stream.extension);
+    stream.kind = location.kind;
+    stream.path = location.path;
+    if (stream.kind == StreamKind::kImageFolder) {
+      stream.extension = location.frames.extension;
+      stream.frame_count = location.frames.frame_count;
+      const fs::path first = stream.path / FrameFileName(0, stream.extension);
       CheckSize(ReadColorImage(first), camera, first.string());
-      const fs::path timestamps = folder / kTimestampsFileName;
-      if (fs::exists(timestamps, ec)) {
+      if (!location.timestamps_file.empty()) {
+        const fs::path& timestamps = location.timestamps_file;
         stream.times.time_s = ReadTimestampsCsv(timestamps);
         if (stream.times.time_s.size() != static_cast<size_t>(stream.frame_count)) {
           throw MismatchError(timestamps.string(),
@@ -307,8 +214,6 @@ CaptureReader CaptureReader::Open(const fs::path& capture_dir) {
         stream.times.source_text = "none (no " + camera.name + "/" + kTimestampsFileName + ")";
       }
     } else {
-      stream.kind = StreamKind::kVideo;
-      stream.path = videos.front();
       impl->CountVideoFrames(stream, camera);
       VideoTimes video_times =
           ChooseVideoTimes(stream.presentation_time_s, stream.video_fps, rig.frame_rate_hz,
@@ -348,27 +253,15 @@ CaptureReader CaptureReader::Open(const fs::path& capture_dir) {
   for (const Impl::Stream& stream : impl->streams) times.push_back(stream.times);
   impl->timing = SynchronizeStreams(times, rig.frame_rate_hz, capture_dir.string());
 
-  const fs::path masks_dir = capture_dir / "masks";
-  impl->has_masks = fs::is_directory(masks_dir, ec);
+  impl->has_masks = HasMasks(capture_dir);
   if (impl->has_masks) {
     for (size_t c = 0; c < rig.cameras.size(); ++c) {
       const Camera& camera = rig.cameras[c];
-      const fs::path folder = masks_dir / camera.name;
-      if (!fs::is_directory(folder, ec)) {
-        throw IoError(folder.string(), "no masks for " + CameraText(camera.name) +
-                                           " (masks/ exists, so every camera needs masks)");
-      }
-      const FrameFolder frames = ScanFrameFolder(folder, camera.name, kMaskExtensions);
-      const int stream_frames = impl->streams[c].frame_count;
-      if (frames.frame_count != stream_frames) {
-        throw MismatchError(folder.string(), std::to_string(frames.frame_count) +
-                                                 " mask frames, but " + CameraText(camera.name) +
-                                                 " has " + std::to_string(stream_frames) +
-                                                 " frames");
-      }
-      const fs::path first = folder / FrameFileName(0, ".png");
+      const FrameFolder masks =
+          FindCameraMasks(capture_dir, camera.name, impl->streams[c].frame_count);
+      const fs::path first = masks.folder / FrameFileName(0, ".png");
       CheckSize(ReadGrayImage(first), camera, first.string());
-      impl->streams[c].mask_folder = folder;
+      impl->streams[c].mask_folder = masks.folder;
     }
   }
   return CaptureReader(std::move(impl));

@@ -1,5 +1,6 @@
 // Reads a capture folder frame by frame: rig.json, one stream per camera and
-// optional hair masks (DESIGN.md, "Folders"):
+// optional hair masks (DESIGN.md, "Folders"; stream_discovery.h lists the
+// layout):
 //
 //   <capture>/rig.json
 //   <capture>/<camera>/<frame:06d>.png   (or .jpg), frames numbered from 0, or
@@ -9,7 +10,7 @@
 //                                        frame of the camera's stream
 //
 // Open() checks the whole capture before any frame is processed: every camera
-// has exactly one stream, frame numbering has no gaps, the
+// has exactly one stream, frame numbering has no gaps (stream_discovery.h), the
 // first frame of each stream has the rig's image size, and a timestamps.csv
 // (timestamps_csv.h) has one line per frame file. Videos are decoded once on
 // open to count their frames (the container's frame count is not trusted, so a
@@ -33,6 +34,7 @@
 #include <vector>
 
 #include "core/geometry/rig.h"
+#include "core/io/stream_discovery.h"
 #include "core/io/stream_sync.h"
 
 namespace hair4d {
@@ -48,8 +50,6 @@ struct FrameSet {
   double sync_time_s = 0.0;     // time the views were matched at (frame / frame_rate_hz
                                 // when matched by index)
 };
-
-enum class StreamKind { kImageFolder, kVideo };
 
 class CaptureReader {
  public:

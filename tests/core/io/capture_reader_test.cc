@@ -190,60 +190,6 @@ TEST(CaptureReader, MissingRigIsIoError) {
             (dir / "nowhere").string() + ": capture folder does not exist");
 }
 
-TEST(CaptureReader, MissingCameraStreamNamesFolderAndCamera) {
-  Capture capture(2);
-  capture.WriteFolder(0, 3);
-  const std::string message = Thrown<IoError>([&] { CaptureReader::Open(capture.path()); });
-  EXPECT_EQ(message.rfind((capture / "cam1").string() + ": no stream for camera 'cam1'", 0), 0u)
-      << message;
-  EXPECT_NE(message.find("cam1.{mp4,avi,mkv,mov}"), std::string::npos) << message;
-}
-
-TEST(CaptureReader, MissingFrameInTheMiddleNamesTheFile) {
-  Capture capture(1);
-  capture.WriteFolder(0, 6);
-  fs::remove(capture / "cam0" / "000002.png");
-  fs::remove(capture / "cam0" / "000004.png");
-  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
-            (capture / "cam0" / "000002.png").string() +
-                ": frame 2 is missing (camera 'cam0' has frames up to 000005.png)");
-}
-
-TEST(CaptureReader, MissingFirstFrameNamesTheFile) {
-  Capture capture(1);
-  capture.WriteFolder(0, 3);
-  fs::remove(capture / "cam0" / "000000.png");
-  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); })
-                .rfind((capture / "cam0" / "000000.png").string() + ": frame 0 is missing", 0),
-            0u);
-}
-
-TEST(CaptureReader, EmptyCameraFolderIsAnError) {
-  Capture capture(1);
-  fs::create_directories(capture / "cam0");
-  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
-            (capture / "cam0").string() +
-                ": no frames for camera 'cam0' (expected 000000.png or .jpg, 000001...)");
-}
-
-TEST(CaptureReader, BadlyNumberedFrameFileIsAnError) {
-  Capture capture(1);
-  capture.WriteFolder(0, 2);
-  cv::imwrite((capture / "cam0" / "02.png").string(), TestImage(0, 2));
-  EXPECT_EQ(Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); }),
-            (capture / "cam0" / "02.png").string() +
-                ": frame file names must be %06d.png (000002.png)");
-}
-
-TEST(CaptureReader, MixedPngAndJpgIsAnError) {
-  Capture capture(1);
-  capture.WriteFolder(0, 2);
-  cv::imwrite((capture / "cam0" / "000002.jpg").string(), TestImage(0, 2));
-  EXPECT_EQ(Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); }),
-            (capture / "cam0").string() +
-                ": mixes .jpg and .png frames; use one format per camera");
-}
-
 TEST(CaptureReader, CorruptPngNamesTheFile) {
   Capture capture(2);
   capture.WriteFolder(0, 4);
@@ -290,9 +236,18 @@ TEST(CaptureReader, DifferentLengthsAreUnsynchronizedStreams) {
                 "4 frames in cam1/, cam2: 5 frames in cam2.avi)");
 }
 
-TEST(CaptureReader, MasksMustCoverEveryCameraAndFrame) {
+// Stream discovery (stream_discovery_test.cc) reports these; Open passes them on.
+TEST(CaptureReader, StreamAndMaskErrorsReachOpenUnchanged) {
   Capture capture(2);
   capture.WriteFolder(0, 3);
+  const std::string message = Thrown<IoError>([&] { CaptureReader::Open(capture.path()); });
+  EXPECT_EQ(message.rfind((capture / "cam1").string() + ": no stream for camera 'cam1'", 0), 0u)
+      << message;
+  capture.WriteFolder(1, 3);
+  fs::remove(capture / "cam1" / "000001.png");
+  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
+            (capture / "cam1" / "000001.png").string() +
+                ": frame 1 is missing (camera 'cam1' has frames up to 000002.png)");
   capture.WriteFolder(1, 3);
   capture.WriteMasks(0, 3);
   EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
@@ -302,14 +257,6 @@ TEST(CaptureReader, MasksMustCoverEveryCameraAndFrame) {
   EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
             (capture / "masks" / "cam1").string() +
                 ": 2 mask frames, but camera 'cam1' has 3 frames");
-}
-
-TEST(CaptureReader, FolderAndVideoForOneCameraIsAmbiguous) {
-  Capture capture(1);
-  capture.WriteFolder(0, 2);
-  capture.WriteVideo(0, 2, ".avi", "MJPG");
-  const std::string message = Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); });
-  EXPECT_NE(message.find("camera 'cam0' has more than one stream"), std::string::npos) << message;
 }
 
 TEST(CaptureReader, FrameOutOfRangeIsOptionsError) {

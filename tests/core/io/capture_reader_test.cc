@@ -190,60 +190,6 @@ TEST(CaptureReader, MissingRigIsIoError) {
             (dir / "nowhere").string() + ": capture folder does not exist");
 }
 
-TEST(CaptureReader, MissingCameraStreamNamesFolderAndCamera) {
-  Capture capture(2);
-  capture.WriteFolder(0, 3);
-  const std::string message = Thrown<IoError>([&] { CaptureReader::Open(capture.path()); });
-  EXPECT_EQ(message.rfind((capture / "cam1").string() + ": no stream for camera 'cam1'", 0), 0u)
-      << message;
-  EXPECT_NE(message.find("cam1.{mp4,avi,mkv,mov}"), std::string::npos) << message;
-}
-
-TEST(CaptureReader, MissingFrameInTheMiddleNamesTheFile) {
-  Capture capture(1);
-  capture.WriteFolder(0, 6);
-  fs::remove(capture / "cam0" / "000002.png");
-  fs::remove(capture / "cam0" / "000004.png");
-  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
-            (capture / "cam0" / "000002.png").string() +
-                ": frame 2 is missing (camera 'cam0' has frames up to 000005.png)");
-}
-
-TEST(CaptureReader, MissingFirstFrameNamesTheFile) {
-  Capture capture(1);
-  capture.WriteFolder(0, 3);
-  fs::remove(capture / "cam0" / "000000.png");
-  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); })
-                .rfind((capture / "cam0" / "000000.png").string() + ": frame 0 is missing", 0),
-            0u);
-}
-
-TEST(CaptureReader, EmptyCameraFolderIsAnError) {
-  Capture capture(1);
-  fs::create_directories(capture / "cam0");
-  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
-            (capture / "cam0").string() +
-                ": no frames for camera 'cam0' (expected 000000.png or .jpg, 000001...)");
-}
-
-TEST(CaptureReader, BadlyNumberedFrameFileIsAnError) {
-  Capture capture(1);
-  capture.WriteFolder(0, 2);
-  cv::imwrite((capture / "cam0" / "02.png").string(), TestImage(0, 2));
-  EXPECT_EQ(Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); }),
-            (capture / "cam0" / "02.png").string() +
-                ": frame file names must be %06d.png (000002.png)");
-}
-
-TEST(CaptureReader, MixedPngAndJpgIsAnError) {
-  Capture capture(1);
-  capture.WriteFolder(0, 2);
-  cv::imwrite((capture / "cam0" / "000002.jpg").string(), TestImage(0, 2));
-  EXPECT_EQ(Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); }),
-            (capture / "cam0").string() +
-                ": mixes .jpg and .png frames; use one format per camera");
-}
-
 TEST(CaptureReader, CorruptPngNamesTheFile) {
   Capture capture(2);
   capture.WriteFolder(0, 4);
@@ -290,9 +236,18 @@ TEST(CaptureReader, DifferentLengthsAreUnsynchronizedStreams) {
                 "4 frames in cam1/, cam2: 5 frames in cam2.avi)");
 }
 
-TEST(CaptureReader, MasksMustCoverEveryCameraAndFrame) {
+// Stream discovery (stream_discovery_test.cc) reports these; Open passes them on.
+TEST(CaptureReader, StreamAndMaskErrorsReachOpenUnchanged) {
   Capture capture(2);
   capture.WriteFolder(0, 3);
+  const std::string message = Thrown<IoError>([&] { CaptureReader::Open(capture.path()); });
+  EXPECT_EQ(message.rfind((capture / "cam1").string() + ": no stream for camera 'cam1'", 0), 0u)
+      << message;
+  capture.WriteFolder(1, 3);
+  fs::remove(capture / "cam1" / "000001.png");
+  EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
+            (capture / "cam1" / "000001.png").string() +
+                ": frame 1 is missing (camera 'cam1' has frames up to 000002.png)");
   capture.WriteFolder(1, 3);
   capture.WriteMasks(0, 3);
   EXPECT_EQ(Thrown<IoError>([&] { CaptureReader::Open(capture.path()); }),
@@ -302,14 +257,6 @@ TEST(CaptureReader, MasksMustCoverEveryCameraAndFrame) {
   EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
             (capture / "masks" / "cam1").string() +
                 ": 2 mask frames, but camera 'cam1' has 3 frames");
-}
-
-TEST(CaptureReader, FolderAndVideoForOneCameraIsAmbiguous) {
-  Capture capture(1);
-  capture.WriteFolder(0, 2);
-  capture.WriteVideo(0, 2, ".avi", "MJPG");
-  const std::string message = Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); });
-  EXPECT_NE(message.find("camera 'cam0' has more than one stream"), std::string::npos) << message;
 }
 
 TEST(CaptureReader, FrameOutOfRangeIsOptionsError) {
@@ -397,6 +344,8 @@ TEST(CaptureReader, GarbageVideoIsFormatError) {
 }
 
 // ---- timestamps and synchronisation ------------------------------------------
+// The CSV format and the matching rules are tested directly in timestamps_csv_test.cc
+// and stream_sync_test.cc; these tests go through whole captures.
 
 constexpr double kPeriod_s = 1.0 / 50.0;  // MakeRig's frame rate
 
@@ -412,47 +361,6 @@ std::vector<int> SourceFramesOf(const CaptureReader& reader, int camera) {
     frames.push_back(reader.timing().SourceFrame(f, camera));
   }
   return frames;
-}
-
-TEST(TimestampsCsv, ParsesHeaderLinesSpacesCrlfAndBlankLines) {
-  EXPECT_EQ(ParseTimestampsCsv("frame,time_s\n0,0\n1,0.01\n2,0.02\n", "t.csv"),
-            (std::vector<double>{0.0, 0.01, 0.02}));
-  EXPECT_EQ(ParseTimestampsCsv(" frame , time_s \r\n\r\n0 , 1.5\r\n1,1.5\r\n2,\t2e0\n\n", "t.csv"),
-            (std::vector<double>{1.5, 1.5, 2.0}));
-  EXPECT_EQ(ParseTimestampsCsv("frame,time_s\n0,-0.25", "t.csv"), (std::vector<double>{-0.25}));
-}
-
-TEST(TimestampsCsv, MalformedLinesNameTheFileAndLine) {
-  const auto error = [](const std::string& text) {
-    return Thrown<FormatError>([&] { ParseTimestampsCsv(text, "cam0/timestamps.csv"); });
-  };
-  EXPECT_EQ(error(""), "cam0/timestamps.csv: file is empty (expected the header 'frame,time_s', "
-                       "then one line '<frame>,<time_s>' per frame)");
-  EXPECT_EQ(error("frame,time_s\n\n"),
-            "cam0/timestamps.csv: no frames after the header 'frame,time_s'");
-  EXPECT_EQ(error("frame,time\n0,0\n"),
-            "cam0/timestamps.csv:1: expected the header 'frame,time_s', got 'frame,time'");
-  EXPECT_EQ(error("0,0.0\n1,0.01\n"),
-            "cam0/timestamps.csv:1: expected the header 'frame,time_s', got '0,0.0'");
-  EXPECT_EQ(error("frame,time_s\n0,0\n1;0.02\n"),
-            "cam0/timestamps.csv:3: expected '<frame>,<time_s>' (two fields), got '1;0.02'");
-  EXPECT_EQ(error("frame,time_s\n0,0,7\n"),
-            "cam0/timestamps.csv:2: expected '<frame>,<time_s>' (two fields), got '0,0,7'");
-  EXPECT_EQ(error("frame,time_s\n0,0\n1.0,0.02\n"),
-            "cam0/timestamps.csv:3: frame '1.0' is not an integer");
-  EXPECT_EQ(error("frame,time_s\n0,0\n2,0.02\n"),
-            "cam0/timestamps.csv:3: frame 2 where frame 1 was expected (one line per frame "
-            "file, in order from 0)");
-  EXPECT_EQ(error("frame,time_s\n0,0\n1,\n"), "cam0/timestamps.csv:3: time_s '' is not a number");
-  EXPECT_EQ(error("frame,time_s\n0,0.0\n1,0.02s\n"),
-            "cam0/timestamps.csv:3: time_s '0.02s' is not a number");
-  EXPECT_EQ(error("frame,time_s\n0,nan\n"),
-            "cam0/timestamps.csv:2: time_s 'nan' is not a finite number of seconds within +-1e9");
-  EXPECT_EQ(error("frame,time_s\n0,1e10\n"),
-            "cam0/timestamps.csv:2: time_s '1e10' is not a finite number of seconds within +-1e9");
-  EXPECT_EQ(error("frame,time_s\n\n0,0.04\n1,0.03\n"),
-            "cam0/timestamps.csv:4: time_s 0.03 is before the previous frame's 0.04 (times must "
-            "not decrease)");
 }
 
 TEST(CaptureReader, MalformedTimestampsFileIsRefusedOnOpen) {
@@ -612,39 +520,6 @@ TEST(CaptureReader, TimestampsInOtherUnitsThanSecondsAreRefused) {
                 ": camera 'cam1': its times step by 20.000 s (median, cam1/timestamps.csv), but "
                 "rig.json's frame_rate_hz 50 means 0.020 s per frame; are the times in seconds "
                 "and the rate right?");
-}
-
-TEST(SynchronizeStreams, JitterWithinHalfAPeriodKeepsEveryFrameAndNearestWins) {
-  const double rate_hz = 100.0;
-  StreamTimes a{"a", "a/", TimeSource::kTimestampsFile, "a.csv", 5,
-                {0.0, 0.0103, 0.0198, 0.0304, 0.0399}, 0.0};
-  // b's frames 1 and 2 are both nearest to 0.01 s (2 is nearer), so b has no
-  // frame at 0.02 s; its frame 3 jitters but stays within half a period of 0.03 s.
-  StreamTimes b{"b", "b/", TimeSource::kTimestampsFile, "b.csv", 5,
-                {0.0, 0.0055, 0.0110, 0.0320, 0.0401}, 0.0};
-  const CaptureTiming t = SynchronizeStreams({a, b}, rate_hz, "capture");
-  ASSERT_EQ(t.frame_count(), 4);
-  const std::vector<int> expected_a = {0, 1, 3, 4}, expected_b = {0, 2, 3, 4};
-  for (int f = 0; f < 4; ++f) {
-    EXPECT_EQ(t.SourceFrame(f, 0), expected_a[f]) << f;
-    EXPECT_EQ(t.SourceFrame(f, 1), expected_b[f]) << f;
-  }
-  ASSERT_EQ(t.skipped.size(), 1u);
-  EXPECT_NEAR(t.skipped[0].time_s, 0.02, 1e-12);
-  EXPECT_EQ(t.streams[1].used_frames, 4);
-  EXPECT_TRUE(t.streams[0].dropped.empty());
-  EXPECT_TRUE(t.streams[0].duplicated.empty());
-}
-
-TEST(SynchronizeStreams, ByIndexWithoutTimestampsKeepsFrameIndices) {
-  StreamTimes a{"a", "a/", TimeSource::kNominal, "none", 3, {}, 0.0};
-  StreamTimes b{"b", "b/", TimeSource::kNominal, "none", 3, {}, 0.3};  // offset of 0.3 s
-  const CaptureTiming t = SynchronizeStreams({a, b}, 10.0, "capture");
-  EXPECT_FALSE(t.by_time);
-  ASSERT_EQ(t.frame_count(), 3);
-  for (int f = 0; f < 3; ++f) EXPECT_EQ(t.SourceFrame(f, 1), f);
-  EXPECT_NEAR(t.streams[1].first_time_s, 0.3, 1e-12);
-  EXPECT_NEAR(t.streams[1].last_time_s, 0.5, 1e-12);
 }
 
 TEST(CaptureReader, VideosOfDifferentLengthsAreCutToTheCommonSpan) {

@@ -2,3 +2,5 @@ hair4d_add_test(NAME apps_pipeline_test SRCS pipeline_test.cc
                 DEPS hair4d_io hair4d_orientation nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 hair4d_add_test(NAME apps_walkthrough_test SRCS walkthrough_test.cc
                 DEPS hair4d_io nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+hair4d_add_test(NAME apps_figures_test SRCS figures_test.cc
+                DEPS hair4d_util nlohmann_json::nlohmann_json)

@@ -1,16 +1,16 @@
 // Guards the pipeline's figures (issue 17, item 5): `hair4d synth` renders a
 // small capture, `hair4d run` reconstructs and tracks it with the default
 // options, `hair4d eval` scores it, and the scores must stay within limits
-// about twice the measured figures (half, for shares). A change that makes
-// depth or tracking clearly worse fails here; pipeline_test.cc checks only
-// that the outputs exist and have the documented shape.
+// 1.5-2x the measured figures (2/3 for shares). A change that makes depth or
+// tracking clearly worse fails here; pipeline_test.cc checks only that the
+// outputs exist and have the documented shape.
 //
 // The figures, the spread over seeds, the limits and the deliberate breaks
 // that cross them: docs/notes/2026-12-19-figure-guard.md. The pipeline is
 // deterministic for a given capture, so the same build gives the same figures.
 #include <gtest/gtest.h>
 
-#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -27,23 +27,28 @@ using testing::CommandResult;
 using testing::RunCommand;
 
 // 320x240, 3,000 strands, 8 frames of the demo hairstyle, front rig, seed 1:
-// about a minute for synth + run + eval on 2 busy cores.
+// 25-65 s for synth + run + eval on 2 busy cores.
+constexpr int kFrames = 8;
 const char* const kSynthArgs =
-    " --preset demo --width 320 --height 240 --strands 3000 --frames 8 --seed 1 --quiet";
+    " --preset demo --width 320 --height 240 --strands 3000 --seed 1 --quiet";
 
 // Measured on this capture (cam0, mean over the 8 frames; seeds 2 and 3 in
 // brackets): accuracy median 1.76 mm (1.74, 1.76), p90 10.4 mm (16.2, 20.3),
 // completeness within 2 / 5 mm 13.5% / 39.0% (13.7 / 37.8, 13.6 / 39.6).
-constexpr double kMaxAccuracyMedian_mm = 3.5;
+// These move by <= 2% between seeds and not at all between runs or thread
+// counts, so the limits sit at 1.5x (2/3 for shares): depth labels one step
+// off take completeness within 2 mm to 6.2%.
+constexpr double kMaxAccuracyMedian_mm = 2.6;
 // The p90 moves by 2x between seeds, so its limit is 2.4x seed 1's and 1.2x the
-// worst seed's: a tail of wrong-layer pixels that doubles still fails.
+// worst seed's (the orientation data term alone reaches 58 mm).
 constexpr double kMaxAccuracyP90_mm = 25.0;
-constexpr double kMinCompleteness2mm = 0.065;
-constexpr double kMinCompleteness5mm = 0.20;
+constexpr double kMinCompleteness2mm = 0.09;
+constexpr double kMinCompleteness5mm = 0.26;
 // Tracked sequence, after 7 frames (true motion median 7.3 mm): displacement
-// error median 1.59 mm (1.68, 2.03); tracked mesh accuracy median 1.75 mm (1.71, 1.84).
+// error median 1.59 mm (1.68, 2.03; 2x for its limit, as it moves by 1.3x
+// between seeds); tracked mesh accuracy median 1.75 mm (1.71, 1.84; 1.5x).
 constexpr double kMaxDisplacementErrorMedian_mm = 3.2;
-constexpr double kMaxMeshAccuracyMedian_mm = 3.5;
+constexpr double kMaxMeshAccuracyMedian_mm = 2.6;
 
 std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
 
@@ -61,14 +66,13 @@ TEST(Figures, DefaultPipelineOnASmallCaptureStaysWithinTheLimits) {
   const testing::TempDir dir;
   const fs::path capture = dir.path() / "capture";
   const fs::path out = dir.path() / "recon";
-  CommandResult r = RunCommand(Hair4d("synth --out " + capture.string() + kSynthArgs));
+  CommandResult r = RunCommand(Hair4d("synth --out " + capture.string() + " --frames " +
+                                      std::to_string(kFrames) + kSynthArgs));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = RunCommand(Hair4d("run --quiet --capture " + capture.string() + " --out " + out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = RunCommand(Hair4d("eval --quiet --capture " + capture.string() + " --out " + out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  // eval's printed table, so that a failure shows every figure at once.
-  SCOPED_TRACE(r.output);
 
   const nlohmann::json eval = nlohmann::json::parse(ReadFile(out / "eval.json"));
   ASSERT_TRUE(eval.contains("references") && eval["references"].contains("cam0")) << eval.dump();
@@ -82,8 +86,13 @@ TEST(Figures, DefaultPipelineOnASmallCaptureStaysWithinTheLimits) {
   const nlohmann::json& sequence = eval["sequence"];
   ASSERT_TRUE(sequence["topology_constant"].is_boolean()) << sequence.dump();
   EXPECT_TRUE(sequence["topology_constant"].get<bool>());
+  // The displacement is measured over the first segment: it must be the whole
+  // sequence, or a tracker that re-templates every frame scores 0 mm.
+  EXPECT_EQ(Figure(sequence, "first_segment_frames"), kFrames);
   EXPECT_LT(Figure(sequence, "displacement_error_median_mm"), kMaxDisplacementErrorMedian_mm);
   EXPECT_LT(Figure(sequence, "mesh_accuracy_median_mm"), kMaxMeshAccuracyMedian_mm);
+  // eval's table, so that a failure shows every figure at once.
+  if (HasFailure()) std::printf("hair4d eval:\n%s", r.output.c_str());
 }
 
 }  // namespace

@@ -4,7 +4,9 @@
 #include <cassert>
 #include <cmath>
 #include <flann/flann.hpp>
-#include <thread>
+#include <limits>
+
+#include "core/util/parallel_for.h"
 
 namespace hair4d {
 
@@ -36,28 +38,24 @@ std::vector<NearestNeighbors3d::Neighbor> NearestNeighbors3d::KNearest(
   std::vector<Neighbor> result(queries.size() * k);
   if (!impl_->index || queries.empty()) return result;
   const int kk = std::min<int>(k, static_cast<int>(impl_->points.size()));
-  const size_t workers = std::max(1u, std::min(std::thread::hardware_concurrency(), 8u));
-  const size_t chunk = (queries.size() + workers - 1) / workers;
-  auto work = [&](size_t begin, size_t end) {
-    if (begin >= end) return;
+  assert(queries.size() <= static_cast<size_t>(std::numeric_limits<int>::max()));
+  // Each query is answered on its own, so the result does not depend on the split.
+  auto work = [&](const WorkerShare& share) {
     std::vector<int> indices(kk);
     std::vector<float> dists(kk);
     flann::Matrix<int> idx(indices.data(), 1, kk);
     flann::Matrix<float> dst(dists.data(), 1, kk);
     flann::SearchParams params(flann::FLANN_CHECKS_UNLIMITED);
-    for (size_t q = begin; q < end; ++q) {
+    for (const int q : share) {
       flann::Matrix<float> query(const_cast<float*>(queries[q].data()), 1, 3);
       impl_->index->knnSearch(query, idx, dst, kk, params);
       for (int i = 0; i < kk; ++i) {
-        result[q * k + i] = {indices[i], std::sqrt(dists[i])};
+        result[static_cast<size_t>(q) * k + i] = {indices[i], std::sqrt(dists[i])};
       }
     }
   };
-  std::vector<std::thread> threads;
-  for (size_t w = 0; w < workers; ++w) {
-    threads.emplace_back(work, w * chunk, std::min(queries.size(), (w + 1) * chunk));
-  }
-  for (auto& t : threads) t.join();
+  ParallelFor(0, static_cast<int>(queries.size()), std::min(HardwareThreads(), 8),
+              Split::kBlocks, work);
   return result;
 }
 

@@ -6,28 +6,15 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
-#include <thread>
 
 #include "core/util/error.h"
+#include "core/util/parallel_for.h"
 
 namespace hair4d {
 namespace {
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
   RequireOption(ok, "FilterBankOptions", field, value, rule);
-}
-
-// Runs fn(t) for t = 0..num_threads-1, on threads when num_threads > 1.
-template <typename Fn>
-void RunThreads(int num_threads, Fn fn) {
-  if (num_threads <= 1) {
-    fn(0);
-    return;
-  }
-  std::vector<std::thread> threads;
-  threads.reserve(num_threads);
-  for (int t = 0; t < num_threads; ++t) threads.emplace_back(fn, t);
-  for (auto& thread : threads) thread.join();
 }
 
 // DFT length for n samples: a multiple of 16 with small factors. OpenCV's
@@ -237,11 +224,8 @@ std::shared_ptr<const FilterBank::Spectra> FilterBank::SpectraFor(int width, int
   spectra->dft_height = DftLength(height + 2 * r);
   const int num_basis = num_basis_kernels();
   spectra->kernels.resize(num_basis);
-  const int num_threads = std::min(options_.num_threads, num_basis);
-  RunThreads(num_threads, [&](int t) {
-    for (int b = t; b < num_basis; b += num_threads) {
-      spectra->kernels[b] = KernelSpectrum(basis_[b], spectra->dft_width, spectra->dft_height);
-    }
+  ParallelForEach(0, num_basis, options_.num_threads, Split::kInterleaved, [&](int b) {
+    spectra->kernels[b] = KernelSpectrum(basis_[b], spectra->dft_width, spectra->dft_height);
   });
   cache_[{width, height}] = spectra;
   return spectra;
@@ -300,17 +284,15 @@ BankMaxResponse FilterBank::MaxResponse(const cv::Mat& image, const cv::Mat& mas
 
   // 1. The image filtered with each basis kernel (rows [0, h), columns [0, w) valid).
   std::vector<cv::Mat> basis_response(num_basis);
-  {
-    const int num_threads = std::min(options_.num_threads, num_basis);
-    RunThreads(num_threads, [&](int t) {
-      cv::Mat product;
-      for (int b = t; b < num_basis; b += num_threads) {
-        cv::mulSpectrums(spectrum, spectra->kernels[b], product, 0);
-        cv::dft(product, basis_response[b],
-                cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, h);
-      }
-    });
-  }
+  auto filter_basis = [&](const WorkerShare& basis) {
+    cv::Mat product;
+    for (const int b : basis) {
+      cv::mulSpectrums(spectrum, spectra->kernels[b], product, 0);
+      cv::dft(product, basis_response[b],
+              cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, h);
+    }
+  };
+  ParallelFor(0, num_basis, options_.num_threads, Split::kInterleaved, filter_basis);
 
   // 2. Per row: the N steered |responses|, their argmax and the neighbours
   // n*-1 and n*+1 (wrapping).
@@ -319,15 +301,14 @@ BankMaxResponse FilterBank::MaxResponse(const cv::Mat& image, const cv::Mat& mas
   result.left.create(h, w, CV_32F);
   result.right.create(h, w, CV_32F);
   result.best_index.create(h, w, CV_32S);
-  const int num_threads = std::min(options_.num_threads, h);
   // Coefficients padded with zero rows to a whole number of blocks.
   const int num_padded = (num + kOrientationBlock - 1) / kOrientationBlock * kOrientationBlock;
   std::vector<float> coefficients(static_cast<size_t>(num_padded) * num_basis, 0.0f);
   std::copy(steering_coefficients_.begin(), steering_coefficients_.end(), coefficients.begin());
-  RunThreads(num_threads, [&](int t) {
+  auto steer_rows = [&](const WorkerShare& share) {
     std::vector<float> magnitudes(static_cast<size_t>(num_padded) * w);  // [n * w + x], one row
     std::vector<const float*> rows(num_basis);
-    for (int y = t; y < h; y += num_threads) {
+    for (const int y : share) {
       float* best = result.best.ptr<float>(y);
       float* left = result.left.ptr<float>(y);
       float* right = result.right.ptr<float>(y);
@@ -364,7 +345,8 @@ BankMaxResponse FilterBank::MaxResponse(const cv::Mat& image, const cv::Mat& mas
         right[x] = magnitudes[static_cast<size_t>((n + 1) % num) * span + x];
       }
     }
-  });
+  };
+  ParallelFor(0, h, options_.num_threads, Split::kInterleaved, steer_rows);
   return result;
 }
 

@@ -5,10 +5,10 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "core/util/error.h"
+#include "core/util/parallel_for.h"
 
 namespace hair4d {
 namespace {
@@ -78,21 +78,6 @@ std::vector<std::vector<cv::Rect>> WorkRegions(const LabelBand& band, const cv::
 
 cv::Rect Pad(const cv::Rect& r, int by, int width, int height) {
   return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by) & cv::Rect(0, 0, width, height);
-}
-
-template <typename Fn>
-void ForEachLabel(int num_labels, int num_threads, Fn fn) {
-  num_threads = std::max(1, std::min(num_threads, num_labels));
-  auto worker = [&](int t) {
-    for (int k = t; k < num_labels; k += num_threads) fn(t, k);
-  };
-  if (num_threads == 1) {
-    worker(0);
-    return;
-  }
-  std::vector<std::thread> threads;
-  for (int t = 0; t < num_threads; ++t) threads.emplace_back(worker, t);
-  for (auto& thread : threads) thread.join();
 }
 
 }  // namespace
@@ -170,11 +155,11 @@ void AggregateCost(const cv::Mat& guide_re, const cv::Mat& guide_im, const cv::M
 
   const std::vector<std::vector<cv::Rect>> regions =
       WorkRegions(band, mask_u8, w, h, cost->num_labels());
-  const int num_threads = std::min(options.num_threads, cost->num_labels());
   struct Buffers {
     cv::Mat mc, sc, sg1c, sg2c, a1, a2, b, sa1, sa2, sb, out;
   };
-  std::vector<Buffers> buffers(std::max(1, num_threads));
+  // One set per worker; labels interleave over the workers (a band's labels come in runs).
+  std::vector<Buffers> buffers(NumWorkers(cost->num_labels(), options.num_threads));
   for (Buffers& buf : buffers) {
     for (cv::Mat* mat : {&buf.mc, &buf.sc, &buf.sg1c, &buf.sg2c, &buf.a1, &buf.a2, &buf.b,
                          &buf.sa1, &buf.sa2, &buf.sb, &buf.out}) {
@@ -244,12 +229,18 @@ void AggregateCost(const cv::Mat& guide_re, const cv::Mat& guide_im, const cv::M
       }
     }
   };
-  ForEachLabel(cost->num_labels(), num_threads, [&](int t, int k) {
-    if (regions[k].empty()) return;
-    cv::Mat slice = cost->Slice(k);
-    for (const cv::Rect& region : regions[k]) filter_region(buffers[t], slice, region);
-    for (const cv::Rect& region : regions[k]) buffers[t].out(region).copyTo(slice(region), update(region));
-  });
+  auto filter_labels = [&](const WorkerShare& labels) {
+    Buffers& buf = buffers[labels.worker()];
+    for (const int k : labels) {
+      if (regions[k].empty()) continue;
+      cv::Mat slice = cost->Slice(k);
+      for (const cv::Rect& region : regions[k]) filter_region(buf, slice, region);
+      for (const cv::Rect& region : regions[k]) {
+        buf.out(region).copyTo(slice(region), update(region));
+      }
+    }
+  };
+  ParallelFor(0, cost->num_labels(), options.num_threads, Split::kInterleaved, filter_labels);
 }
 
 }  // namespace hair4d

@@ -5,10 +5,10 @@
 #include <limits>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "core/util/error.h"
+#include "core/util/parallel_for.h"
 
 namespace hair4d {
 namespace {
@@ -115,17 +115,21 @@ std::optional<DepthRange> VisualHullDepthRange(const std::vector<Camera>& camera
   const int max_missed = std::min(options.max_missed_views, static_cast<int>(adjacent.size()) - 1);
   const double u_near = 1.0 / options.search_depth_min_m;
   const double u_far = 1.0 / options.search_depth_max_m;
-  // Rows y ≡ t (mod threads · stride) go to worker t, each with its own running range:
-  // a sample inside the range found so far cannot widen it, so the merged range is
+  // The sampled rows y = i · stride interleave over the workers, each with its own running
+  // range: a sample inside the range found so far cannot widen it, so the merged range is
   // the same for any number of workers.
-  const int num_threads = std::max(1, std::min(options.num_threads, ref_mask.rows));
-  std::vector<double> lows(num_threads, std::numeric_limits<double>::infinity());
-  std::vector<double> highs(num_threads, -std::numeric_limits<double>::infinity());
-  auto worker = [&](int t) {
+  const int stride = options.pixel_stride;
+  const int num_rows = (ref_mask.rows + stride - 1) / stride;
+  const int num_workers = NumWorkers(num_rows, options.num_threads);
+  std::vector<double> lows(num_workers, std::numeric_limits<double>::infinity());
+  std::vector<double> highs(num_workers, -std::numeric_limits<double>::infinity());
+  auto worker = [&](const WorkerShare& rows) {
+    const int t = rows.worker();
     double z_min = lows[t], z_max = highs[t];
-    for (int y = t * options.pixel_stride; y < ref_mask.rows; y += num_threads * options.pixel_stride) {
+    for (const int row : rows) {
+      const int y = row * stride;
       const uchar* m = ref_mask.ptr<uchar>(y);
-      for (int x = 0; x < ref_mask.cols; x += options.pixel_stride) {
+      for (int x = 0; x < ref_mask.cols; x += stride) {
         if (!m[x]) continue;
         const Eigen::Vector2d pixel(x, y);
         for (int s = 0; s < samples; ++s) {
@@ -149,13 +153,7 @@ std::optional<DepthRange> VisualHullDepthRange(const std::vector<Camera>& camera
     lows[t] = z_min;
     highs[t] = z_max;
   };
-  if (num_threads == 1) {
-    worker(0);
-  } else {
-    std::vector<std::thread> threads;
-    for (int t = 0; t < num_threads; ++t) threads.emplace_back(worker, t);
-    for (std::thread& thread : threads) thread.join();
-  }
+  ParallelFor(0, num_rows, options.num_threads, Split::kInterleaved, worker);
   const double z_min = *std::min_element(lows.begin(), lows.end());
   const double z_max = *std::max_element(highs.begin(), highs.end());
   if (!(z_min <= z_max)) return std::nullopt;

@@ -5,12 +5,12 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <string>
-#include <thread>
 
 #include "core/orientation/orientation_field.h"
 #include "core/stereo/internal/sweep_geometry.h"
 #include "core/stereo/label_range.h"
 #include "core/util/error.h"
+#include "core/util/parallel_for.h"
 
 namespace hair4d {
 namespace {
@@ -136,13 +136,13 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
   }
   const int r = options.window_radius_px;
 
-  const int num_threads = std::max(1, std::min(options.num_threads, labels.count));
-  auto worker = [&](int t) {
+  // Labels interleave over the workers (a band's labels come in runs).
+  auto worker = [&](const WorkerShare& share) {
     std::vector<cv::Mat> view_cost(num_views);
     cv::Mat warped, inside, needed, warped_mean, warped_sq_mean, cross_mean;
     const cv::Mat window_element = cv::getStructuringElement(cv::MORPH_RECT, window);
     std::vector<float> costs(num_views), weights(num_views, 1.0f);
-    for (int k = t; k < labels.count; k += num_threads) {
+    for (const int k : share) {
       // Box of the pixels whose band holds k.
       int y0 = height, y1 = -1, x0 = width, x1 = -1;
       for (int y = 0; y < height; ++y) {
@@ -248,13 +248,7 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
       }
     }
   };
-  if (num_threads == 1) {
-    worker(0);
-  } else {
-    std::vector<std::thread> threads;
-    for (int t = 0; t < num_threads; ++t) threads.emplace_back(worker, t);
-    for (auto& thread : threads) thread.join();
-  }
+  ParallelFor(0, labels.count, options.num_threads, Split::kInterleaved, worker);
   return result;
 }
 

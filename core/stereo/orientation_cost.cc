@@ -7,11 +7,11 @@
 #include <sstream>
 #include <string>
 #include <opencv2/core.hpp>
-#include <thread>
 
 #include "core/stereo/internal/sweep_geometry.h"
 #include "core/stereo/label_range.h"
 #include "core/util/error.h"
+#include "core/util/parallel_for.h"
 
 namespace hair4d {
 namespace {
@@ -282,8 +282,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
     }
   }
 
-  const int num_threads = std::min(options.num_threads, height);
-  auto worker = [&](int t) {
+  // Rows interleave over the workers (the mask's rows differ in cost).
+  auto worker = [&](const WorkerShare& rows) {
     // Row buffers over the row's mask pixels i (columns[i]); per view v at [v * width + i].
     std::vector<int> columns(width);
     std::vector<float> dir_x(static_cast<size_t>(num_views) * width),
@@ -299,7 +299,7 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
     std::vector<float> costs(num_views), weights(num_views);
     // Band of each row pixel i, and the pixels i whose band holds the label in work.
     std::vector<int> lo(width, 0), hi(width, labels.count - 1), sel(width);
-    for (int y = t; y < height; y += num_threads) {
+    for (const int y : rows) {
       const uchar* mask_row = ref_mask.ptr<uchar>(y);
       const float* theta_row = ref_theta.ptr<float>(y);
       int count = 0;
@@ -483,13 +483,7 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
       }
     }
   };
-  if (num_threads <= 1) {
-    worker(0);
-  } else {
-    std::vector<std::thread> threads;
-    for (int t = 0; t < num_threads; ++t) threads.emplace_back(worker, t);
-    for (auto& thread : threads) thread.join();
-  }
+  ParallelFor(0, height, options.num_threads, Split::kInterleaved, worker);
   return result;
 }
 

@@ -2,18 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
 #include <sstream>
-#include <thread>
 
 #include "core/io/exr_map.h"
 #include "core/io/image_io.h"
 #include "core/io/rig_json.h"
 #include "core/util/error.h"
 #include "core/util/file_util.h"
+#include "core/util/parallel_for.h"
 #include "core/util/timer.h"
 #include "data/synth/random.h"
 
@@ -179,25 +178,11 @@ json BoardJson(const Rig& rig, const Checkerboard& board, const Eigen::Isometry3
   return j;
 }
 
-// Runs fn(c) for every camera on up to `threads` threads; rethrows the first error.
+// Runs fn(c) for every camera on up to `threads` threads (0: one per core); rethrows
+// the first error.
 template <typename Fn>
 void ForEachCamera(int cams, int threads, const Fn& fn) {
-  threads = std::clamp(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()),
-                       1, std::max(1, cams));
-  std::vector<std::exception_ptr> errors(threads);
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back([&, t] {
-      try {
-        for (int c = t; c < cams; c += threads) fn(c);
-      } catch (...) {
-        errors[t] = std::current_exception();
-      }
-    });
-  }
-  for (std::thread& th : pool) th.join();
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+  ParallelForEach(0, cams, threads > 0 ? threads : HardwareThreads(), Split::kInterleaved, fn);
 }
 
 class VideoSet {

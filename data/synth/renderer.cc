@@ -5,9 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
-#include <thread>
 
 #include "core/util/error.h"
+#include "core/util/parallel_for.h"
 #include "data/synth/random.h"
 
 namespace hair4d::synth {
@@ -45,27 +45,8 @@ std::string Str(const T& v) {
   return s.str();
 }
 
-// Runs fn(i) for i in [0, n) on `threads` threads (contiguous blocks); fn must
-// only write data owned by index i, so results do not depend on the split.
-template <typename Fn>
-void ParallelFor(int n, int threads, const Fn& fn) {
-  threads = std::clamp(threads, 1, std::max(1, n));
-  if (threads == 1) {
-    for (int i = 0; i < n; ++i) fn(i);
-    return;
-  }
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back([&, t] {
-      for (int i = n * t / threads; i < n * (t + 1) / threads; ++i) fn(i);
-    });
-  }
-  for (std::thread& th : pool) th.join();
-}
-
 int ThreadCount(const RenderOptions& options) {
-  return options.threads > 0 ? options.threads
-                             : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  return options.threads > 0 ? options.threads : HardwareThreads();
 }
 
 // --- Shadow grid --------------------------------------------------------------
@@ -538,7 +519,8 @@ PreparedFrame PrepareFrame(const HairModel& model, HairFrame frame, const Render
   sh.voxel_m = g.voxel;
   sh.grid_size = g.size;
   sh.light_transmittance.assign(lights, std::vector<float>(g.Count(), 1.0f));
-  ParallelFor(lights * g.size.z(), ThreadCount(options), [&](int item) {
+  // Each item writes only its own voxels, so the result does not depend on the split.
+  ParallelForEach(0, lights * g.size.z(), ThreadCount(options), Split::kBlocks, [&](int item) {
     const int l = item / g.size.z();
     const int z = item % g.size.z();
     const Eigen::Vector3f dir = options.lights[l].direction.cast<float>();
@@ -590,7 +572,7 @@ PreparedFrame PrepareFrame(const HairModel& model, HairFrame frame, const Render
   // Per point: light visibility (grid transmittance times head shadow) and AO.
   sh.light_visibility.assign(static_cast<size_t>(n) * lights, 1.0f);
   sh.ambient_occlusion.assign(n, 1.0f);
-  ParallelFor(model.StrandCount(), ThreadCount(options), [&](int i) {
+  ParallelForEach(0, model.StrandCount(), ThreadCount(options), Split::kBlocks, [&](int i) {
     const int b = model.offsets[i], e = model.offsets[i + 1];
     for (int k = b; k < e; ++k) {
       const Eigen::Vector3f p = pts[k].cast<float>();
@@ -681,28 +663,11 @@ std::vector<RenderedView> RenderHairViews(const Rig& rig, const HairModel& model
   options.Validate();
   const int cams = static_cast<int>(rig.cameras.size());
   std::vector<RenderedView> views(cams);
-  int threads = options.threads > 0 ? options.threads
-                                    : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::clamp(threads, 1, std::max(1, cams));
-  std::vector<std::exception_ptr> errors(threads);
-  auto work = [&](int t) {
-    try {
-      for (int c = t; c < cams; c += threads)
-        views[c] = RenderHairView(rig.cameras[c], model, subframes, options,
-                                  MixSeed(seed, static_cast<uint32_t>(c), static_cast<uint32_t>(frame)));
-    } catch (...) {
-      errors[t] = std::current_exception();
-    }
-  };
-  if (threads == 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(work, t);
-    for (std::thread& th : pool) th.join();
-  }
-  for (const std::exception_ptr& e : errors)
-    if (e) std::rethrow_exception(e);
+  ParallelForEach(0, cams, ThreadCount(options), Split::kInterleaved, [&](int c) {
+    const uint32_t noise_seed =
+        MixSeed(seed, static_cast<uint32_t>(c), static_cast<uint32_t>(frame));
+    views[c] = RenderHairView(rig.cameras[c], model, subframes, options, noise_seed);
+  });
   return views;
 }
 

@@ -16,6 +16,7 @@
 #include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "core/util/progress.h"
+#include "core/util/statistics.h"
 #include "temporal/temporal_metrics.h"
 
 namespace hair4d::apps {

@@ -6,6 +6,7 @@
 
 #include "core/geometry/nearest_neighbors.h"
 #include "core/util/error.h"
+#include "core/util/statistics.h"
 #include "temporal/state_codec.h"
 
 namespace hair4d {
@@ -53,9 +54,7 @@ double EdgeStretchP95(const std::vector<double>& rest, const std::vector<double>
     if (rest[i] > 0) ratio.push_back(std::max(now[i] / rest[i], rest[i] / std::max(now[i], 1e-12)));
   }
   if (ratio.empty()) return 1.0;
-  const size_t k = static_cast<size_t>(0.95 * (ratio.size() - 1));
-  std::nth_element(ratio.begin(), ratio.begin() + k, ratio.end());
-  return ratio[k];
+  return Quantile(ratio, 0.95, QuantileRule::kLower);
 }
 
 std::vector<Eigen::Vector3f> ToFloat(const std::vector<Eigen::Vector3d>& points) {

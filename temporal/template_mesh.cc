@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "core/util/error.h"
+#include "core/util/statistics.h"
 
 namespace hair4d {
 
@@ -124,10 +125,7 @@ TemplateMesh BuildTemplate(const std::vector<Eigen::Vector3d>& vertices,
     mesh.triangles.push_back({new_index[t[0]], new_index[t[1]], new_index[t[2]]});
   }
   std::vector<double> lengths = EdgeLengths(mesh.vertices, mesh.triangles);
-  if (!lengths.empty()) {
-    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
-    local.median_edge_m = lengths[lengths.size() / 2];
-  }
+  if (!lengths.empty()) local.median_edge_m = Quantile(lengths, 0.5);
   if (summary != nullptr) *summary = local;
   return mesh;
 }

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "core/eval/depth_eval.h"
+#include "core/util/statistics.h"
 
 namespace hair4d {
 

@@ -7,6 +7,7 @@
 
 #include "core/calib/calibration_error.h"
 #include "core/util/error.h"
+#include "core/util/statistics.h"
 
 namespace hair4d::calib {
 namespace {
@@ -25,15 +26,10 @@ Eigen::Matrix3d ChordalMean(const std::vector<Eigen::Matrix3d>& rotations,
   return Eigen::Quaterniond(q(3), q(0), q(1), q(2)).normalized().toRotationMatrix();
 }
 
+// The median, the mean of the two middle values for even n.
 double Median(std::vector<double> values) {
   assert(!values.empty());
-  const size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + mid, values.end());
-  double m = values[mid];
-  if (values.size() % 2 == 0) {
-    m = 0.5 * (m + *std::max_element(values.begin(), values.begin() + mid));
-  }
-  return m;
+  return Quantile(values, 0.5, QuantileRule::kMidpoint);
 }
 
 // Robust mean pose of `poses` (rotation average, then the per-axis median of

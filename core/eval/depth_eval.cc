@@ -5,6 +5,8 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "core/util/statistics.h"
+
 namespace hair4d {
 namespace {
 
@@ -20,14 +22,6 @@ double ShareBelow(const std::vector<double>& values, double bound) {
 }
 
 }  // namespace
-
-double Quantile(std::vector<double>& values, double q) {
-  if (values.empty()) return kNaN;
-  const size_t n = values.size();
-  const size_t i = std::min(n - 1, static_cast<size_t>(std::floor(q * (n - 1) + 0.5)));
-  std::nth_element(values.begin(), values.begin() + i, values.end());
-  return values[i];
-}
 
 std::vector<Eigen::Vector3f> BackProjectDepth(const Camera& camera, const cv::Mat& depth_m,
                                               const cv::Mat& mask) {

@@ -19,6 +19,7 @@
 #include "core/geometry/camera.h"
 #include "core/geometry/nearest_neighbors.h"
 #include "core/eval/strand_distance.h"
+#include "core/util/statistics.h"  // Quantile, which used to be declared here
 
 namespace hair4d {
 
@@ -74,8 +75,5 @@ struct SmoothedOrientation {
 };
 SmoothedOrientation BoxSmoothedTrueOrientation(const cv::Mat& true_re, const cv::Mat& true_im,
                                                const cv::Mat& true_hair, int window);
-
-// Median and p-quantile helpers (NaN for empty input). `values` is reordered.
-double Quantile(std::vector<double>& values, double q);
 
 }  // namespace hair4d

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/util/error.h"
+#include "core/util/statistics.h"
 
 namespace hair4d {
 namespace {
@@ -92,10 +93,7 @@ float MaskQuantile(const cv::Mat& values, const cv::Mat& mask, double percentile
     }
   }
   if (inside.empty()) return 0.0f;
-  const size_t k = std::min(inside.size() - 1,
-                            static_cast<size_t>(percentile * static_cast<double>(inside.size() - 1) + 0.5));
-  std::nth_element(inside.begin(), inside.begin() + k, inside.end());
-  return inside[k];
+  return Quantile(inside, percentile);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/util/error.h"
+#include "core/util/statistics.h"
 
 namespace hair4d {
 namespace {
@@ -357,8 +358,7 @@ DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out
       }
     }
     if (!errors_mm.empty()) {
-      std::sort(errors_mm.begin(), errors_mm.end());
-      auto at = [&](double q) { return errors_mm[static_cast<size_t>(q * (errors_mm.size() - 1))]; };
+      auto at = [&](double q) { return Quantile(errors_mm, q, QuantileRule::kLower); };
       summary.prediction_error_p50_mm = at(0.5);
       summary.prediction_error_p90_mm = at(0.9);
       summary.prediction_error_p99_mm = at(0.99);

@@ -33,15 +33,6 @@ struct PlaneScene {
   StrandDistance Index() const { return StrandDistance(points, lines, kStrandSpacing_m); }
 };
 
-TEST(Quantile, MedianAndP90OfKnownValues) {
-  std::vector<double> v;
-  for (int i = 0; i <= 100; ++i) v.push_back(100 - i);
-  EXPECT_DOUBLE_EQ(Quantile(v, 0.5), 50.0);
-  EXPECT_DOUBLE_EQ(Quantile(v, 0.9), 90.0);
-  std::vector<double> empty;
-  EXPECT_TRUE(std::isnan(Quantile(empty, 0.5)));
-}
-
 TEST(ScoreDepthMap, TrueDepthScoresNearZeroAndComplete) {
   const PlaneScene scene;
   const DepthScores s =

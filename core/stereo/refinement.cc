@@ -73,13 +73,6 @@ void CleanupOptions::Validate() const {
   }
 }
 
-void CrossViewOptions::Validate() const {
-  if (!(max_relative_depth_difference > 0.0)) {
-    throw OptionsError("CrossViewOptions.max_relative_depth_difference",
-                       std::to_string(max_relative_depth_difference) + " must be > 0");
-  }
-}
-
 RefinedLabels RefineLabels(const RefinementOptions& options, const CostVolume& cost,
                            const cv::Mat& labels, const cv::Mat& valid_mask,
                            const EdgeWeights& weights) {
@@ -266,50 +259,6 @@ DepthMap MakeDepthMap(const CleanupOptions& options, const RefinedLabels& refine
   }
   if (summary) *summary = s;
   return out;
-}
-
-CrossViewSummary CheckCrossView(const CrossViewOptions& options, const DepthMap& other,
-                                DepthMap* depth) {
-  options.Validate();
-  CheckSize(depth->depth_m, "depth.depth_m", CV_32F, depth->camera.width, depth->camera.height);
-  CheckSize(other.depth_m, "other.depth_m", CV_32F, other.camera.width, other.camera.height);
-  CrossViewSummary s;
-  for (int y = 0; y < depth->height(); ++y) {
-    for (int x = 0; x < depth->width(); ++x) {
-      float& z = depth->depth_m.at<float>(y, x);
-      if (std::isnan(z)) continue;
-      const Eigen::Vector3d point = depth->camera.BackProject(Eigen::Vector2d(x, y), z);
-      const Eigen::Vector3d in_other = other.camera.CamFromWorld(point);
-      bool verified = false;
-      bool consistent = true;
-      if (in_other.z() > 1e-9) {
-        const Eigen::Vector2d pixel = other.camera.ProjectCam(in_other);
-        if (other.camera.InImage(pixel)) {
-          const int ox = std::clamp(static_cast<int>(std::lround(pixel.x())), 0,
-                                    other.camera.width - 1);
-          const int oy = std::clamp(static_cast<int>(std::lround(pixel.y())), 0,
-                                    other.camera.height - 1);
-          const float z_other = other.depth_m.at<float>(oy, ox);
-          if (!std::isnan(z_other)) {
-            verified = true;
-            consistent = std::abs(in_other.z() - z_other) <=
-                         options.max_relative_depth_difference * z_other;
-          }
-        }
-      }
-      if (verified) {
-        ++s.checked_px;
-        if (!consistent) ++s.dropped_px;
-      } else {
-        ++s.unverified_px;
-      }
-      if ((verified && !consistent) || (!verified && options.drop_unverified)) {
-        z = kNaN;
-        depth->confidence.at<float>(y, x) = 0.0f;
-      }
-    }
-  }
-  return s;
 }
 
 }  // namespace hair4d

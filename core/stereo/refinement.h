@@ -13,7 +13,7 @@
 //    is high, whose curvature is tiny, or that sit in tiny connected components are
 //    dropped, and so are those whose cost minimum is not distinct: another label more
 //    than a few labels away costs less than min_margin more (a margin, or ratio, test
-//    as in Hirschmüller & Scharstein's confidence measures). CheckCrossView drops pixels that another view's depth map contradicts.
+//    as in Hirschmüller & Scharstein's confidence measures).
 //
 // Conventions: label maps are CV_32S (integer) or CV_32F (fractional, NaN invalid);
 // depth is z along the optical axis in metres, NaN invalid; pixel (x, y) is the
@@ -97,27 +97,5 @@ struct CleanupSummary {
 DepthMap MakeDepthMap(const CleanupOptions& options, const RefinedLabels& refined,
                       const DepthLabels& depth_labels, const Camera& camera,
                       CleanupSummary* summary = nullptr);
-
-struct CrossViewOptions {
-  // Largest accepted |z_predicted − z_other| / z_other; > 0.
-  double max_relative_depth_difference = 0.01;
-  // Whether pixels that land outside `other` or on one of its invalid pixels are
-  // dropped (true) or kept unverified (false).
-  bool drop_unverified = false;
-
-  void Validate() const;
-};
-
-struct CrossViewSummary {
-  int checked_px = 0;       // pixels that landed on a valid pixel of the other view
-  int dropped_px = 0;       // of those, contradicted by the other view
-  int unverified_px = 0;    // outside the other view or on one of its invalid pixels
-};
-
-// Back-projects each valid pixel of `depth`, projects it into `other`'s camera and
-// compares its depth there with `other`'s depth at the nearest pixel; drops (NaN,
-// confidence 0) the pixels that differ by more than the tolerance.
-CrossViewSummary CheckCrossView(const CrossViewOptions& options, const DepthMap& other,
-                                DepthMap* depth);
 
 }  // namespace hair4d

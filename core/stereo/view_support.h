@@ -19,9 +19,9 @@
 // (FrameStereo run with each camera as reference), a reference point that lies well in
 // front of the surface another view sees at its projection would hide that surface from
 // that view — it contradicts that view's free space and is dropped. One-sided on purpose:
-// a point behind another view's surface is merely hidden from it, and the two-sided
-// CheckCrossView (refinement.h) drops right pixels wherever the other map is wrong
-// (docs/BENCHMARKS.md, issue 3: second and third passes).
+// a point behind another view's surface is merely hidden from it, and a two-sided depth
+// comparison drops right pixels wherever the other map is wrong (tried and removed,
+// docs/BENCHMARKS.md, issue 3: second and third passes).
 //
 // CheckOcclusion is the other direction of the same ordering: another view's surface
 // point that lies on a reference pixel's ray well in front of the pixel's depth would

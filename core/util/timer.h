@@ -2,8 +2,6 @@
 #pragma once
 
 #include <chrono>
-#include <map>
-#include <string>
 
 namespace hair4d {
 
@@ -17,16 +15,6 @@ class Timer {
 
  private:
   std::chrono::steady_clock::time_point start_;
-};
-
-// Seconds spent per named stage, summed over calls.
-class StageTimes {
- public:
-  void Add(const std::string& stage, double seconds) { seconds_[stage] += seconds; }
-  const std::map<std::string, double>& seconds() const { return seconds_; }
-
- private:
-  std::map<std::string, double> seconds_;
 };
 
 // Peak resident set size of this process so far, in bytes (from getrusage).

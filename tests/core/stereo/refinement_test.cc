@@ -200,43 +200,6 @@ TEST(Refinement, MarginIsRunnerUpCostBeyondExclusionAndDropsAmbiguousPixels) {
   EXPECT_EQ(summary.valid_px, 16);
 }
 
-// Depth map of the plane n·X = n·X0 seen by `camera` (every pixel hits it).
-DepthMap PlaneDepth(const Camera& camera, const Eigen::Vector3d& n, const Eigen::Vector3d& x0) {
-  DepthMap d;
-  d.camera = camera;
-  d.depth_m.create(camera.height, camera.width, CV_32F);
-  d.confidence = cv::Mat::ones(camera.height, camera.width, CV_32F);
-  const Eigen::Vector3d c = camera.Center();
-  for (int y = 0; y < camera.height; ++y) {
-    for (int x = 0; x < camera.width; ++x) {
-      // Ray with unit depth: camera point (nx, ny, 1) in world, minus the centre.
-      const Eigen::Vector3d dir = camera.BackProject(Eigen::Vector2d(x, y), 1.0) - c;
-      d.depth_m.at<float>(y, x) = static_cast<float>(n.dot(x0 - c) / n.dot(dir));
-    }
-  }
-  return d;
-}
-
-TEST(Refinement, CrossViewRejectsWrongDepthAndKeepsRightOne) {
-  const Eigen::Vector3d target(0, 0, 1.0);
-  const Camera a = LookAtCamera("a", 64, 48, 60.0, Eigen::Vector3d(-0.15, 0, 0), target,
-                                Eigen::Vector3d(0, -1, 0));
-  const Camera b = LookAtCamera("b", 64, 48, 60.0, Eigen::Vector3d(0.15, 0.05, 0), target,
-                                Eigen::Vector3d(0, -1, 0));
-  const Eigen::Vector3d n = Eigen::Vector3d(0.2, 0.1, -1.0).normalized();
-  DepthMap da = PlaneDepth(a, n, target);
-  const DepthMap db = PlaneDepth(b, n, target);
-  const cv::Rect wrong(20, 15, 10, 10);
-  cv::Mat wrong_depth = da.depth_m(wrong);
-  wrong_depth *= 1.05;
-  const CrossViewSummary s = CheckCrossView(CrossViewOptions(), db, &da);
-  EXPECT_EQ(s.dropped_px, wrong.area());
-  EXPECT_GT(s.checked_px, 64 * 48 / 2);
-  EXPECT_EQ(s.checked_px + s.unverified_px, 64 * 48);
-  EXPECT_EQ(cv::countNonZero(da.confidence(wrong)), 0);
-  EXPECT_EQ(cv::countNonZero(da.depth_m == da.depth_m), 64 * 48 - wrong.area());
-}
-
 TEST(Refinement, OptionsValidationNamesFieldValueAndRule) {
   RefinementOptions r;
   r.smoothing_iterations = -1;
@@ -278,11 +241,6 @@ TEST(Refinement, OptionsValidationNamesFieldValueAndRule) {
   c = CleanupOptions();
   c.component_max_label_jump = 0.0;
   EXPECT_NE(Message([&] { c.Validate(); }).find("CleanupOptions.component_max_label_jump: 0"),
-            std::string::npos);
-  CrossViewOptions x;
-  x.max_relative_depth_difference = 0.0;
-  EXPECT_NE(Message([&] { x.Validate(); })
-                .find("CrossViewOptions.max_relative_depth_difference: 0"),
             std::string::npos);
 }
 

@@ -26,7 +26,7 @@ FramePipeline::FramePipeline(const Rig& rig, const ReconstructOptions& options)
   }
   stereo_ = std::make_unique<FrameStereo>(rig, options_.stereo);
   if (options_.DepthOrdering() && references_.size() == 1) {
-    support_ = std::make_unique<SupportViews>(rig, options_.stereo, options_.support);
+    support_ = std::make_unique<SupportMaps>(rig, options_.stereo, options_.support);
   }
   support_warp_ = options_.warp;
   support_warp_.flow_level = 0;
@@ -42,7 +42,7 @@ bool FramePipeline::Propagates(int frame) const {
   return options_.propagation && !key_frame;
 }
 
-std::vector<DepthMap> FramePipeline::SupportMaps(int frame, const std::vector<cv::Mat>& images,
+std::vector<DepthMap> FramePipeline::MakeSupportMaps(int frame, const std::vector<cv::Mat>& images,
                                                  const FrameState& previous, bool propagate,
                                                  json* solved) {
   const int level = options_.support.level;
@@ -85,7 +85,7 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
   json support_solved;  // the support maps solved this frame (the others carried forward)
   if (support_) {
     Timer timer;
-    result.support = SupportMaps(frame, set.images, previous, propagate, &support_solved);
+    result.support = MakeSupportMaps(frame, set.images, previous, propagate, &support_solved);
     seconds["support"] = timer.ElapsedSeconds();
   }
   std::vector<const DepthMap*> support_pointers;
@@ -116,7 +116,7 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
     }
   }
 
-  // Depth-ordering tests (view_support.h): each reference map against the support maps
+  // Depth-ordering tests (depth_ordering.h): each reference map against the support maps
   // or, with several reference views, against the others as the stereo made them.
   std::vector<FreeSpaceSummary> free_space(n);
   std::vector<OcclusionSummary> occluded(n);
@@ -140,7 +140,7 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
       if (options_.occlusion_check) {
         occluded[i] = CheckOcclusion(options_.occlusion, others, &depths[i]);
       }
-      summaries[i].valid_pixels -= free_space[i].dropped_px + occluded[i].dropped_px;
+      summaries[i].valid_pixels -= free_space[i].dropped_pixels + occluded[i].dropped_pixels;
     }
     seconds["free_space"] = timer.ElapsedSeconds();
   }
@@ -177,10 +177,10 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
                                    {"prediction_error_p50_mm", summary.prediction_error_p50_mm},
                                    {"prediction_error_p90_mm", summary.prediction_error_p90_mm},
                                    {"prediction_error_p99_mm", summary.prediction_error_p99_mm},
-                                   {"support_dropped_pixels", summary.view_support.dropped_px},
-                                   {"support_outside_mask_pixels", summary.view_support.outside_mask_px},
-                                   {"free_space_dropped_pixels", free_space[i].dropped_px},
-                                   {"occlusion_dropped_pixels", occluded[i].dropped_px},
+                                   {"support_dropped_pixels", summary.view_support.dropped_pixels},
+                                   {"support_outside_mask_pixels", summary.view_support.outside_mask_pixels},
+                                   {"free_space_dropped_pixels", free_space[i].dropped_pixels},
+                                   {"occlusion_dropped_pixels", occluded[i].dropped_pixels},
                                    {"occlusion_widened_pixels", widened[i]}};
   }
   result.depth = std::move(depths);

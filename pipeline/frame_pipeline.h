@@ -4,7 +4,7 @@
 // Steps, for frame t (ReconstructOptions says which run):
 //   1. orientation pyramids of every view (FrameStereo::SetFrame);
 //   2. with one reference view and a depth-ordering test: support maps of the other
-//      cameras (support_views.h), each predicted from its frame t−1 map;
+//      cameras (support_maps.h), each predicted from its frame t−1 map;
 //   3. per reference view: the prediction (frame t−1's map warped by optical flow,
 //      temporal/depth_warp.h), its band widened where support maps hide it
 //      (WidenOccludedPrediction), then FrameStereo::Reconstruct;
@@ -26,7 +26,7 @@
 #include "core/io/vtk_polydata.h"
 #include "core/mesh/depth_mesh.h"
 #include "core/stereo/frame_stereo.h"
-#include "core/stereo/support_views.h"
+#include "core/stereo/support_maps.h"
 #include "pipeline/options.h"
 
 namespace hair4d {
@@ -85,7 +85,7 @@ class FramePipeline {
   FrameState NextState(const FrameResult& result) const;
 
  private:
-  std::vector<DepthMap> SupportMaps(int frame, const std::vector<cv::Mat>& images,
+  std::vector<DepthMap> MakeSupportMaps(int frame, const std::vector<cv::Mat>& images,
                                     const FrameState& previous, bool propagate,
                                     nlohmann::json* solved);
 
@@ -94,7 +94,7 @@ class FramePipeline {
   std::vector<int> references_;
   DepthMeshOptions mesh_options_;
   std::unique_ptr<FrameStereo> stereo_;
-  std::unique_ptr<SupportViews> support_;  // one reference view with a depth-ordering test
+  std::unique_ptr<SupportMaps> support_;  // one reference view with a depth-ordering test
   DepthWarpOptions support_warp_;          // the support maps' predictions
 };
 

@@ -228,9 +228,9 @@ void AddReconstructOptions(PipelineOptions* options, OptionTable* t) {
             "Another view's point hides a pixel this far in front of its depth, m, > 0");
   t->Int("occlusion_min_views", &r.occlusion.min_views, "OcclusionOptions.min_views",
          "Hiding views a pixel needs for either occlusion test, [1, 16]");
-  t->Int("support_level", &r.support.level, "SupportViewOptions.level",
+  t->Int("support_level", &r.support.level, "SupportMapOptions.level",
          "Support maps of the depth-ordering tests at 1/2^level resolution, [0, 3]");
-  t->Int("support_interval", &r.support.solve_interval, "SupportViewOptions.solve_interval",
+  t->Int("support_interval", &r.support.solve_interval, "SupportMapOptions.solve_interval",
          "With propagation, solve each support map every K frames and carry it forward by "
          "optical flow in between, [1, 64]");
 }

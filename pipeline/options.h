@@ -10,7 +10,8 @@
 #include <string>
 
 #include "core/stereo/frame_stereo.h"
-#include "core/stereo/support_views.h"
+#include "core/stereo/support_maps.h"
+#include "core/stereo/depth_ordering.h"
 #include "core/stereo/view_support.h"
 #include "pipeline/option_table.h"
 #include "temporal/depth_samples.h"
@@ -34,14 +35,14 @@ struct ReconstructOptions {
   // The reference views' prediction; the support maps' uses the same options with
   // flow_level 0, since their images are at 1/2^support.level already.
   DepthWarpOptions warp;
-  // Depth ordering against the other views (view_support.h): the other reference views'
-  // maps with all_references, else support maps of the other cameras (support_views.h).
+  // Depth ordering against the other views (depth_ordering.h): the other reference views'
+  // maps with all_references, else support maps of the other cameras (support_maps.h).
   bool free_space_check = true;    // drop pixels in front of another view's surface
   FreeSpaceOptions free_space;
   bool occlusion_widening = true;  // with propagation: widen an occluded prediction's band
   bool occlusion_check = false;    // drop pixels another view's surface hides
   OcclusionOptions occlusion;      // both occlusion tests
-  SupportViewOptions support;
+  SupportMapOptions support;
   bool save_orientation = false;   // write orientation/<cam>/<frame>.exr (+ levels, .png)
   // σ of SmoothOrientationField (confidence = coherence) on the written fields, pixels;
   // 0 = write the matching field; else [0.5, 16].

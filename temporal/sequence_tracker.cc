@@ -216,7 +216,13 @@ void PutTrackedFrame(const TrackedFrame& f, StateWriter* w) {
   w->Put<uint8_t>(f.key_frame ? 1 : 0);
   w->Put<int32_t>(f.segment);
   w->PutString(f.key_frame_reason);
-  w->Put(f.fit);
+  // Field by field: the struct's padding bytes are undefined, and its wall-clock seconds
+  // would make two runs' states differ; a restored frame's fit.seconds is 0.
+  w->Put<double>(f.fit.mean_residual_m);
+  w->Put<double>(f.fit.unmatched_share);
+  w->Put<int32_t>(f.fit.num_nodes);
+  w->Put<int32_t>(f.fit.solver_iterations);
+  w->Put<int32_t>(f.fit.rays);
   w->Put(f.edge_stretch_p95);
 }
 
@@ -230,7 +236,11 @@ TrackedFrame GetTrackedFrame(StateReader* r) {
   f.key_frame = r->Get<uint8_t>() != 0;
   f.segment = r->Get<int32_t>();
   f.key_frame_reason = r->GetString();
-  f.fit = r->Get<NonRigidFitSummary>();
+  f.fit.mean_residual_m = r->Get<double>();
+  f.fit.unmatched_share = r->Get<double>();
+  f.fit.num_nodes = r->Get<int32_t>();
+  f.fit.solver_iterations = r->Get<int32_t>();
+  f.fit.rays = r->Get<int32_t>();
   f.edge_stretch_p95 = r->Get<double>();
   return f;
 }

@@ -8,6 +8,7 @@
 
 #include "core/io/internal/capture_messages.h"
 #include "core/util/error.h"
+#include "core/util/statistics.h"
 
 namespace hair4d {
 using internal::CameraText;
@@ -63,12 +64,7 @@ std::string CameraList(const std::vector<std::string>& cameras) {
   return out;
 }
 
-double Median(std::vector<double> values) {
-  const size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(mid),
-                   values.end());
-  return values[mid];
-}
+double Median(std::vector<double> values) { return Quantile(values, 0.5); }  // upper middle
 
 std::vector<double> Steps(const std::vector<double>& times) {
   std::vector<double> steps;

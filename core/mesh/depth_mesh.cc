@@ -70,7 +70,7 @@ PolyData DepthMapToMesh(const DepthMeshOptions& options, const DepthMap& depth,
       z[p] = std::isfinite(d) && d > 0.0f ? d : std::numeric_limits<float>::quiet_NaN();
       if (std::isnan(z[p])) continue;
       world[p] = depth.camera.BackProject(Eigen::Vector2d(x, y), d);
-      ++s.valid_px;
+      ++s.valid_pixels;
     }
   }
   auto valid = [&](size_t p) { return !std::isnan(z[p]); };

@@ -96,7 +96,7 @@ OrientationPyramid ComputeOrientationPyramid(const cv::Mat& image, const cv::Mat
 // Appends levels to `pyramid`, which holds levels 0..n−1 of `image` (n ≥ 1), until it
 // has `num_levels`, as ComputeOrientationPyramid makes them: the grey image through
 // cv::pyrDown, the mask from the last level's mask. Lets a coarser pyramid reuse a
-// finer one's levels (support_views.h). Throws MismatchError when `pyramid` is empty
+// finer one's levels (support_maps.h). Throws MismatchError when `pyramid` is empty
 // or its level 0 is not the image's size.
 void ExtendOrientationPyramid(const cv::Mat& image, const FilterBank& bank,
                               const OrientationFieldOptions& options, int num_levels,

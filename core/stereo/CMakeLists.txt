@@ -3,6 +3,7 @@ hair4d_add_library(
   NAME hair4d_stereo
   SRCS
     aggregation.cc
+    depth_ordering.cc
     frame_stereo.cc
     label_band.cc
     label_range.cc
@@ -10,6 +11,6 @@ hair4d_add_library(
     ncc_cost.cc
     orientation_cost.cc
     refinement.cc
-    support_views.cc
+    support_maps.cc
     view_support.cc
   PUBLIC_DEPS hair4d_geometry hair4d_orientation ${OpenCV_LIBS})

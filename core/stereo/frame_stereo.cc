@@ -65,9 +65,9 @@ void MaskEstimateOptions::Validate() const {
     throw OptionsError("MaskEstimateOptions.close_radius_px",
                        std::to_string(close_radius_px) + " must be in [0, 32]");
   }
-  if (min_component_px < 0) {
-    throw OptionsError("MaskEstimateOptions.min_component_px",
-                       std::to_string(min_component_px) + " must be >= 0");
+  if (min_component_pixels < 0) {
+    throw OptionsError("MaskEstimateOptions.min_component_pixels",
+                       std::to_string(min_component_pixels) + " must be >= 0");
   }
 }
 
@@ -121,13 +121,13 @@ cv::Mat EstimateHairMask(const OrientationField& field, const MaskEstimateOption
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE,
                      cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(d, d)));
   }
-  if (options.min_component_px > 0) {
+  if (options.min_component_pixels > 0) {
     cv::Mat components, stats, centroids;
     const int n = cv::connectedComponentsWithStats(mask, components, stats, centroids, 8, CV_32S);
     for (int y = 0; y < mask.rows; ++y) {
       for (int x = 0; x < mask.cols; ++x) {
         const int c = components.at<int>(y, x);
-        if (c > 0 && c < n && stats.at<int>(c, cv::CC_STAT_AREA) < options.min_component_px) {
+        if (c > 0 && c < n && stats.at<int>(c, cv::CC_STAT_AREA) < options.min_component_pixels) {
           mask.at<uchar>(y, x) = 0;
         }
       }
@@ -340,11 +340,11 @@ DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out
           ? RefineLabels(options_.refinement, cost.volume, label_map, cost.valid, terms.weights)
           : IntegerLabels(cost.volume, label_map, cost.valid, options_.cleanup.full_confidence_curvature);
   DepthMap depth = MakeDepthMap(options_.cleanup, refined, labels, camera, &summary.cleanup);
-  summary.valid_pixels = summary.cleanup.valid_px;
+  summary.valid_pixels = summary.cleanup.valid_pixels;
   if (options_.view_support.enabled) {
     summary.view_support = CheckViewSupport(options_.view_support, options_.orientation_cost,
                                             rig_.cameras, pyramids_, reference, &depth);
-    summary.valid_pixels -= summary.view_support.dropped_px;
+    summary.valid_pixels -= summary.view_support.dropped_pixels;
   }
   clock.Lap("refinement");
   if (summary.propagated) {

@@ -43,7 +43,7 @@ enum class Optimizer { kMrf, kWinnerTakeAll };
 struct MaskEstimateOptions {
   double min_confidence = 0.2;  // orientation confidence F (normalised) that counts as hair; (0, 1)
   int close_radius_px = 4;      // morphological closing radius, pixels; [0, 32]
-  int min_component_px = 200;   // drop smaller regions, pixels; >= 0
+  int min_component_pixels = 200;   // drop smaller regions, pixels; >= 0
   void Validate() const;
 };
 
@@ -120,7 +120,7 @@ class FrameStereo {
   void SetFrame(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& masks);
 
   // Sets the frame from orientation pyramids made elsewhere (e.g. a finer rig's
-  // coarser levels, support_views.h): images (CV_8UC3, rig order) and per view a
+  // coarser levels, support_maps.h): images (CV_8UC3, rig order) and per view a
   // pyramid of at least options.orientation.num_levels levels whose level 0 has the
   // image's size; the masks are the pyramids' level-0 masks. Throws MismatchError when
   // counts, sizes or level counts do not match.

@@ -63,9 +63,9 @@ void CleanupOptions::Validate() const {
     throw OptionsError("CleanupOptions.full_confidence_curvature",
                        std::to_string(full_confidence_curvature) + " must be > 0");
   }
-  if (min_component_px < 1) {
-    throw OptionsError("CleanupOptions.min_component_px",
-                       std::to_string(min_component_px) + " must be >= 1");
+  if (min_component_pixels < 1) {
+    throw OptionsError("CleanupOptions.min_component_pixels",
+                       std::to_string(min_component_pixels) + " must be >= 1");
   }
   if (!(component_max_label_jump > 0.0)) {
     throw OptionsError("CleanupOptions.component_max_label_jump",
@@ -186,7 +186,7 @@ DepthMap MakeDepthMap(const CleanupOptions& options, const RefinedLabels& refine
     for (int x = 0; x < width; ++x) {
       float& label = f.at<float>(y, x);
       if (std::isnan(label)) continue;
-      ++s.input_px;
+      ++s.input_pixels;
       if (options.max_cost && refined.cost.at<float>(y, x) > *options.max_cost) {
         ++s.dropped_cost;
         label = kNaN;
@@ -202,7 +202,7 @@ DepthMap MakeDepthMap(const CleanupOptions& options, const RefinedLabels& refine
   }
 
   // Connected components (4-neighbours, label jump bounded) by flood fill.
-  if (options.min_component_px > 1) {
+  if (options.min_component_pixels > 1) {
     const float jump = static_cast<float>(options.component_max_label_jump);
     std::vector<int> component(static_cast<size_t>(width) * height, -1);
     std::vector<int> stack;
@@ -234,7 +234,7 @@ DepthMap MakeDepthMap(const CleanupOptions& options, const RefinedLabels& refine
         }
       }
       ++next_id;
-      if (static_cast<int>(members.size()) < options.min_component_px) {
+      if (static_cast<int>(members.size()) < options.min_component_pixels) {
         for (int p : members) f.at<float>(p / width, p % width) = kNaN;
         s.dropped_component += static_cast<int>(members.size());
       }
@@ -254,7 +254,7 @@ DepthMap MakeDepthMap(const CleanupOptions& options, const RefinedLabels& refine
       out.confidence.at<float>(y, x) = std::min(
           1.0f, refined.curvature.at<float>(y, x) /
                     static_cast<float>(options.full_confidence_curvature));
-      ++s.valid_px;
+      ++s.valid_pixels;
     }
   }
   if (summary) *summary = s;

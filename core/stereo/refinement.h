@@ -75,7 +75,7 @@ struct CleanupOptions {
   // Curvature at which confidence reaches 1 (confidence = min(1, a / this)); > 0.
   double full_confidence_curvature = 0.5;
   // Drop 4-connected components smaller than this, pixels; >= 1 (1 keeps all).
-  int min_component_px = 50;
+  int min_component_pixels = 50;
   // Neighbours belong to one component when their fractional labels differ by at
   // most this, labels; > 0.
   double component_max_label_jump = 2.0;
@@ -84,12 +84,12 @@ struct CleanupOptions {
 };
 
 struct CleanupSummary {
-  int input_px = 0;            // pixels with a refined label
+  int input_pixels = 0;            // pixels with a refined label
   int dropped_cost = 0;        // cost above max_cost
   int dropped_curvature = 0;   // curvature below min_curvature
   int dropped_margin = 0;      // margin below min_margin
-  int dropped_component = 0;   // in a component below min_component_px
-  int valid_px = 0;            // pixels left with a depth
+  int dropped_component = 0;   // in a component below min_component_pixels
+  int valid_pixels = 0;            // pixels left with a depth
 };
 
 // Depth and confidence from refined labels, then the clean-up. `camera` must have

@@ -133,7 +133,7 @@ TEST(DepthMesh, InvalidPixelLeavesOneTrianglePerTouchingQuad) {
   d.depth_m.at<float>(7, 9) = std::numeric_limits<float>::quiet_NaN();
   DepthMeshSummary summary;
   const PolyData mesh = DepthMapToMesh(DepthMeshOptions(), d, &summary);
-  EXPECT_EQ(summary.valid_px, kWidth * kHeight - 1);
+  EXPECT_EQ(summary.valid_pixels, kWidth * kHeight - 1);
   EXPECT_EQ(static_cast<int>(mesh.triangles.size()), kFullGridTriangles - 4);
   EXPECT_EQ(static_cast<int>(mesh.points.size()), kWidth * kHeight - 1);
 }

@@ -8,4 +8,5 @@ hair4d_add_test(NAME stereo_label_band_test SRCS label_band_test.cc DEPS hair4d_
 hair4d_add_test(NAME stereo_frame_stereo_propagation_test SRCS frame_stereo_propagation_test.cc DEPS hair4d_stereo)
 hair4d_add_test(NAME stereo_view_support_test SRCS view_support_test.cc DEPS hair4d_stereo)
 hair4d_add_test(NAME stereo_blend_cost_test SRCS blend_cost_test.cc DEPS hair4d_stereo)
-hair4d_add_test(NAME stereo_support_views_test SRCS support_views_test.cc DEPS hair4d_stereo)
+hair4d_add_test(NAME stereo_support_maps_test SRCS support_maps_test.cc DEPS hair4d_stereo)
+hair4d_add_test(NAME stereo_depth_ordering_test SRCS depth_ordering_test.cc DEPS hair4d_stereo)

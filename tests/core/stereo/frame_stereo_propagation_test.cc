@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/stereo/frame_stereo.h"
+#include "core/stereo/depth_ordering.h"
 #include "core/stereo/view_support.h"
 #include "tests/core/stereo/plane_scene.h"
 

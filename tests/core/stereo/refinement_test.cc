@@ -139,7 +139,7 @@ TEST(Refinement, TinyComponentsRemoved) {
   r.labels(cv::Rect(32, 4, 3, 3)).setTo(10.0f);
   r.labels(cv::Rect(10, 15, 4, 4)).setTo(25.0f);
   CleanupOptions options;
-  options.min_component_px = 20;
+  options.min_component_pixels = 20;
   CleanupSummary summary;
   const DepthMap d = MakeDepthMap(options, r, DepthLabels{0.5, 1.5, 48}, TestCamera(40, 30),
                                   &summary);
@@ -147,7 +147,7 @@ TEST(Refinement, TinyComponentsRemoved) {
   EXPECT_TRUE(std::isnan(d.depth_m.at<float>(5, 33)));
   EXPECT_TRUE(std::isnan(d.depth_m.at<float>(16, 11)));
   EXPECT_FALSE(std::isnan(d.depth_m.at<float>(25, 25)));
-  EXPECT_EQ(summary.valid_px, 40 * 30 - 49 - 16);
+  EXPECT_EQ(summary.valid_pixels, 40 * 30 - 49 - 16);
 }
 
 TEST(Refinement, DropsHighCostAndFlatCurvatureAndConvertsDepth) {
@@ -157,7 +157,7 @@ TEST(Refinement, DropsHighCostAndFlatCurvatureAndConvertsDepth) {
   r.curvature.at<float>(3, 3) = 0.0f;
   const DepthLabels depth_labels{0.5, 1.5, 48};
   CleanupOptions options;
-  options.min_component_px = 1;
+  options.min_component_pixels = 1;
   CleanupSummary summary;
   const DepthMap d = MakeDepthMap(options, r, depth_labels, TestCamera(8, 8), &summary);
   EXPECT_EQ(summary.dropped_cost, 1);
@@ -185,19 +185,19 @@ TEST(Refinement, MarginIsRunnerUpCostBeyondExclusionAndDropsAmbiguousPixels) {
   EXPECT_NEAR(r.margin.at<float>(1, 1), 0.01, 1e-6);
 
   CleanupOptions cleanup;
-  cleanup.min_component_px = 1;
+  cleanup.min_component_pixels = 1;
   cleanup.min_margin = 0.1;
   CleanupSummary summary;
   const DepthMap d =
       MakeDepthMap(cleanup, r, DepthLabels{0.5, 1.5, kLabels}, TestCamera(4, 4), &summary);
   EXPECT_EQ(summary.dropped_margin, 1);
   EXPECT_TRUE(std::isnan(d.depth_m.at<float>(1, 1)));
-  EXPECT_EQ(summary.valid_px, 15);
+  EXPECT_EQ(summary.valid_pixels, 15);
   // Without the threshold nothing is dropped for its margin.
   cleanup.min_margin.reset();
   MakeDepthMap(cleanup, r, DepthLabels{0.5, 1.5, kLabels}, TestCamera(4, 4), &summary);
   EXPECT_EQ(summary.dropped_margin, 0);
-  EXPECT_EQ(summary.valid_px, 16);
+  EXPECT_EQ(summary.valid_pixels, 16);
 }
 
 TEST(Refinement, OptionsValidationNamesFieldValueAndRule) {
@@ -235,8 +235,8 @@ TEST(Refinement, OptionsValidationNamesFieldValueAndRule) {
   EXPECT_NE(Message([&] { c.Validate(); }).find("CleanupOptions.full_confidence_curvature: 0"),
             std::string::npos);
   c = CleanupOptions();
-  c.min_component_px = 0;
-  EXPECT_NE(Message([&] { c.Validate(); }).find("CleanupOptions.min_component_px: 0 must be >= 1"),
+  c.min_component_pixels = 0;
+  EXPECT_NE(Message([&] { c.Validate(); }).find("CleanupOptions.min_component_pixels: 0 must be >= 1"),
             std::string::npos);
   c = CleanupOptions();
   c.component_max_label_jump = 0.0;

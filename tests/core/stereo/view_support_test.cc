@@ -10,7 +10,7 @@
 
 #include "core/orientation/filter_bank.h"
 #include "core/orientation/orientation_field.h"
-#include "core/stereo/support_views.h"
+#include "core/stereo/support_maps.h"
 #include "core/util/error.h"
 #include "tests/core/stereo/plane_scene.h"
 
@@ -107,14 +107,14 @@ TEST(ViewSupport, DropsPixelsOnlyTheReferenceSeesAndKeepsPixelsAnotherViewConfir
   DepthMap depth = ConstantDepth(scene.cameras[0], kDepth_m);
   const ViewSupportSummary summary =
       CheckViewSupport(options, OrientationCostOptions{}, scene.cameras, scene.pyramids, 0, &depth);
-  EXPECT_EQ(summary.checked_px, kWidth * kHeight);
+  EXPECT_EQ(summary.checked_pixels, kWidth * kHeight);
   std::cout << "kept at the true depth: seen by one other view " << KeptShare(depth, kSeenByOneOther)
             << ", by all " << KeptShare(depth, kSeenByAll) << "\n";
   EXPECT_EQ(KeptShare(depth, kSeenByNoOther), 0.0);
   EXPECT_GE(KeptShare(depth, kSeenByOneOther), kMinKeptAtTruth);
   EXPECT_GE(KeptShare(depth, kSeenByAll), kMinKeptAtTruth);
-  EXPECT_GE(summary.outside_mask_px, kSeenByNoOther.area());
-  EXPECT_LE(summary.outside_mask_px, summary.dropped_px);
+  EXPECT_GE(summary.outside_mask_pixels, kSeenByNoOther.area());
+  EXPECT_LE(summary.outside_mask_pixels, summary.dropped_pixels);
 
   // Two supporting views required: the pixels only view 1 sees go as well.
   options.min_views = 2;
@@ -154,8 +154,8 @@ TEST(ViewSupport, SkipsInvalidPixelsAndRejectsMismatchedInputs) {
   depth.depth_m.setTo(std::numeric_limits<float>::quiet_NaN());
   const ViewSupportSummary summary =
       CheckViewSupport({}, OrientationCostOptions{}, scene.cameras, scene.pyramids, 0, &depth);
-  EXPECT_EQ(summary.checked_px, 0);
-  EXPECT_EQ(summary.dropped_px, 0);
+  EXPECT_EQ(summary.checked_pixels, 0);
+  EXPECT_EQ(summary.dropped_pixels, 0);
 
   const std::vector<OrientationPyramid> too_few(scene.pyramids.begin(), scene.pyramids.begin() + 3);
   EXPECT_THROW(CheckViewSupport({}, {}, scene.cameras, too_few, 0, &depth), MismatchError);
@@ -170,125 +170,6 @@ TEST(ViewSupport, SkipsInvalidPixelsAndRejectsMismatchedInputs) {
   }
 }
 
-TEST(FreeSpace, DropsPointsInFrontOfAnotherViewsSurfaceAndKeepsPointsBehindIt) {
-  const std::vector<Camera> cameras = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
-  const DepthMap left = PlaneDepth(cameras[1], kDepth_m);
-  const DepthMap right = PlaneDepth(cameras[2], kDepth_m);
-  DepthMap depth = PlaneDepth(cameras[0], kDepth_m);
-  const cv::Rect in_front(40, 40, 40, 70), behind(120, 40, 40, 70);
-  depth.depth_m(in_front).setTo(kDepth_m - 0.1);  // would hide the plane from both views
-  depth.depth_m(behind).setTo(kDepth_m + 0.1);    // hidden by the plane: not a contradiction
-  FreeSpaceOptions options;  // 40 mm, one view
-  FreeSpaceSummary summary = CheckFreeSpace(options, {&left, &right}, &depth);
-  EXPECT_EQ(summary.checked_px, kWidth * kHeight);
-  EXPECT_EQ(KeptShare(depth, in_front), 0.0);
-  EXPECT_EQ(KeptShare(depth, behind), 1.0);
-  EXPECT_EQ(KeptShare(depth, cv::Rect(0, 0, kWidth, 30)), 1.0);  // on the plane
-  EXPECT_EQ(summary.dropped_px, in_front.area());
-
-  // A gap larger than the 100 mm offset keeps everything.
-  depth.depth_m(in_front).setTo(kDepth_m - 0.1);
-  depth.confidence.setTo(1);
-  options.min_gap_m = 0.15;
-  summary = CheckFreeSpace(options, {&left, &right}, &depth);
-  EXPECT_EQ(summary.dropped_px, 0);
-
-  // Three violated views required but only two maps: nothing is dropped.
-  options = {};
-  options.min_violated_views = 3;
-  EXPECT_EQ(CheckFreeSpace(options, {&left, &right}, &depth).dropped_px, 0);
-  EXPECT_THROW(CheckFreeSpace({}, {&depth}, &depth), MismatchError);
-  options.min_gap_m = -1;
-  EXPECT_THROW(CheckFreeSpace(options, {&left}, &depth), OptionsError);
-}
-
-TEST(Occlusion, DropsPointsBehindOtherViewsSurfacesAndKeepsPointsInFrontOfThem) {
-  const std::vector<Camera> cameras = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
-  const DepthMap left = PlaneDepth(cameras[1], kDepth_m);
-  const DepthMap right = PlaneDepth(cameras[2], kDepth_m);
-  DepthMap depth = PlaneDepth(cameras[0], kDepth_m);
-  const cv::Rect in_front(40, 40, 40, 70), behind(120, 40, 40, 70);
-  depth.depth_m(in_front).setTo(kDepth_m - 0.1);  // hides the plane: not this test's business
-  depth.depth_m(behind).setTo(kDepth_m + 0.1);    // both views see the plane on these rays
-  const cv::Mat original = depth.depth_m.clone();
-  OcclusionOptions options;  // 40 mm, two views
-  cv::Mat nearest;
-  const cv::Mat count =
-      CountOccludingViews(options, cameras[0], depth.depth_m, {&left, &right}, &nearest);
-  EXPECT_EQ(cv::countNonZero(count(behind) == 2), behind.area());
-  // The nearest occluding point is on the plane; no occluder anywhere else.
-  EXPECT_EQ(cv::countNonZero(cv::abs(nearest(behind) - kDepth_m) < 1e-4), behind.area());
-  EXPECT_EQ(cv::countNonZero(nearest == nearest), behind.area());
-  EXPECT_EQ(cv::countNonZero(count(in_front)), 0);
-  EXPECT_EQ(cv::countNonZero(count(cv::Rect(0, 0, kWidth, 30))), 0);  // on the plane
-
-  OcclusionSummary summary = CheckOcclusion(options, {&left, &right}, &depth);
-  EXPECT_EQ(summary.checked_px, kWidth * kHeight);
-  EXPECT_EQ(summary.dropped_px, behind.area());
-  EXPECT_EQ(KeptShare(depth, behind), 0.0);
-  EXPECT_EQ(KeptShare(depth, in_front), 1.0);
-
-  // One occluding map is not enough for two views; it is for one.
-  DepthMap hole = right;
-  hole.depth_m.setTo(std::numeric_limits<float>::quiet_NaN());
-  depth.depth_m = original.clone();
-  EXPECT_EQ(CheckOcclusion(options, {&left, &hole}, &depth).dropped_px, 0);
-  options.min_views = 1;
-  EXPECT_EQ(CheckOcclusion(options, {&left, &hole}, &depth).dropped_px, behind.area());
-  // A gap larger than the 100 mm offset keeps everything.
-  depth.depth_m = original.clone();
-  options.min_gap_m = 0.15;
-  EXPECT_EQ(CheckOcclusion(options, {&left, &right}, &depth).dropped_px, 0);
-
-  EXPECT_THROW(CheckOcclusion({}, {&depth}, &depth), MismatchError);
-  EXPECT_THROW(CountOccludingViews({}, cameras[0], cv::Mat(10, 10, CV_32F), {&left}), MismatchError);
-}
-
-TEST(Occlusion, SplatRadiusCoversTheReferencePixelsOfACoarserMap) {
-  // The other view's map at half resolution: its points land on every other reference
-  // pixel, so without a splat radius about three in four pixels see no point at all.
-  const std::vector<Camera> cameras = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
-  const DepthMap coarse = PlaneDepth(DownsampledCamera(cameras[1], 1), kDepth_m);
-  cv::Mat behind(kHeight, kWidth, CV_32F, cv::Scalar(kDepth_m + 0.1));
-  const cv::Rect inner(80, 40, 40, 70);
-  OcclusionOptions options;
-  options.min_views = 1;
-  options.splat_radius_px = 0;
-  const int sparse = cv::countNonZero(CountOccludingViews(options, cameras[0], behind, {&coarse})(inner));
-  options.splat_radius_px = 1;
-  const int dense = cv::countNonZero(CountOccludingViews(options, cameras[0], behind, {&coarse})(inner));
-  EXPECT_LT(sparse, inner.area() / 2);
-  EXPECT_EQ(dense, inner.area());
-}
-
-TEST(Occlusion, WidensOccludedPredictionsToTheNearestOccludingPoint) {
-  const std::vector<Camera> cameras = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
-  const DepthMap left = PlaneDepth(cameras[1], kDepth_m);
-  const DepthMap right = PlaneDepth(cameras[2], kDepth_m);
-  DepthPrediction prediction;
-  prediction.depth_m = PlaneDepth(cameras[0], kDepth_m).depth_m;
-  const cv::Rect behind(120, 40, 40, 70);
-  prediction.depth_m(behind).setTo(kDepth_m + 0.1);
-  prediction.near_m = prediction.depth_m - 0.005;
-  prediction.far_m = prediction.depth_m + 0.005;
-  const DepthPrediction original{prediction.depth_m.clone(), prediction.near_m.clone(),
-                                 prediction.far_m.clone()};
-  EXPECT_EQ(WidenOccludedPrediction({}, cameras[0], {&left, &right}, &prediction), behind.area());
-  // The depth and the far end stay; the near end of the hidden pixels moves to the plane
-  // the other views see (reference depth kDepth_m: the plane is fronto-parallel to it).
-  EXPECT_EQ(cv::countNonZero(prediction.depth_m != original.depth_m), 0);
-  EXPECT_EQ(cv::countNonZero(prediction.far_m != original.far_m), 0);
-  cv::Mat moved = prediction.near_m != original.near_m;
-  EXPECT_EQ(cv::countNonZero(moved), behind.area());
-  EXPECT_EQ(cv::countNonZero(moved(behind)), behind.area());
-  double lo = 0, hi = 0;
-  cv::minMaxLoc(prediction.near_m(behind), &lo, &hi);
-  EXPECT_NEAR(lo, kDepth_m, 1e-4);
-  EXPECT_NEAR(hi, kDepth_m, 1e-4);
-  DepthPrediction empty;
-  EXPECT_EQ(WidenOccludedPrediction({}, cameras[0], {&left}, &empty), 0);
-}
-
 void ExpectOptionsError(const ViewSupportOptions& options, const std::string& field,
                         const std::string& value) {
   try {
@@ -299,50 +180,6 @@ void ExpectOptionsError(const ViewSupportOptions& options, const std::string& fi
     EXPECT_NE(message.find("ViewSupportOptions." + field), std::string::npos) << message;
     EXPECT_NE(message.find(value), std::string::npos) << message;
   }
-}
-
-TEST(FreeSpaceOptions, ValidateNamesFieldValueAndRule) {
-  FreeSpaceOptions o;
-  EXPECT_NO_THROW(o.Validate());
-  o.min_gap_m = 0;
-  try {
-    o.Validate();
-    FAIL() << "expected OptionsError";
-  } catch (const OptionsError& e) {
-    EXPECT_NE(std::string(e.what()).find("FreeSpaceOptions.min_gap_m"), std::string::npos) << e.what();
-  }
-  o = {};
-  o.min_violated_views = 0;
-  try {
-    o.Validate();
-    FAIL() << "expected OptionsError";
-  } catch (const OptionsError& e) {
-    EXPECT_NE(std::string(e.what()).find("FreeSpaceOptions.min_violated_views"), std::string::npos)
-        << e.what();
-  }
-}
-
-TEST(OcclusionOptions, ValidateNamesFieldValueAndRule) {
-  const auto expect_error = [](const OcclusionOptions& o, const std::string& field,
-                               const std::string& value) {
-    try {
-      o.Validate();
-      FAIL() << "expected OptionsError for " << field;
-    } catch (const OptionsError& e) {
-      EXPECT_NE(std::string(e.what()).find("OcclusionOptions." + field), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(value), std::string::npos) << e.what();
-    }
-  };
-  OcclusionOptions o;
-  EXPECT_NO_THROW(o.Validate());
-  o.min_gap_m = 0;
-  expect_error(o, "min_gap_m", "0");
-  o = {};
-  o.min_views = 17;
-  expect_error(o, "min_views", "17");
-  o = {};
-  o.splat_radius_px = 9;
-  expect_error(o, "splat_radius_px", "9");
 }
 
 TEST(ViewSupportOptions, ValidateNamesFieldValueAndRule) {

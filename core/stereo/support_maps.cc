@@ -1,4 +1,4 @@
-#include "core/stereo/support_views.h"
+#include "core/stereo/support_maps.h"
 
 #include <opencv2/imgproc.hpp>
 #include <algorithm>
@@ -62,7 +62,7 @@ cv::Mat DownsampledImage(const cv::Mat& image, int level) {
 }
 
 FrameStereoOptions SupportStereoOptions(const FrameStereoOptions& options,
-                                        const SupportViewOptions& support) {
+                                        const SupportMapOptions& support) {
   FrameStereoOptions out = options;
   out.optimizer = support.optimizer;
   const int step = 1 << support.level;
@@ -71,12 +71,12 @@ FrameStereoOptions SupportStereoOptions(const FrameStereoOptions& options,
   return out;
 }
 
-void SupportViewOptions::Validate() const {
+void SupportMapOptions::Validate() const {
   if (level < 0 || level > 3) {
-    throw OptionsError("SupportViewOptions.level", std::to_string(level) + " is not in [0, 3]");
+    throw OptionsError("SupportMapOptions.level", std::to_string(level) + " is not in [0, 3]");
   }
   if (solve_interval < 1 || solve_interval > 64) {
-    throw OptionsError("SupportViewOptions.solve_interval",
+    throw OptionsError("SupportMapOptions.solve_interval",
                        std::to_string(solve_interval) + " is not in [1, 64]");
   }
 }
@@ -93,8 +93,8 @@ Camera DownsampledCamera(const Camera& camera, int level) {
   return out;
 }
 
-SupportViews::SupportViews(const Rig& rig, const FrameStereoOptions& options,
-                           const SupportViewOptions& support)
+SupportMaps::SupportMaps(const Rig& rig, const FrameStereoOptions& options,
+                           const SupportMapOptions& support)
     : level_((support.Validate(), support.level)),
       solve_interval_(support.solve_interval),
       full_cameras_(rig.cameras),
@@ -102,7 +102,7 @@ SupportViews::SupportViews(const Rig& rig, const FrameStereoOptions& options,
       orientation_options_(options.orientation),
       stereo_(rig_, SupportStereoOptions(options, support)) {}
 
-std::vector<DepthMap> SupportViews::Reconstruct(const std::vector<cv::Mat>& images,
+std::vector<DepthMap> SupportMaps::Reconstruct(const std::vector<cv::Mat>& images,
                                                 const std::vector<OrientationPyramid>& pyramids,
                                                 int reference,
                                                 const std::vector<DepthPrediction>& predictions,

@@ -1,4 +1,4 @@
-// Support views of the free-space check with a single reference view (view_support.h,
+// Support maps of the depth-ordering tests with a single reference view (depth_ordering.h,
 // CheckFreeSpace): depth maps of the other cameras, made by the same FrameStereo
 // pipeline at 1/2^level of the capture's resolution, used only to test the
 // reference's depth map (hair4d keeps them in OUT/support/, not as depth outputs).
@@ -29,7 +29,7 @@
 
 namespace hair4d {
 
-struct SupportViewOptions {
+struct SupportMapOptions {
   int level = 1;  // support maps at 1/2^level of the capture's resolution; [0, 3]
   // Optimiser of the support maps; docs/DEFAULTS.md.
   Optimizer optimizer = Optimizer::kWinnerTakeAll;
@@ -51,13 +51,13 @@ Camera DownsampledCamera(const Camera& camera, int level);
 // `options` for the support maps: NCC window and aggregation radii divided by
 // 2^level (rounded, at least 1) and support.optimizer; everything else unchanged.
 FrameStereoOptions SupportStereoOptions(const FrameStereoOptions& options,
-                                        const SupportViewOptions& support);
+                                        const SupportMapOptions& support);
 
-class SupportViews {
+class SupportMaps {
  public:
   // `options` are the reference view's; the support maps use them at the lower
   // resolution. Validates both.
-  SupportViews(const Rig& rig, const FrameStereoOptions& options, const SupportViewOptions& support);
+  SupportMaps(const Rig& rig, const FrameStereoOptions& options, const SupportMapOptions& support);
 
   // Depth maps of every camera but `reference` for one frame, in rig order: `images`
   // (CV_8UC3) at the capture's resolution and their orientation `pyramids` as the
@@ -71,7 +71,7 @@ class SupportViews {
   // CheckFreeSpace projects into it directly; `summaries`, when given, gets one
   // FrameStereoSummary per map. Throws MismatchError when counts or sizes do not match
   // the rig.
-  // `frame` picks the maps solved (SupportViewOptions::solve_interval); a carried
+  // `frame` picks the maps solved (SupportMapOptions::solve_interval); a carried
   // map's confidence is 1 where it has a depth, and its summary is empty but for
   // `propagated`, `hair_pixels` and `valid_pixels`.
   std::vector<DepthMap> Reconstruct(const std::vector<cv::Mat>& images,

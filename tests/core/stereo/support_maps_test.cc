@@ -1,4 +1,4 @@
-// Support views of the free-space check with one reference view (support_views.h):
+// Support views of the free-space check with one reference view (support_maps.h):
 // the downsampled cameras, the options at the lower resolution, the support maps of a
 // textured plane, and the check they feed.
 #include <gtest/gtest.h>
@@ -8,7 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "core/stereo/support_views.h"
+#include "core/stereo/support_maps.h"
+#include "core/stereo/depth_ordering.h"
 #include "core/stereo/view_support.h"
 #include "core/util/error.h"
 #include "tests/core/stereo/plane_scene.h"
@@ -90,7 +91,7 @@ TEST(SupportStereoOptions, ShrinksPixelWindowsWithTheLevelAndUsesTheSupportOptim
   options.ncc_cost.window_radius_px = 4;
   options.aggregation.radius_px = 7;
   options.optimizer = Optimizer::kMrf;
-  SupportViewOptions support;
+  SupportMapOptions support;
   support.level = 1;
   FrameStereoOptions out = SupportStereoOptions(options, support);
   EXPECT_EQ(out.ncc_cost.window_radius_px, 2);
@@ -110,13 +111,13 @@ TEST(SupportStereoOptions, ShrinksPixelWindowsWithTheLevelAndUsesTheSupportOptim
   EXPECT_EQ(out.aggregation.radius_px, 7);
 }
 
-TEST(SupportViews, TakeTheirOrientationFieldsFromTheFullResolutionPyramid) {
+TEST(SupportMaps, TakeTheirOrientationFieldsFromTheFullResolutionPyramid) {
   const testing::PlaneFrame scene =
       testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
   const FrameStereoOptions options = PlaneOptions();
   const std::vector<OrientationPyramid> full = FullPyramids(scene);
   ASSERT_EQ(full[1].num_levels(), options.orientation.num_levels);
-  SupportViews support(scene.rig, options, SupportViewOptions{});
+  SupportMaps support(scene.rig, options, SupportMapOptions{});
   // Blank the left half of camera 1's full-resolution fields and masks: camera 1's
   // support map then has no hair there although its image is unchanged: the map
   // takes its mask (level 1 of the full pyramid) from the given pyramids.
@@ -147,10 +148,10 @@ TEST(SupportViews, TakeTheirOrientationFieldsFromTheFullResolutionPyramid) {
   EXPECT_GT(valid_other, maps[1].width() * maps[1].height() / 4);
 }
 
-TEST(SupportViews, MapsEveryOtherCameraAtHalfResolutionOnTheTrueSurface) {
+TEST(SupportMaps, MapsEveryOtherCameraAtHalfResolutionOnTheTrueSurface) {
   const testing::PlaneFrame scene =
       testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
-  SupportViews support(scene.rig, PlaneOptions(), SupportViewOptions{});
+  SupportMaps support(scene.rig, PlaneOptions(), SupportMapOptions{});
   const std::vector<DepthMap> maps = support.Reconstruct(scene.images, FullPyramids(scene), 0);
   ASSERT_EQ(maps.size(), 3u);
   for (size_t i = 0; i < maps.size(); ++i) {
@@ -174,7 +175,7 @@ TEST(SupportViews, MapsEveryOtherCameraAtHalfResolutionOnTheTrueSurface) {
 
 // Predictions of views 0, 1 and 2 of `support` at the true plane depth plus `offset_m`;
 // none for view 3.
-std::vector<DepthPrediction> PlanePredictions(const SupportViews& support, double offset_m) {
+std::vector<DepthPrediction> PlanePredictions(const SupportMaps& support, double offset_m) {
   std::vector<DepthPrediction> predictions(support.rig().cameras.size());
   for (int v : {0, 1, 2}) {
     const Camera& camera = support.rig().cameras[v];
@@ -191,12 +192,12 @@ std::vector<DepthPrediction> PlanePredictions(const SupportViews& support, doubl
   return predictions;
 }
 
-TEST(SupportViews, PropagateFromAPredictionInABandOfLabels) {
+TEST(SupportMaps, PropagateFromAPredictionInABandOfLabels) {
   const testing::PlaneFrame scene =
       testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
-  SupportViewOptions every_frame;
+  SupportMapOptions every_frame;
   every_frame.solve_interval = 1;
-  SupportViews support(scene.rig, PlaneOptions(), every_frame);
+  SupportMaps support(scene.rig, PlaneOptions(), every_frame);
   // Predictions of views 1 and 2 at the true plane depth; none for view 3 (full
   // range) and the reference's entry ignored.
   const std::vector<DepthPrediction> predictions = PlanePredictions(support, 0.0);
@@ -227,10 +228,10 @@ TEST(SupportViews, PropagateFromAPredictionInABandOfLabels) {
   EXPECT_THROW(support.Reconstruct(scene.images, FullPyramids(scene), 0, two), MismatchError);
 }
 
-TEST(SupportViews, CarryPredictedMapsForwardBetweenSolves) {
+TEST(SupportMaps, CarryPredictedMapsForwardBetweenSolves) {
   const testing::PlaneFrame scene =
       testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
-  SupportViews support(scene.rig, PlaneOptions(), SupportViewOptions{});  // every 3rd frame
+  SupportMaps support(scene.rig, PlaneOptions(), SupportMapOptions{});  // every 3rd frame
   // Predictions 30 mm behind the plane: a solved map moves back onto the plane only
   // as far as its band reaches, a carried one stays at the prediction exactly.
   const std::vector<DepthPrediction> predictions = PlanePredictions(support, 0.03);
@@ -278,15 +279,15 @@ TEST(SupportViews, CarryPredictedMapsForwardBetweenSolves) {
   ASSERT_FALSE(support.Solves(0, 2, true));
   EXPECT_FALSE(maps[1].Valid(10, 5));
   EXPECT_TRUE(maps[1].Valid(10, maps[1].height() - 5));
-  SupportViewOptions bad;
+  SupportMapOptions bad;
   bad.solve_interval = 0;
-  EXPECT_THROW(SupportViews(scene.rig, PlaneOptions(), bad), OptionsError);
+  EXPECT_THROW(SupportMaps(scene.rig, PlaneOptions(), bad), OptionsError);
 }
 
-TEST(SupportViews, FeedTheFreeSpaceCheckThatDropsAFloatingPatchAndKeepsThePlane) {
+TEST(SupportMaps, FeedTheFreeSpaceCheckThatDropsAFloatingPatchAndKeepsThePlane) {
   const testing::PlaneFrame scene =
       testing::RenderPlaneFrame(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m, 11);
-  SupportViews support(scene.rig, PlaneOptions(), SupportViewOptions{});
+  SupportMaps support(scene.rig, PlaneOptions(), SupportMapOptions{});
   const std::vector<DepthMap> maps = support.Reconstruct(scene.images, FullPyramids(scene), 0);
   // The reference map: the true plane, with a patch 120 mm in front of it.
   DepthMap reference;
@@ -300,7 +301,7 @@ TEST(SupportViews, FeedTheFreeSpaceCheckThatDropsAFloatingPatchAndKeepsThePlane)
   FreeSpaceOptions options;
   options.min_gap_m = 0.04;
   const FreeSpaceSummary summary = CheckFreeSpace(options, others, &reference);
-  EXPECT_EQ(summary.checked_px, kWidth * kHeight);
+  EXPECT_EQ(summary.checked_pixels, kWidth * kHeight);
   int patch_dropped = 0, plane_dropped = 0;
   for (int y = 0; y < kHeight; ++y) {
     for (int x = 0; x < kWidth; ++x) {
@@ -312,18 +313,18 @@ TEST(SupportViews, FeedTheFreeSpaceCheckThatDropsAFloatingPatchAndKeepsThePlane)
   EXPECT_LT(plane_dropped, 0.02 * (kWidth * kHeight - patch.area())) << plane_dropped;
 }
 
-TEST(SupportViews, RejectsABadLevelAndFramesThatDoNotFitTheRig) {
+TEST(SupportMaps, RejectsABadLevelAndFramesThatDoNotFitTheRig) {
   const testing::PlaneFrame scene =
       testing::RenderPlaneFrame(64, 48, 100, kDepth_m, kBaseline_m, 3);
-  SupportViewOptions bad;
+  SupportMapOptions bad;
   bad.level = 4;
   try {
-    SupportViews support(scene.rig, PlaneOptions(), bad);
+    SupportMaps support(scene.rig, PlaneOptions(), bad);
     FAIL() << "level 4 accepted";
   } catch (const OptionsError& e) {
-    EXPECT_NE(std::string(e.what()).find("SupportViewOptions.level"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("SupportMapOptions.level"), std::string::npos) << e.what();
   }
-  SupportViews support(scene.rig, PlaneOptions(), SupportViewOptions{});
+  SupportMaps support(scene.rig, PlaneOptions(), SupportMapOptions{});
   std::vector<cv::Mat> three(scene.images.begin(), scene.images.begin() + 3);
   EXPECT_THROW(support.Reconstruct(three, FullPyramids(scene), 0), MismatchError);
   std::vector<cv::Mat> images = scene.images;

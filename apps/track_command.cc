@@ -21,14 +21,14 @@ void PrintSequenceSummary(const std::string& out, const RunReport& report) {
   if (report.loop.stopped) std::printf("stopped; run the same command to resume\n");
 }
 
-struct TrackArgs {
+struct TrackCommandArgs {
   std::string recon;
   std::string frames;
   bool quiet = false;
   PipelineOptions options;
 };
 
-int RunTrack(const TrackArgs& args) {
+int RunTrack(const TrackCommandArgs& args) {
   ConsoleReporter console("track", args.quiet);
   const RunReport report = Track(args.recon, args.frames, args.options, console.Callbacks());
   console.Finish();
@@ -39,7 +39,7 @@ int RunTrack(const TrackArgs& args) {
   return report.loop.stopped ? 130 : 0;
 }
 
-struct RunArgs {
+struct RunCommandArgs {
   std::string capture;
   std::string out;
   std::string frames;
@@ -47,7 +47,7 @@ struct RunArgs {
   PipelineOptions options;
 };
 
-int RunAll(const RunArgs& args) {
+int RunAll(const RunCommandArgs& args) {
   ConsoleReporter console("run", args.quiet);
   const RunReport report =
       Run(args.capture, args.out, args.frames, args.options, console.Callbacks());
@@ -71,7 +71,7 @@ void AddCommonOptions(CLI::App* app, std::string* frames, bool* quiet) {
 }  // namespace
 
 void AddTrackCommand(CLI::App& root, CommandRun* run) {
-  auto args = std::make_shared<TrackArgs>();
+  auto args = std::make_shared<TrackCommandArgs>();
   CLI::App* app = root.add_subcommand(
       "track", "Track one template mesh through a reconstruction: a coherent VTK time series");
   app->add_option("--recon", args->recon, "Reconstruction folder written by `hair4d reconstruct`")
@@ -89,7 +89,7 @@ void AddTrackCommand(CLI::App& root, CommandRun* run) {
 }
 
 void AddRunCommand(CLI::App& root, CommandRun* run) {
-  auto args = std::make_shared<RunArgs>();
+  auto args = std::make_shared<RunCommandArgs>();
   CLI::App* app = root.add_subcommand(
       "run", "Reconstruct and track in one streaming pass: capture folder to VTK mesh sequence");
   app->add_option("--capture", args->capture, "Capture folder (rig.json + one stream per camera)")

@@ -18,6 +18,7 @@ packages=(
   nlohmann-json3-dev     # rig.json, run.json (MIT)
   ffmpeg                 # ffprobe/ffmpeg for inspecting and making capture videos
   time                   # /usr/bin/time -v for peak memory in scripts/bench.sh
+  clang-format-14        # the format check of scripts/test.sh (.clang-format)
 )
 if [ "${1:-}" = "--fuzz" ]; then
   packages+=(

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# The README's test command: installs what is missing, builds, runs every test.
+# The README's test command: installs what is missing, checks the formatting, builds, runs
+# every test.
 #   scripts/test.sh              Release build in build/, whole suite
 #   scripts/test.sh --sanitize   address+undefined sanitizer build in build-asan/
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/setup.sh"
+"$root/scripts/format.sh" --check
 
 if [ "${1:-}" = "--sanitize" ]; then
   export HAIR4D_BUILD_DIR="${HAIR4D_BUILD_DIR:-$root/build-asan}"

@@ -62,6 +62,10 @@ TEST(SequencePipeline, ResumedFromItsStateReleasesTheSameFrames) {
   SequencePipeline first = fixture.Make();
   std::vector<SequenceFrame> got = Track(&first, 0, 2);
   const std::string state = first.SaveState();
+  // The state holds no timings or padding: the same frames give the same bytes.
+  SequencePipeline again = fixture.Make();
+  Track(&again, 0, 2);
+  EXPECT_EQ(again.SaveState(), state);
   SequencePipeline resumed = fixture.Make();
   resumed.LoadState(state, "state.bin");
   EXPECT_EQ(resumed.last_frame(), std::optional<int>(1));

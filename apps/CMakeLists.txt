@@ -1,5 +1,5 @@
-add_executable(hair4d main.cc commands.cc console.cc eval_command.cc reconstruct_command.cc
-               track_command.cc)
+add_executable(hair4d main.cc commands.cc console.cc eval_command.cc masks_command.cc
+               reconstruct_command.cc track_command.cc)
 target_link_libraries(hair4d PRIVATE hair4d_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # hair4d synth (data/synth)
@@ -9,7 +9,3 @@ target_link_libraries(hair4d PRIVATE hair4d_synth)
 # hair4d calibrate (core/calib)
 target_sources(hair4d PRIVATE calibrate_command.cc)
 target_link_libraries(hair4d PRIVATE hair4d_calib)
-
-# hair4d masks (core/masks)
-target_sources(hair4d PRIVATE masks_command.cc)
-target_link_libraries(hair4d PRIVATE hair4d_masks)

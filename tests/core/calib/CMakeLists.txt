@@ -9,3 +9,5 @@ hair4d_add_test(NAME calib_calibration_test SRCS calibration_test.cc
                 DEPS hair4d_calib hair4d_calib_test_fixtures nlohmann_json::nlohmann_json)
 hair4d_add_test(NAME calib_calibrate_command_test SRCS calibrate_command_test.cc
                 DEPS hair4d_calib hair4d_calib_test_fixtures nlohmann_json::nlohmann_json)
+hair4d_add_test(NAME calib_stream_calibration_test SRCS stream_calibration_test.cc
+                DEPS hair4d_calib hair4d_calib_test_fixtures nlohmann_json::nlohmann_json)

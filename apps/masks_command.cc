@@ -111,10 +111,10 @@ void AddMasksCommand(CLI::App& root, CommandRun* run) {
       ->capture_default_str();
   app->add_option("--open", p.open_radius_px, "Opening disc radius, pixels (0 = none)")
       ->capture_default_str();
-  app->add_option("--min-component", p.min_component_px,
+  app->add_option("--min-component", p.min_component_pixels,
                   "Drop hair regions smaller than this, pixels")
       ->capture_default_str();
-  app->add_option("--max-hole", p.max_hole_px, "Fill enclosed holes smaller than this, pixels")
+  app->add_option("--max-hole", p.max_hole_pixels, "Fill enclosed holes smaller than this, pixels")
       ->capture_default_str();
   app->add_flag("--quiet", args->quiet, "No progress output");
   app->footer(

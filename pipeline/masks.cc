@@ -90,12 +90,12 @@ MaskScores ScoreMask(const cv::Mat& mask, const fs::path& truth_file,
 }
 
 json ScoresJson(const MaskScores& s) {
-  return {{"hair_px", s.hair},
-          {"not_hair_px", s.not_hair},
-          {"do_not_care_px", s.do_not_care},
-          {"true_positive_px", s.true_positive},
-          {"false_positive_px", s.false_positive},
-          {"false_negative_px", s.false_negative},
+  return {{"hair_pixels", s.hair},
+          {"not_hair_pixels", s.not_hair},
+          {"do_not_care_pixels", s.do_not_care},
+          {"true_positive_pixels", s.true_positive},
+          {"false_positive_pixels", s.false_positive},
+          {"false_negative_pixels", s.false_negative},
           {"false_positive_rate", s.FalsePositiveRate()},
           {"false_negative_rate", s.FalseNegativeRate()},
           {"quality", s.Quality()},
@@ -115,8 +115,8 @@ json OptionsJson(const PlateMaskOptions& o) {
           {"skin_grow_px", o.skin_grow_px},
           {"close_radius_px", o.close_radius_px},
           {"open_radius_px", o.open_radius_px},
-          {"min_component_px", o.min_component_px},
-          {"max_hole_px", o.max_hole_px}};
+          {"min_component_pixels", o.min_component_pixels},
+          {"max_hole_pixels", o.max_hole_pixels}};
 }
 
 json EvaluationJson(const MasksEvaluation& eval, const MaskEvalOptions& options,
@@ -195,9 +195,9 @@ MasksReport MakeMasks(const MasksRequest& request, const RunCallbacks& callbacks
       const PlateMaskResult r =
           EstimateHairMaskFromPlate(set.images[c], plate_images[c], request.plate);
       json cj = {{"name", cam.name},
-                 {"hair_px", r.hair_pixels},
-                 {"foreground_px", r.foreground_pixels},
-                 {"skin_px", r.skin_pixels}};
+                 {"hair_pixels", r.hair_pixels},
+                 {"foreground_pixels", r.foreground_pixels},
+                 {"skin_pixels", r.skin_pixels}};
       if (report.eval) {
         const MaskScores s = ScoreMask(
             r.mask, report.eval->truth / cam.name / FrameFileName(f, ".png"), request.eval_options);

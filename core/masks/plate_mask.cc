@@ -82,8 +82,8 @@ void PlateMaskOptions::Validate() const {
     fail("close_radius_px", Str(close_radius_px), "is outside [0, 32]");
   if (open_radius_px < 0 || open_radius_px > 32)
     fail("open_radius_px", Str(open_radius_px), "is outside [0, 32]");
-  if (min_component_px < 0) fail("min_component_px", Str(min_component_px), "must be >= 0");
-  if (max_hole_px < 0) fail("max_hole_px", Str(max_hole_px), "must be >= 0");
+  if (min_component_pixels < 0) fail("min_component_pixels", Str(min_component_pixels), "must be >= 0");
+  if (max_hole_pixels < 0) fail("max_hole_pixels", Str(max_hole_pixels), "must be >= 0");
 }
 
 PlateMaskResult EstimateHairMaskFromPlate(const cv::Mat& image, const cv::Mat& plate,
@@ -164,8 +164,8 @@ PlateMaskResult EstimateHairMaskFromPlate(const cv::Mat& image, const cv::Mat& p
   cv::Mat mask = result.foreground & ~result.skin;
   if (options.close_radius_px > 0) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, Disc(options.close_radius_px));
   if (options.open_radius_px > 0) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, Disc(options.open_radius_px));
-  RemoveSmallRegions(options.min_component_px, &mask);
-  FillSmallHoles(options.max_hole_px, &mask);
+  RemoveSmallRegions(options.min_component_pixels, &mask);
+  FillSmallHoles(options.max_hole_pixels, &mask);
   result.mask = mask;
   result.hair_pixels = cv::countNonZero(result.mask);
   result.foreground_pixels = cv::countNonZero(result.foreground);

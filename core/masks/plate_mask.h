@@ -23,8 +23,8 @@
 //     hair = foreground AND NOT skin.
 //  3. Morphology: closing with a disc of `close_radius_px` (joins strands), an
 //     opening with a disc of `open_radius_px` (drops specks; 0 = none), connected
-//     regions smaller than `min_component_px` removed, holes (not-hair regions
-//     that do not touch the border) smaller than `max_hole_px` filled.
+//     regions smaller than `min_component_pixels` removed, holes (not-hair regions
+//     that do not touch the border) smaller than `max_hole_pixels` filled.
 //
 // Compute only: no I/O. Errors: MismatchError for sizes or types that differ,
 // OptionsError from Validate().
@@ -47,8 +47,8 @@ struct PlateMaskOptions {
   int skin_grow_px = 3;                // growth of the skin key into smooth foreground, pixels; [0, 32]
   int close_radius_px = 2;             // closing disc radius, pixels; [0, 32], 0 = none
   int open_radius_px = 1;              // opening disc radius, pixels; [0, 32], 0 = none
-  int min_component_px = 150;          // drop smaller hair regions, pixels; >= 0
-  int max_hole_px = 400;               // fill smaller enclosed holes, pixels; >= 0
+  int min_component_pixels = 150;          // drop smaller hair regions, pixels; >= 0
+  int max_hole_pixels = 400;               // fill smaller enclosed holes, pixels; >= 0
 
   // Throws OptionsError naming the field, the value and the rule.
   void Validate() const;

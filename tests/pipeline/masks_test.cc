@@ -201,7 +201,7 @@ TEST(MakeMasks, EvalScoresAgainstTheGroundTruthMasks) {
   const nlohmann::json& eval = report.json["eval"];
   EXPECT_EQ(eval["truth"], report.eval->truth.string());
   EXPECT_EQ(eval["band_px"], request.eval_options.band_px);
-  EXPECT_EQ(eval["total"]["hair_px"], report.eval->total.hair);
+  EXPECT_EQ(eval["total"]["hair_pixels"], report.eval->total.hair);
   EXPECT_DOUBLE_EQ(eval["total"]["quality"].get<double>(), report.eval->total.Quality());
   ASSERT_EQ(eval["cameras"].size(), static_cast<size_t>(kCameras));
   EXPECT_EQ(eval["cameras"][2]["name"], "cam2");

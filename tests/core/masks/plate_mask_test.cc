@@ -97,7 +97,7 @@ TEST(PlateMask, MorphologyDropsSpecksAndFillsHoles) {
   EXPECT_EQ(r.mask.at<uchar>(27, 27), 255);  // hole filled
   EXPECT_EQ(r.mask.at<uchar>(71, 71), 0);    // speck dropped
   PlateMaskOptions raw;
-  raw.close_radius_px = raw.open_radius_px = raw.min_component_px = raw.max_hole_px = 0;
+  raw.close_radius_px = raw.open_radius_px = raw.min_component_pixels = raw.max_hole_pixels = 0;
   const PlateMaskResult r2 = EstimateHairMaskFromPlate(image, Plate(), raw);
   EXPECT_EQ(r2.mask.at<uchar>(27, 27), 0);
   EXPECT_EQ(r2.mask.at<uchar>(71, 71), 255);
@@ -167,11 +167,11 @@ TEST(PlateMaskOptions, EveryRuleNamesTheField) {
   o.open_radius_px = -1;
   expect(o, "PlateMaskOptions.open_radius_px");
   o = PlateMaskOptions{};
-  o.min_component_px = -1;
-  expect(o, "PlateMaskOptions.min_component_px");
+  o.min_component_pixels = -1;
+  expect(o, "PlateMaskOptions.min_component_pixels");
   o = PlateMaskOptions{};
-  o.max_hole_px = -1;
-  expect(o, "PlateMaskOptions.max_hole_px");
+  o.max_hole_pixels = -1;
+  expect(o, "PlateMaskOptions.max_hole_pixels");
 }
 
 }  // namespace

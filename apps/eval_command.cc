@@ -58,11 +58,12 @@ void PrintSequence(const json& s) {
   std::printf("\nsequence: %d frames, topology constant: %s (%d segment%s)\n",
               s["frames"].get<int>(), s["topology_constant"].get<bool>() ? "yes" : "no", segments,
               segments == 1 ? "" : "s");
-  std::printf("  displacement error after %d frames: median %.2f mm, p90 %.2f mm (true motion "
-              "median %.2f mm, tracked %.2f mm; share of the true motion followed: median %.2f)\n",
-              s["displacement_after_frames"].get<int>(), Get(s, "displacement_error_median_mm"),
-              Get(s, "displacement_error_p90_mm"), Get(s, "true_motion_median_mm"),
-              Get(s, "tracked_motion_median_mm"), Get(s, "followed_share_median"));
+  std::printf(
+      "  displacement error after %d frames: median %.2f mm, p90 %.2f mm (true motion "
+      "median %.2f mm, tracked %.2f mm; share of the true motion followed: median %.2f)\n",
+      s["displacement_after_frames"].get<int>(), Get(s, "displacement_error_median_mm"),
+      Get(s, "displacement_error_p90_mm"), Get(s, "true_motion_median_mm"),
+      Get(s, "tracked_motion_median_mm"), Get(s, "followed_share_median"));
   const std::string ref = s.value("flicker_reference", "");
   std::printf("    along %s's axis (depth) median %.2f mm, across it median %.2f mm\n", ref.c_str(),
               Get(s, "displacement_error_depth_median_mm"),
@@ -77,15 +78,16 @@ void PrintSequence(const json& s) {
 
 int RunEval(const EvalArgs& args) {
   std::map<std::string, std::unique_ptr<Progress>> bars;
-  const json report = ScoreReconstruction(
-      args.request, [&](const std::string& label, int done, int total) {
+  const json report =
+      ScoreReconstruction(args.request, [&](const std::string& label, int done, int total) {
         std::unique_ptr<Progress>& bar = bars[label];
         if (!bar) bar = std::make_unique<Progress>(label, total, args.quiet);
         bar->Update(done, label);
       });
   for (auto& [label, bar] : bars) bar->Finish();
   for (const auto& w : report.value("warnings", json::array())) Warn(w.get<std::string>());
-  for (const auto& [ref, scores] : report["references"].items()) PrintReference(ref, scores["summary"]);
+  for (const auto& [ref, scores] : report["references"].items())
+    PrintReference(ref, scores["summary"]);
   if (report.contains("sequence")) PrintSequence(report["sequence"]);
   const fs::path json_path =
       args.json_path.empty() ? args.request.out / "eval.json" : fs::path(args.json_path);
@@ -100,9 +102,11 @@ void AddEvalCommand(CLI::App& root, CommandRun* run) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* app = root.add_subcommand(
       "eval", "Score a reconstruction against a synthetic capture's ground truth (3D, in mm)");
-  app->add_option("--capture", args->request.capture, "Synthetic capture folder (with groundtruth/)")
+  app->add_option("--capture", args->request.capture,
+                  "Synthetic capture folder (with groundtruth/)")
       ->required();
-  app->add_option("--out", args->request.out, "Reconstruction folder (with depth/<camera>/)")->required();
+  app->add_option("--out", args->request.out, "Reconstruction folder (with depth/<camera>/)")
+      ->required();
   app->add_option("--reference", args->request.reference,
                   "Reference camera to score (default: every camera with depth maps)");
   app->add_option("--frames", args->request.frames, "Frame range A:B, half-open (default: all)");

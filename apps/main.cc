@@ -1,8 +1,8 @@
 // hair4d: multi-view hair capture in motion. `hair4d --help` lists the
 // subcommands; every subcommand answers --help.
-#include <CLI/CLI.hpp>
 #include <malloc.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 

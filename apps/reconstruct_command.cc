@@ -21,8 +21,8 @@ struct ReconstructArgs {
 
 int RunReconstruct(const ReconstructArgs& args) {
   ConsoleReporter console("reconstruct", args.quiet);
-  const RunReport report = Reconstruct(args.capture, args.out, args.frames, args.options,
-                                       console.Callbacks());
+  const RunReport report =
+      Reconstruct(args.capture, args.out, args.frames, args.options, console.Callbacks());
   console.Finish();
   const int computed = report.reconstructed;
   std::printf("reconstruct: %d frames computed, %d already done (resumed)", computed,
@@ -57,8 +57,8 @@ void AddReconstructCommand(CLI::App& root, CommandRun* run) {
   app->add_option("--frames", args->frames, "Frame range A:B, half-open (default: all)");
   app->add_flag("--quiet", args->quiet, "No progress output");
   // The table points into *args, which the callback below keeps alive.
-  auto table = std::make_shared<OptionTable>(
-      MakeOptionTable(&args->options, PipelineKnobs::kReconstruct));
+  auto table =
+      std::make_shared<OptionTable>(MakeOptionTable(&args->options, PipelineKnobs::kReconstruct));
   BindOptionTable(app, table);
   app->footer(
       "Streams frames (memory bounded by one frame), shows progress, records per-stage seconds\n"

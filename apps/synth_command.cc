@@ -82,8 +82,9 @@ void AddSynthCommand(CLI::App& root, CommandRun* run) {
   auto args = std::make_shared<SynthArgs>();
   CLI::App* app = root.add_subcommand(
       "synth", "Render a synthetic hair capture: 4 cameras at 100 fps, masks and ground truth");
-  app->add_option("--out", args->out, "Output capture folder (created; must be empty or a capture "
-                                      "from the same options, which is then resumed)")
+  app->add_option("--out", args->out,
+                  "Output capture folder (created; must be empty or a capture "
+                  "from the same options, which is then resumed)")
       ->required();
   app->add_option("--preset", args->preset,
                   "Hairstyle: demo (wavy, 10,000 strands), straight, wavy, curly")
@@ -97,13 +98,15 @@ void AddSynthCommand(CLI::App& root, CommandRun* run) {
   app->add_option("--frames", args->frames, "Number of frames at 100 fps, 1-100000")
       ->capture_default_str();
   app->add_option("--strands", args->strands, "Number of strands, 100-30000 (default 10000)");
-  app->add_option("--seed", args->seed, "Random seed of the hairstyle and noise (same seed, same "
-                                        "capture, byte for byte)")
+  app->add_option("--seed", args->seed,
+                  "Random seed of the hairstyle and noise (same seed, same "
+                  "capture, byte for byte)")
       ->capture_default_str();
   app->add_option("--width", args->width,
                   "Image width in pixels, 16-8192 (focal length scales with it)")
       ->capture_default_str();
-  app->add_option("--height", args->height, "Image height in pixels, 16-8192")->capture_default_str();
+  app->add_option("--height", args->height, "Image height in pixels, 16-8192")
+      ->capture_default_str();
   app->add_option("--noise", args->noise, "Gaussian sensor noise sigma in grey levels, 0-50")
       ->capture_default_str();
   app->add_flag("--motion-blur", args->motion_blur,

@@ -11,9 +11,10 @@ namespace hair4d::apps {
 namespace {
 
 void PrintSequenceSummary(const std::string& out, const RunReport& report) {
-  std::printf("  sequence     %s/sequence/hair_NNNNNN.vtp (one template: same vertices and triangles"
-              " in every frame)\n",
-              out.c_str());
+  std::printf(
+      "  sequence     %s/sequence/hair_NNNNNN.vtp (one template: same vertices and triangles"
+      " in every frame)\n",
+      out.c_str());
   std::printf("  time series  %s  (ParaView: File > Open, then Play)\n", report.pvd.c_str());
   std::printf("  key-frames   %d (frame 0 and re-registrations; field data 'key_frame')\n",
               report.key_frames);
@@ -99,8 +100,9 @@ void AddRunCommand(CLI::App& root, CommandRun* run) {
   AddCommonOptions(app, &args->frames, &args->quiet);
   auto table = std::make_shared<OptionTable>(MakeOptionTable(&args->options, PipelineKnobs::kRun));
   BindOptionTable(app, table);
-  app->footer("The options of `reconstruct` and `track` in one pass; Ctrl-C stops after the\n"
-              "frame in progress, and the same command resumes.");
+  app->footer(
+      "The options of `reconstruct` and `track` in one pass; Ctrl-C stops after the\n"
+      "frame in progress, and the same command resumes.");
   app->callback([args, table, run] { *run = [args] { return RunAll(*args); }; });
 }
 

@@ -69,13 +69,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   hair4d::fuzz::WriteBytes(dir / "rig.json", target == 3 ? fuzzed : good.rig_json);
   for (int k = 0; k < kFrames; ++k) {
     const std::string name = hair4d::FrameFileName(k, ".png");
-    hair4d::fuzz::WriteBytes(dir / "cam0" / name,
-                             target == 0 && k == 1 ? fuzzed : good.frames[k]);
+    hair4d::fuzz::WriteBytes(dir / "cam0" / name, target == 0 && k == 1 ? fuzzed : good.frames[k]);
     hair4d::fuzz::WriteBytes(dir / "masks" / "cam0" / name,
                              target == 1 && k == 1 ? fuzzed : good.masks[k]);
   }
-  hair4d::fuzz::WriteBytes(dir / "cam0" / "timestamps.csv",
-                           target == 2 ? fuzzed : good.timestamps);
+  hair4d::fuzz::WriteBytes(dir / "cam0" / "timestamps.csv", target == 2 ? fuzzed : good.timestamps);
   try {
     hair4d::CaptureReader reader = hair4d::CaptureReader::Open(dir);
     (void)reader.Describe();

@@ -29,8 +29,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   const int frames = static_cast<int>(times.size());
   const double offset_s = (data[0] & 0x0f) * 0.37 / rate_hz;
-  hair4d::StreamTimes a{"a", "a/", hair4d::TimeSource::kTimestampsFile, "a.csv", frames, times,
-                        0.0};
+  hair4d::StreamTimes a{"a",   "a/", hair4d::TimeSource::kTimestampsFile, "a.csv", frames,
+                        times, 0.0};
   hair4d::StreamTimes b{"b", "b/", hair4d::TimeSource::kNominal, "none", frames, {}, offset_s};
   if (both_timed) {
     b.source = hair4d::TimeSource::kTimestampsFile;

@@ -31,7 +31,8 @@ FrameResult ReconstructFrame(int f, CaptureReader* capture, FramePipeline* pipel
   Timer read_timer;
   FrameSet set = capture->Read(f);
   if (pipeline->Propagates(f) && state->frame != f - 1) {
-    *state = folder.ReadState(*pipeline, f - 1, [capture](int g) { return capture->Read(g).images; });
+    *state =
+        folder.ReadState(*pipeline, f - 1, [capture](int g) { return capture->Read(g).images; });
   }
   const double read_s = read_timer.ElapsedSeconds();
   FrameResult result = pipeline->Process(std::move(set), *state);
@@ -114,7 +115,8 @@ RunReport Track(const fs::path& recon, const std::string& frames, const Pipeline
   ValidateOptions(options, PipelineKnobs::kTrack);
   const fs::path run_path = recon / "run.json";
   if (!fs::exists(run_path)) {
-    throw IoError(run_path.string(), "not a reconstruction folder (run `hair4d reconstruct` first)");
+    throw IoError(run_path.string(),
+                  "not a reconstruction folder (run `hair4d reconstruct` first)");
   }
   json run;
   try {
@@ -158,8 +160,8 @@ RunReport Track(const fs::path& recon, const std::string& frames, const Pipeline
       journal.AddWarning("frame " + std::to_string(f) + ": not reconstructed, skipped");
       return std::nullopt;
     }
-    json figures = TrackFrame(f, folder.ReadDepthMaps(references, f), folder.ReadMesh(f),
-                              nullptr, folder, sequence.get());
+    json figures = TrackFrame(f, folder.ReadDepthMaps(references, f), folder.ReadMesh(f), nullptr,
+                              folder, sequence.get());
     const double seconds = figures["seconds"].get<double>();
     figures["seconds"] = {{"track", seconds}};
     ++report.tracked;

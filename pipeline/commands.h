@@ -19,10 +19,10 @@ namespace hair4d {
 
 struct RunReport {
   FrameLoopSummary loop;
-  int reconstructed = 0;  // frames reconstructed now
-  int tracked = 0;        // frames tracked now
-  int warnings = 0;       // warnings of this run
-  int key_frames = 0;     // of the tracked sequence
+  int reconstructed = 0;          // frames reconstructed now
+  int tracked = 0;                // frames tracked now
+  int warnings = 0;               // warnings of this run
+  int key_frames = 0;             // of the tracked sequence
   std::filesystem::path journal;  // run.json or track.json
   std::filesystem::path pvd;      // sequence/hair.pvd (track and run)
 };

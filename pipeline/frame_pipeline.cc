@@ -43,8 +43,8 @@ bool FramePipeline::Propagates(int frame) const {
 }
 
 std::vector<DepthMap> FramePipeline::MakeSupportMaps(int frame, const std::vector<cv::Mat>& images,
-                                                 const FrameState& previous, bool propagate,
-                                                 json* solved) {
+                                                     const FrameState& previous, bool propagate,
+                                                     json* solved) {
   const int level = options_.support.level;
   std::vector<DepthPrediction> predictions(rig_.cameras.size());
   if (propagate && previous.frame == frame - 1) {
@@ -58,8 +58,8 @@ std::vector<DepthMap> FramePipeline::MakeSupportMaps(int frame, const std::vecto
                                            DownsampledImage(images[c], level), support_warp_);
     }
   }
-  std::vector<DepthMap> maps =
-      support_->Reconstruct(images, stereo_->pyramids(), references_[0], predictions, nullptr, frame);
+  std::vector<DepthMap> maps = support_->Reconstruct(images, stereo_->pyramids(), references_[0],
+                                                     predictions, nullptr, frame);
   *solved = json::array();
   for (size_t c = 0; c < rig_.cameras.size(); ++c) {
     if (static_cast<int>(c) == references_[0]) continue;
@@ -110,7 +110,8 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
       seconds["prediction"] = seconds.value("prediction", 0.0) + timer.ElapsedSeconds();
     }
     depths[i] = stereo_->Reconstruct(r, &summaries[i], prediction.empty() ? nullptr : &prediction);
-    for (const auto& [stage, s] : summaries[i].seconds) seconds[stage] = seconds.value(stage, 0.0) + s;
+    for (const auto& [stage, s] : summaries[i].seconds)
+      seconds[stage] = seconds.value(stage, 0.0) + s;
     if (!summaries[i].warning.empty()) {
       result.warnings.push_back("frame " + std::to_string(frame) + ": " + summaries[i].warning);
     }
@@ -160,28 +161,29 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
       }
       result.orientation.push_back(std::move(levels));
     }
-    views[rig_.cameras[r].name] = {{"hair_pixels", summary.hair_pixels},
-                                   {"valid_pixels", summary.valid_pixels},
-                                   {"labels", summary.labels},
-                                   {"depth_min_m", summary.depth_range.depth_min_m},
-                                   {"depth_max_m", summary.depth_range.depth_max_m},
-                                   {"mask_estimated", summary.mask_estimated},
-                                   {"no_hair", summary.no_hair},
-                                   {"mrf_initial_energy", summary.mrf.initial_energy},
-                                   {"mrf_final_energy", summary.mrf.final_energy},
-                                   {"mrf_sweeps", summary.mrf.sweeps},
-                                   {"propagated", summary.propagated},
-                                   {"predicted_pixels", summary.predicted_pixels},
-                                   {"mean_band_labels", summary.mean_band_labels},
-                                   {"label_work_share", summary.label_work_share},
-                                   {"prediction_error_p50_mm", summary.prediction_error_p50_mm},
-                                   {"prediction_error_p90_mm", summary.prediction_error_p90_mm},
-                                   {"prediction_error_p99_mm", summary.prediction_error_p99_mm},
-                                   {"support_dropped_pixels", summary.view_support.dropped_pixels},
-                                   {"support_outside_mask_pixels", summary.view_support.outside_mask_pixels},
-                                   {"free_space_dropped_pixels", free_space[i].dropped_pixels},
-                                   {"occlusion_dropped_pixels", occluded[i].dropped_pixels},
-                                   {"occlusion_widened_pixels", widened[i]}};
+    views[rig_.cameras[r].name] = {
+        {"hair_pixels", summary.hair_pixels},
+        {"valid_pixels", summary.valid_pixels},
+        {"labels", summary.labels},
+        {"depth_min_m", summary.depth_range.depth_min_m},
+        {"depth_max_m", summary.depth_range.depth_max_m},
+        {"mask_estimated", summary.mask_estimated},
+        {"no_hair", summary.no_hair},
+        {"mrf_initial_energy", summary.mrf.initial_energy},
+        {"mrf_final_energy", summary.mrf.final_energy},
+        {"mrf_sweeps", summary.mrf.sweeps},
+        {"propagated", summary.propagated},
+        {"predicted_pixels", summary.predicted_pixels},
+        {"mean_band_labels", summary.mean_band_labels},
+        {"label_work_share", summary.label_work_share},
+        {"prediction_error_p50_mm", summary.prediction_error_p50_mm},
+        {"prediction_error_p90_mm", summary.prediction_error_p90_mm},
+        {"prediction_error_p99_mm", summary.prediction_error_p99_mm},
+        {"support_dropped_pixels", summary.view_support.dropped_pixels},
+        {"support_outside_mask_pixels", summary.view_support.outside_mask_pixels},
+        {"free_space_dropped_pixels", free_space[i].dropped_pixels},
+        {"occlusion_dropped_pixels", occluded[i].dropped_pixels},
+        {"occlusion_widened_pixels", widened[i]}};
   }
   result.depth = std::move(depths);
 
@@ -225,7 +227,8 @@ FrameState FramePipeline::NextState(const FrameResult& result) const {
   state.support_depth_m.resize(rig_.cameras.size());
   size_t m = 0;
   for (size_t c = 0; c < rig_.cameras.size() && !result.support.empty(); ++c) {
-    if (static_cast<int>(c) != references_[0]) state.support_depth_m[c] = result.support[m++].depth_m;
+    if (static_cast<int>(c) != references_[0])
+      state.support_depth_m[c] = result.support[m++].depth_m;
   }
   return state;
 }

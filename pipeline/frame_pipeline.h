@@ -16,8 +16,8 @@
 // Depth = z along each camera's optical axis, metres.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -56,10 +56,10 @@ struct FrameResult {
   // Per reference view when ReconstructOptions::save_orientation: the fields to write,
   // one per pyramid level (averaged as orientation_output_smoothing_sigma_px says).
   std::vector<std::vector<OrientationField>> orientation;
-  PolyData mesh;                    // union of the reference views' depth meshes
-  nlohmann::json figures;           // for run.json: "seconds", "views", mesh size, ...
+  PolyData mesh;           // union of the reference views' depth meshes
+  nlohmann::json figures;  // for run.json: "seconds", "views", mesh size, ...
   std::vector<std::string> warnings;
-  FrameSet frames;                  // the images and masks the frame was made from
+  FrameSet frames;  // the images and masks the frame was made from
 };
 
 class FramePipeline {
@@ -86,8 +86,8 @@ class FramePipeline {
 
  private:
   std::vector<DepthMap> MakeSupportMaps(int frame, const std::vector<cv::Mat>& images,
-                                    const FrameState& previous, bool propagate,
-                                    nlohmann::json* solved);
+                                        const FrameState& previous, bool propagate,
+                                        nlohmann::json* solved);
 
   Rig rig_;
   ReconstructOptions options_;
@@ -95,7 +95,7 @@ class FramePipeline {
   DepthMeshOptions mesh_options_;
   std::unique_ptr<FrameStereo> stereo_;
   std::unique_ptr<SupportMaps> support_;  // one reference view with a depth-ordering test
-  DepthWarpOptions support_warp_;          // the support maps' predictions
+  DepthWarpOptions support_warp_;         // the support maps' predictions
 };
 
 }  // namespace hair4d

@@ -13,8 +13,8 @@ int ParseIndex(const std::string& text, const std::string& whole) {
   }
   for (char c : text) {
     if (!std::isdigit(static_cast<unsigned char>(c))) {
-      throw OptionsError("--frames", "'" + whole + "': '" + text +
-                                         "' is not a non-negative frame index");
+      throw OptionsError("--frames",
+                         "'" + whole + "': '" + text + "' is not a non-negative frame index");
     }
   }
   return std::stoi(text);
@@ -39,9 +39,10 @@ FrameRange ParseFrameRange(const std::string& text, int frame_count) {
     throw OptionsError("--frames", "'" + text + "' is empty: the end must be after the start");
   }
   if (range.last > frame_count) {
-    throw OptionsError("--frames", "'" + text + "' reaches frame " + std::to_string(range.last - 1) +
-                                       ", but the capture has " + std::to_string(frame_count) +
-                                       " frames (0.." + std::to_string(frame_count - 1) + ")");
+    throw OptionsError("--frames", "'" + text + "' reaches frame " +
+                                       std::to_string(range.last - 1) + ", but the capture has " +
+                                       std::to_string(frame_count) + " frames (0.." +
+                                       std::to_string(frame_count - 1) + ")");
   }
   return range;
 }

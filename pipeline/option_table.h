@@ -18,9 +18,10 @@ namespace hair4d {
 class OptionTable {
  public:
   struct Entry {
-    std::string name;   // run.json key; the flag is FlagName()
-    std::string help;   // one line: meaning, unit, range
-    std::string field;  // what Validate() names, e.g. "NccCostOptions.window_radius_px"; may be empty
+    std::string name;  // run.json key; the flag is FlagName()
+    std::string help;  // one line: meaning, unit, range
+    std::string
+        field;  // what Validate() names, e.g. "NccCostOptions.window_radius_px"; may be empty
     // Flags take no value: `set_flag` runs when the flag is given. `negated` flags are
     // spelled --no-<name> and switch a default-true field off.
     bool is_flag = false;

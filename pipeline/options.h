@@ -9,14 +9,14 @@
 
 #include <string>
 
+#include "core/stereo/depth_ordering.h"
 #include "core/stereo/frame_stereo.h"
 #include "core/stereo/support_maps.h"
-#include "core/stereo/depth_ordering.h"
 #include "core/stereo/view_support.h"
 #include "pipeline/option_table.h"
 #include "temporal/depth_samples.h"
-#include "temporal/image_tracks.h"
 #include "temporal/depth_warp.h"
+#include "temporal/image_tracks.h"
 #include "temporal/sequence_tracker.h"
 #include "temporal/trajectory_filter.h"
 
@@ -37,13 +37,13 @@ struct ReconstructOptions {
   DepthWarpOptions warp;
   // Depth ordering against the other views (depth_ordering.h): the other reference views'
   // maps with all_references, else support maps of the other cameras (support_maps.h).
-  bool free_space_check = true;    // drop pixels in front of another view's surface
+  bool free_space_check = true;  // drop pixels in front of another view's surface
   FreeSpaceOptions free_space;
   bool occlusion_widening = true;  // with propagation: widen an occluded prediction's band
   bool occlusion_check = false;    // drop pixels another view's surface hides
   OcclusionOptions occlusion;      // both occlusion tests
   SupportMapOptions support;
-  bool save_orientation = false;   // write orientation/<cam>/<frame>.exr (+ levels, .png)
+  bool save_orientation = false;  // write orientation/<cam>/<frame>.exr (+ levels, .png)
   // σ of SmoothOrientationField (confidence = coherence) on the written fields, pixels;
   // 0 = write the matching field; else [0.5, 16].
   double orientation_output_smoothing_sigma_px = 3.0;
@@ -63,10 +63,10 @@ struct ReconstructOptions {
 struct TrackOptions {
   SequenceTrackerOptions tracker;
   TrajectoryFilterOptions filter;
-  DepthSampleOptions samples;    // depth pixels that are fitting targets
-  bool image_tracks = true;      // viewing rays from Lucas–Kanade tracks of the vertices
+  DepthSampleOptions samples;  // depth pixels that are fitting targets
+  bool image_tracks = true;    // viewing rays from Lucas–Kanade tracks of the vertices
   ImageTrackOptions tracks;
-  bool key_anchor = true;        // re-track from an anchor frame against drift
+  bool key_anchor = true;  // re-track from an anchor frame against drift
   // The anchor moves to the current frame when fewer than this share of its rays
   // re-track from it; 0 = never; [0, 1].
   double anchor_refresh = 0.5;

@@ -79,7 +79,9 @@ fs::path OutputFolder::OrientationPreviewPath(int camera, int frame) const {
   return out_ / "orientation" / rig_.cameras[camera].name / FrameFileName(frame, ".png");
 }
 
-fs::path OutputFolder::MeshPath(int frame) const { return out_ / "meshes" / FrameFileName(frame, ".vtp"); }
+fs::path OutputFolder::MeshPath(int frame) const {
+  return out_ / "meshes" / FrameFileName(frame, ".vtp");
+}
 
 fs::path OutputFolder::SequenceFramePath(int frame) const {
   return out_ / "sequence" / ("hair_" + FrameFileName(frame, ".vtp"));
@@ -94,7 +96,8 @@ fs::path OutputFolder::ReportPath(const std::string& name) const { return out_ /
 std::vector<int> OutputFolder::ReferencesOnDisk() const {
   std::vector<int> cameras;
   for (size_t i = 0; i < rig_.cameras.size(); ++i) {
-    if (fs::is_directory(out_ / "depth" / rig_.cameras[i].name)) cameras.push_back(static_cast<int>(i));
+    if (fs::is_directory(out_ / "depth" / rig_.cameras[i].name))
+      cameras.push_back(static_cast<int>(i));
   }
   return cameras;
 }
@@ -122,7 +125,8 @@ double OutputFolder::WriteFrame(const FramePipeline& pipeline, const FrameResult
     WriteDepthMap(SupportPath(support[i], frame), DepthFileFor(rig_, result.support[i], frame));
   }
   for (size_t i = 0; i < result.unchecked.size(); ++i) {
-    WriteDepthMap(UncheckedPath(references[i], frame), DepthFileFor(rig_, result.unchecked[i], frame));
+    WriteDepthMap(UncheckedPath(references[i], frame),
+                  DepthFileFor(rig_, result.unchecked[i], frame));
   }
   for (size_t i = 0; i < references.size(); ++i) {
     const int r = references[i];
@@ -144,8 +148,9 @@ double OutputFolder::WriteFrame(const FramePipeline& pipeline, const FrameResult
   return timer.ElapsedSeconds();
 }
 
-FrameState OutputFolder::ReadState(const FramePipeline& pipeline, int frame,
-                                   const std::function<std::vector<cv::Mat>(int)>& read_images) const {
+FrameState OutputFolder::ReadState(
+    const FramePipeline& pipeline, int frame,
+    const std::function<std::vector<cv::Mat>(int)>& read_images) const {
   FrameState state;
   const bool ordering = pipeline.options().DepthOrdering();
   bool any = false;
@@ -163,13 +168,15 @@ FrameState OutputFolder::ReadState(const FramePipeline& pipeline, int frame,
   for (int c : SupportCameras(pipeline)) {
     const fs::path path = SupportPath(c, frame);
     if (fs::exists(path)) {
-      state.support_depth_m[c] = ReadDepthMapForCamera(path, pipeline.support_rig()->cameras[c]).depth_m;
+      state.support_depth_m[c] =
+          ReadDepthMapForCamera(path, pipeline.support_rig()->cameras[c]).depth_m;
     }
   }
   return state;
 }
 
-std::vector<DepthMap> OutputFolder::ReadDepthMaps(const std::vector<int>& cameras, int frame) const {
+std::vector<DepthMap> OutputFolder::ReadDepthMaps(const std::vector<int>& cameras,
+                                                  int frame) const {
   std::vector<DepthMap> maps;
   for (int c : cameras) maps.push_back(ReadDepthMapForCamera(DepthPath(c, frame), rig_.cameras[c]));
   return maps;
@@ -183,7 +190,8 @@ void OutputFolder::WriteSequenceFrame(int frame, const PolyData& mesh) const {
 
 void OutputFolder::WritePvd(const std::vector<int>& frames) const {
   std::vector<PvdEntry> entries;
-  for (int f : frames) entries.push_back({f / rig_.frame_rate_hz, SequenceFramePath(f).filename().string()});
+  for (int f : frames)
+    entries.push_back({f / rig_.frame_rate_hz, SequenceFramePath(f).filename().string()});
   hair4d::WritePvd(PvdPath(), entries);
 }
 

@@ -9,8 +9,8 @@ namespace hair4d {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-RunJournal::RunJournal(const fs::path& out_dir, const std::string& command,
-                       const json& options, const std::string& file_name)
+RunJournal::RunJournal(const fs::path& out_dir, const std::string& command, const json& options,
+                       const std::string& file_name)
     : path_(out_dir / file_name) {
   EnsureWritableDirectory(out_dir);
   const int removed = RemoveTemporaryLeftovers(out_dir);
@@ -40,12 +40,9 @@ RunJournal::RunJournal(const fs::path& out_dir, const std::string& command,
     }
     root_["options"] = options;
   } else {
-    root_ = {{"command", command},
-             {"version", "hair4d 0.1.0"},
-             {"options", options},
-             {"frames", json::object()},
-             {"seconds_total", json::object()},
-             {"warnings", json::array()}};
+    root_ = {
+        {"command", command},       {"version", "hair4d 0.1.0"},       {"options", options},
+        {"frames", json::object()}, {"seconds_total", json::object()}, {"warnings", json::array()}};
   }
   if (!root_["frames"].is_object()) root_["frames"] = json::object();
 }
@@ -62,16 +59,14 @@ void RunJournal::RecordFrame(int frame, const json& figures) {
   root_["frames"][std::to_string(frame)] = figures;
   if (figures.contains("seconds")) {
     for (auto it = figures["seconds"].begin(); it != figures["seconds"].end(); ++it) {
-      root_["seconds_total"][it.key()] = root_["seconds_total"].value(it.key(), 0.0) +
-                                         it->get<double>();
+      root_["seconds_total"][it.key()] =
+          root_["seconds_total"].value(it.key(), 0.0) + it->get<double>();
     }
   }
   Save();
 }
 
-void RunJournal::AddWarning(const std::string& text) {
-  root_["warnings"].push_back(text);
-}
+void RunJournal::AddWarning(const std::string& text) { root_["warnings"].push_back(text); }
 
 void RunJournal::Save() {
   root_["peak_memory_bytes"] =

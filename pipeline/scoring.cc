@@ -196,27 +196,26 @@ json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig
     for (double x : v) s += x;
     return v.empty() ? NAN : s / v.size();
   };
-  json result = {
-      {"frames", frames.size()},
-      {"topology_constant", constant},
-      {"segments", segments},
-      {"first_segment_frames", segment_end},
-      {"displacement_after_frames", segment_end - 1},
-      {"displacement_error_median_mm", d.median_error_mm},
-      {"displacement_error_p90_mm", d.p90_error_mm},
-      {"true_motion_median_mm", d.median_true_motion_mm},
-      {"tracked_motion_median_mm", d.median_tracked_motion_mm},
-      {"followed_share_median", d.median_followed_share},
-      {"displacement_error_depth_median_mm", MedianOf(error_depth)},
-      {"displacement_error_across_median_mm", MedianOf(error_across)},
-      {"vertex_to_truth_median_mm", d.median_match_distance_mm},
-      {"jitter_mm", MeanJitter(vertex_paths) * 1e3},
-      {"jitter_truth_mm", MeanJitter(truth_paths) * 1e3},
-      {"jitter_independent_mm", MeanJitter(independent_paths) * 1e3},
-      {"mesh_accuracy_median_mm", mean(tracked_accuracy)},
-      {"independent_mesh_accuracy_median_mm", mean(independent_accuracy)},
-      {"depth_flicker_mean_mm", mean(flicker)},
-      {"flicker_reference", ref}};
+  json result = {{"frames", frames.size()},
+                 {"topology_constant", constant},
+                 {"segments", segments},
+                 {"first_segment_frames", segment_end},
+                 {"displacement_after_frames", segment_end - 1},
+                 {"displacement_error_median_mm", d.median_error_mm},
+                 {"displacement_error_p90_mm", d.p90_error_mm},
+                 {"true_motion_median_mm", d.median_true_motion_mm},
+                 {"tracked_motion_median_mm", d.median_tracked_motion_mm},
+                 {"followed_share_median", d.median_followed_share},
+                 {"displacement_error_depth_median_mm", MedianOf(error_depth)},
+                 {"displacement_error_across_median_mm", MedianOf(error_across)},
+                 {"vertex_to_truth_median_mm", d.median_match_distance_mm},
+                 {"jitter_mm", MeanJitter(vertex_paths) * 1e3},
+                 {"jitter_truth_mm", MeanJitter(truth_paths) * 1e3},
+                 {"jitter_independent_mm", MeanJitter(independent_paths) * 1e3},
+                 {"mesh_accuracy_median_mm", mean(tracked_accuracy)},
+                 {"independent_mesh_accuracy_median_mm", mean(independent_accuracy)},
+                 {"depth_flicker_mean_mm", mean(flicker)},
+                 {"flicker_reference", ref}};
   return result;
 }
 
@@ -277,17 +276,18 @@ json ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
       const cv::Mat& true_z = truth.Channel("Z", truth_path.string());
       const cv::Mat hair = HairMask(truth.Channel("hair", truth_path.string()));
       if (recon.depth_m.size() != true_z.size()) {
-        throw MismatchError(depth_path.string(), "size differs from the ground truth " +
-                                                     truth_path.string());
+        throw MismatchError(depth_path.string(),
+                            "size differs from the ground truth " + truth_path.string());
       }
       const PolyData strands = ReadPolyData(truth_dir / "strands" / FrameFileName(f, ".vtp"));
       const StrandDistance strand_index(strands.points, strands.lines, kStrandSpacing_m);
 
       json row;
       row["frame"] = f;
-      row["reconstruction"] = ScoresJson(ScoreDepthMap(camera, recon.depth_m, true_z, hair, strand_index));
-      row["smoothed_truth_5x5"] =
-          ScoresJson(ScoreDepthMap(camera, MedianSmoothedTruth(true_z, hair, 5), true_z, hair, strand_index));
+      row["reconstruction"] =
+          ScoresJson(ScoreDepthMap(camera, recon.depth_m, true_z, hair, strand_index));
+      row["smoothed_truth_5x5"] = ScoresJson(
+          ScoreDepthMap(camera, MedianSmoothedTruth(true_z, hair, 5), true_z, hair, strand_index));
       recon_mean.Add(row["reconstruction"]);
       smooth_mean.Add(row["smoothed_truth_5x5"]);
 
@@ -298,23 +298,24 @@ json ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
         const ExrImage t = ReadExr(true_orient_path);
         const cv::Mat& true_re = t.Channel("orientation.re", true_orient_path.string());
         const cv::Mat& true_im = t.Channel("orientation.im", true_orient_path.string());
-        row["orientation"] =
-            OrientationJson(ScoreOrientation(est.re, est.im, est.confidence, true_re, true_im, hair));
+        row["orientation"] = OrientationJson(
+            ScoreOrientation(est.re, est.im, est.confidence, true_re, true_im, hair));
         orient_mean.Add(row["orientation"]);
         const SmoothedOrientation smoothed = BoxSmoothedTrueOrientation(true_re, true_im, hair, 5);
-        row["orientation_smoothed_truth_5x5"] = OrientationJson(ScoreOrientation(
-            smoothed.re, smoothed.im, smoothed.coherence, true_re, true_im, hair));
+        row["orientation_smoothed_truth_5x5"] = OrientationJson(
+            ScoreOrientation(smoothed.re, smoothed.im, smoothed.coherence, true_re, true_im, hair));
         orient_smooth_mean.Add(row["orientation_smoothed_truth_5x5"]);
       }
       frames.push_back(row);
     }
     if (frames.empty()) {
-      throw IoError(folder.DepthPath(cam_index, 0).parent_path().string(), "no depth maps in frames " +
-                                                        std::to_string(range.first) + ":" +
-                                                        std::to_string(range.last));
+      throw IoError(folder.DepthPath(cam_index, 0).parent_path().string(),
+                    "no depth maps in frames " + std::to_string(range.first) + ":" +
+                        std::to_string(range.last));
     }
     if (missing > 0) {
-      report["warnings"].push_back(ref + ": " + std::to_string(missing) + " frames have no depth map");
+      report["warnings"].push_back(ref + ": " + std::to_string(missing) +
+                                   " frames have no depth map");
     }
     json summary = {{"frames", frames.size()},
                     {"reconstruction", recon_mean.Mean()},
@@ -324,10 +325,10 @@ json ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
       summary["orientation_smoothed_truth_5x5"] = orient_smooth_mean.Mean();
     }
     report["references"][ref] = {{"summary", summary}, {"frames", frames}};
-
   }
   if (fs::exists(folder.PvdPath())) {
-    report["sequence"] = ScoreSequence(folder, truth_dir, rig, range, args.accuracy_every, progress);
+    report["sequence"] =
+        ScoreSequence(folder, truth_dir, rig, range, args.accuracy_every, progress);
   }
   return report;
 }

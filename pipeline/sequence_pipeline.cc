@@ -135,7 +135,8 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
   Step step;
   json track_figures = json::object();
   ImageTrackSummary track_summary;
-  const std::vector<RayConstraint> rays = ImageTracks(frame, frames, &track_figures, &track_summary);
+  const std::vector<RayConstraint> rays =
+      ImageTracks(frame, frames, &track_figures, &track_summary);
   SurfaceSamples target;
   for (const DepthMap& d : depths) {
     SurfaceSamples s = SampleDepthMap(d, options_.samples);
@@ -202,8 +203,9 @@ void SequencePipeline::LoadState(const std::string& bytes, const std::string& so
   const uint32_t magic = r.Get<uint32_t>();
   for (uint32_t older : kOlderStateMagics) {
     if (magic == older) {
-      throw FormatError(source, "tracking state of an older hair4d; delete the sequence/ folder "
-                                "to track afresh");
+      throw FormatError(source,
+                        "tracking state of an older hair4d; delete the sequence/ folder "
+                        "to track afresh");
     }
   }
   if (magic != kStateMagic) {

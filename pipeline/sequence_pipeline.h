@@ -51,7 +51,7 @@ class SequencePipeline {
   int key_frames() const;
 
   struct Step {
-    nlohmann::json figures;              // for run.json / track.json
+    nlohmann::json figures;               // for run.json / track.json
     std::vector<SequenceFrame> released;  // frames the trajectory filter let go
   };
   // Tracks `frame` (increasing order). `depths`: every reference view's depth map;
@@ -73,8 +73,8 @@ class SequencePipeline {
     std::vector<cv::Mat> grey, masks;
   };
   GreyFrame Grey(int frame, const FrameSet* frames) const;
-  std::vector<RayConstraint> ImageTracks(int frame, const FrameSet* frames,
-                                         nlohmann::json* figures, ImageTrackSummary* summary);
+  std::vector<RayConstraint> ImageTracks(int frame, const FrameSet* frames, nlohmann::json* figures,
+                                         ImageTrackSummary* summary);
   SequenceFrame Release(const TrackedFrame& frame);
 
   TrackOptions options_;

@@ -82,8 +82,9 @@ DeformationGraph::DeformationGraph(const std::vector<Eigen::Vector3d>& vertices,
   vertex_weights_.resize(vertices.size());
   for (size_t v = 0; v < vertices.size(); ++v) {
     const auto* nn = &nearest[v * k_query];
-    const double d_max = k_query > per_vertex ? std::max<double>(nn[k_query - 1].distance_m, 1e-9)
-                                              : std::max<double>(nn[k_query - 1].distance_m, 1e-9) * 1.5;
+    const double d_max = k_query > per_vertex
+                             ? std::max<double>(nn[k_query - 1].distance_m, 1e-9)
+                             : std::max<double>(nn[k_query - 1].distance_m, 1e-9) * 1.5;
     double sum = 0;
     for (int i = 0; i < per_vertex; ++i) {
       const double w = std::pow(std::max(0.0, 1.0 - nn[i].distance_m / d_max), 2.0) + 1e-6;

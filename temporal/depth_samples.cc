@@ -43,7 +43,8 @@ SurfaceSamples SampleDepthMap(const DepthMap& depth, const DepthSampleOptions& o
         return depth.camera.BackProject(Eigen::Vector2d(u, v), z.at<float>(v, u));
       };
       const Eigen::Vector3d p = point(x, y);
-      Eigen::Vector3d n = (point(x + 1, y) - point(x - 1, y)).cross(point(x, y + 1) - point(x, y - 1));
+      Eigen::Vector3d n =
+          (point(x + 1, y) - point(x - 1, y)).cross(point(x, y + 1) - point(x, y - 1));
       if (n.norm() <= 0) continue;
       n.normalize();
       if (n.dot(centre - p) < 0) n = -n;

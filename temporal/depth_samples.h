@@ -11,8 +11,8 @@
 namespace hair4d {
 
 struct DepthSampleOptions {
-  int stride_px = 2;                  // sample every n-th pixel in x and y; [1, 16]
-  double max_relative_jump = 0.01;    // neighbours differing more (|dz|/z) are a jump; > 0
+  int stride_px = 2;                // sample every n-th pixel in x and y; [1, 16]
+  double max_relative_jump = 0.01;  // neighbours differing more (|dz|/z) are a jump; > 0
   // Throws OptionsError naming the field, value and rule.
   void Validate() const;
 };

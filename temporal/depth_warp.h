@@ -11,11 +11,10 @@
 //
 // For pixel p of frame t, the flow from t to t−1 gives q = p + f(p); the
 // predicted depth is the bilinear mean (weights renormalised) of the valid
-// previous depths among the four pixels around q, and [near, far] their range (depth = z along the reference
-// optical axis, metres). Holes are then filled from valid 8-neighbours (mean
-// depth, union of the intervals), `fill_iterations` rings deep. Pixels still
-// without a depth are NaN: core/stereo searches the full label range there.
-// Compute only: no I/O.
+// previous depths among the four pixels around q, and [near, far] their range (depth = z along the
+// reference optical axis, metres). Holes are then filled from valid 8-neighbours (mean depth, union
+// of the intervals), `fill_iterations` rings deep. Pixels still without a depth are NaN:
+// core/stereo searches the full label range there. Compute only: no I/O.
 #pragma once
 
 #include <opencv2/core.hpp>

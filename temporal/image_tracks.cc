@@ -1,11 +1,11 @@
 #include "temporal/image_tracks.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <optional>
-#include <Eigen/Eigenvalues>
 #include <opencv2/video/tracking.hpp>
+#include <optional>
 
 #include "core/util/error.h"
 
@@ -21,8 +21,8 @@ void CheckImage(const cv::Mat& image, const Camera& camera, const std::string& w
     throw MismatchError("image tracks, view " + camera.name,
                         what + " must be CV_8U of " + std::to_string(camera.width) + "x" +
                             std::to_string(camera.height) + " (got type " +
-                            std::to_string(image.type()) + ", " + std::to_string(image.cols) +
-                            "x" + std::to_string(image.rows) + ")");
+                            std::to_string(image.type()) + ", " + std::to_string(image.cols) + "x" +
+                            std::to_string(image.rows) + ")");
   }
 }
 
@@ -125,8 +125,8 @@ void TrackOneView(const std::vector<Eigen::Vector3d>& vertices,
   CheckImage(view.previous_grey, camera, "previous image");
   CheckImage(view.grey, camera, "image");
   if (!view.previous_mask.empty()) CheckImage(view.previous_mask, camera, "previous mask");
-  const bool anchored = key_vertices != nullptr && !view.key_grey.empty() &&
-                        key_vertices->size() == vertices.size();
+  const bool anchored =
+      key_vertices != nullptr && !view.key_grey.empty() && key_vertices->size() == vertices.size();
   if (anchored) CheckImage(view.key_grey, camera, "key-frame image");
   if (anchored && !view.key_mask.empty()) CheckImage(view.key_mask, camera, "key-frame mask");
 
@@ -141,7 +141,8 @@ void TrackOneView(const std::vector<Eigen::Vector3d>& vertices,
     if (!seen.visible[v]) continue;
     ++summary->visible;
     ids.push_back(static_cast<int>(v));
-    start.emplace_back(static_cast<float>(seen.pixel[v].x()), static_cast<float>(seen.pixel[v].y()));
+    start.emplace_back(static_cast<float>(seen.pixel[v].x()),
+                       static_cast<float>(seen.pixel[v].y()));
   }
   if (start.empty()) return;
 
@@ -208,7 +209,8 @@ void TrackOneView(const std::vector<Eigen::Vector3d>& vertices,
     TrackedRay tracked;
     tracked.ray.vertex = ids[i];
     tracked.ray.origin = centre;
-    tracked.ray.direction = (camera.R.transpose() * Eigen::Vector3d(xy.x(), xy.y(), 1.0)).normalized();
+    tracked.ray.direction =
+        (camera.R.transpose() * Eigen::Vector3d(xy.x(), xy.y(), 1.0)).normalized();
     tracked.view = view_index;
     tracked.pixel = landed;
     out->push_back(tracked);
@@ -237,10 +239,12 @@ std::optional<Eigen::Vector3d> Triangulate(const std::vector<const TrackedRay*>&
 // worst ray is dropped until the rest reproject within `max_px`; of two rays
 // that disagree neither can be trusted, so both go. A vertex that one view
 // tracks keeps its ray. Returns the kept rays; counts the dropped ones.
-std::vector<RayConstraint> ConsistentRays(std::vector<TrackedRay> rays, const std::vector<TrackView>& views,
-                                          double max_px, int* dropped) {
-  std::stable_sort(rays.begin(), rays.end(),
-                   [](const TrackedRay& a, const TrackedRay& b) { return a.ray.vertex < b.ray.vertex; });
+std::vector<RayConstraint> ConsistentRays(std::vector<TrackedRay> rays,
+                                          const std::vector<TrackView>& views, double max_px,
+                                          int* dropped) {
+  std::stable_sort(rays.begin(), rays.end(), [](const TrackedRay& a, const TrackedRay& b) {
+    return a.ray.vertex < b.ray.vertex;
+  });
   std::vector<RayConstraint> out;
   out.reserve(rays.size());
   for (size_t begin = 0; begin < rays.size();) {
@@ -280,13 +284,16 @@ std::vector<RayConstraint> ConsistentRays(std::vector<TrackedRay> rays, const st
 }  // namespace
 
 void ImageTrackOptions::Validate() const {
-  Require(vertex_stride >= 1 && vertex_stride <= 64, "vertex_stride", vertex_stride, "must be in [1, 64]");
+  Require(vertex_stride >= 1 && vertex_stride <= 64, "vertex_stride", vertex_stride,
+          "must be in [1, 64]");
   Require(window_px >= 5 && window_px <= 63 && window_px % 2 == 1, "window_px", window_px,
           "must be odd and in [5, 63]");
   Require(pyramid_levels >= 0 && pyramid_levels <= 6, "pyramid_levels", pyramid_levels,
           "must be in [0, 6]");
-  Require(max_forward_backward_px > 0, "max_forward_backward_px", max_forward_backward_px, "must be > 0");
-  Require(visibility_tolerance_m > 0, "visibility_tolerance_m", visibility_tolerance_m, "must be > 0");
+  Require(max_forward_backward_px > 0, "max_forward_backward_px", max_forward_backward_px,
+          "must be > 0");
+  Require(visibility_tolerance_m > 0, "visibility_tolerance_m", visibility_tolerance_m,
+          "must be > 0");
   Require(zbuffer_cell_px >= 1 && zbuffer_cell_px <= 16, "zbuffer_cell_px", zbuffer_cell_px,
           "must be in [1, 16]");
   Require(margin_px >= 0 && margin_px <= 100, "margin_px", margin_px, "must be in [0, 100]");
@@ -305,7 +312,8 @@ std::vector<RayConstraint> TrackVertexRays(const std::vector<Eigen::Vector3d>& v
   ImageTrackSummary local;
   std::vector<TrackedRay> tracked;
   for (size_t i = 0; i < views.size(); ++i) {
-    TrackOneView(vertices, triangles, key_vertices, views[i], static_cast<int>(i), options, &tracked, &local);
+    TrackOneView(vertices, triangles, key_vertices, views[i], static_cast<int>(i), options,
+                 &tracked, &local);
   }
   std::vector<RayConstraint> rays =
       ConsistentRays(std::move(tracked), views, options.max_multiview_px, &local.inconsistent);

@@ -72,19 +72,19 @@ struct ImageTrackOptions {
 // One view of the rig at frames t−1 and t.
 struct TrackView {
   Camera camera;
-  cv::Mat previous_grey;   // CV_8U, camera width x height, frame t−1
-  cv::Mat grey;            // CV_8U, same size, frame t
-  cv::Mat previous_mask;   // CV_8U, 255 = hair; empty = no mask test
-  cv::Mat key_grey;        // CV_8U, the key frame's image; empty = chained tracks only
-  cv::Mat key_mask;        // CV_8U, the key frame's hair mask; may be empty
+  cv::Mat previous_grey;  // CV_8U, camera width x height, frame t−1
+  cv::Mat grey;           // CV_8U, same size, frame t
+  cv::Mat previous_mask;  // CV_8U, 255 = hair; empty = no mask test
+  cv::Mat key_grey;       // CV_8U, the key frame's image; empty = chained tracks only
+  cv::Mat key_mask;       // CV_8U, the key frame's hair mask; may be empty
 };
 
 struct ImageTrackSummary {
-  int candidates = 0;   // (vertex, view) pairs tested
-  int visible = 0;      // of those, visible at t−1
-  int tracked = 0;      // of those, tracked forward and back, and consistent: the rays returned
-  int anchored = 0;     // tracks re-tracked from the key frame
-  int inconsistent = 0; // tracks dropped because the views' rays of their vertex do not meet
+  int candidates = 0;    // (vertex, view) pairs tested
+  int visible = 0;       // of those, visible at t−1
+  int tracked = 0;       // of those, tracked forward and back, and consistent: the rays returned
+  int anchored = 0;      // tracks re-tracked from the key frame
+  int inconsistent = 0;  // tracks dropped because the views' rays of their vertex do not meet
 };
 
 // Rays at frame t for the template mesh (`vertices` at t−1, world metres, and
@@ -93,11 +93,10 @@ struct ImageTrackSummary {
 // by tracking from the key frame, so that errors do not accumulate frame
 // after frame. Throws MismatchError naming the view when an image is not CV_8U
 // of the camera's size.
-std::vector<RayConstraint> TrackVertexRays(const std::vector<Eigen::Vector3d>& vertices,
-                                           const std::vector<std::array<int, 3>>& triangles,
-                                           const std::vector<TrackView>& views,
-                                           const ImageTrackOptions& options,
-                                           ImageTrackSummary* summary = nullptr,
-                                           const std::vector<Eigen::Vector3d>* key_vertices = nullptr);
+std::vector<RayConstraint> TrackVertexRays(
+    const std::vector<Eigen::Vector3d>& vertices, const std::vector<std::array<int, 3>>& triangles,
+    const std::vector<TrackView>& views, const ImageTrackOptions& options,
+    ImageTrackSummary* summary = nullptr,
+    const std::vector<Eigen::Vector3d>* key_vertices = nullptr);
 
 }  // namespace hair4d

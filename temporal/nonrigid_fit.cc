@@ -145,8 +145,8 @@ Eigen::Matrix<double, Eigen::Dynamic, 3> AcrossRay(const Eigen::Vector3d& direct
 RayCost::RayCost(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                  double sqrt_weight, Eigen::Vector3d rest, std::vector<Eigen::Vector3d> nodes,
                  std::vector<double> weights)
-    : LinearVertexCost(sqrt_weight * AcrossRay(direction), origin, std::move(rest), std::move(nodes),
-                       std::move(weights)) {}
+    : LinearVertexCost(sqrt_weight * AcrossRay(direction), origin, std::move(rest),
+                       std::move(nodes), std::move(weights)) {}
 
 }  // namespace internal
 
@@ -229,8 +229,8 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
   for (size_t stage = 0; stage < options.rigid_weights.size(); ++stage) {
     for (int iteration = 0; iteration < options.icp_iterations; ++iteration) {
       const std::vector<Eigen::Vector3d> current = graph.DeformAll(params);
-      const auto correspondences = FindCorrespondences(
-          current, VertexNormals(current, triangles), target, index, options);
+      const auto correspondences =
+          FindCorrespondences(current, VertexNormals(current, triangles), target, index, options);
       if (correspondences.empty()) break;
 
       ceres::Problem problem;
@@ -262,23 +262,21 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
             nodes.push_back(graph.nodes()[j]);
             blocks.push_back(params[j].data());
           }
-          problem.AddResidualBlock(
-              new internal::RayCost(ray.origin, ray.direction, sqrt_ray_weight,
-                                    vertices[ray.vertex], std::move(nodes),
-                                    graph.VertexWeights(ray.vertex)),
-              options.ray_loss_m > 0
-                  ? new ceres::HuberLoss(sqrt_ray_weight * options.ray_loss_m)
-                  : nullptr,
-              blocks);
+          problem.AddResidualBlock(new internal::RayCost(ray.origin, ray.direction, sqrt_ray_weight,
+                                                         vertices[ray.vertex], std::move(nodes),
+                                                         graph.VertexWeights(ray.vertex)),
+                                   options.ray_loss_m > 0
+                                       ? new ceres::HuberLoss(sqrt_ray_weight * options.ray_loss_m)
+                                       : nullptr,
+                                   blocks);
         }
       }
       const double rigid_scale =
           std::sqrt(options.rigid_weights[stage]) * options.graph.node_spacing_m;
       for (auto& p : params) {
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<internal::RigidResidual, 6, 12>(
-                new internal::RigidResidual{rigid_scale}),
-            nullptr, p.data());
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<internal::RigidResidual, 6, 12>(
+                                     new internal::RigidResidual{rigid_scale}),
+                                 nullptr, p.data());
       }
       const double smooth_scale = std::sqrt(options.smooth_weights[stage]);
       for (const auto& [j, k] : graph.edges()) {
@@ -335,13 +333,16 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
 
 void RigidAlignOptions::Validate() const {
   if (iterations < 1 || iterations > 200) {
-    throw OptionsError("RigidAlignOptions.iterations", std::to_string(iterations) + " must be in [1, 200]");
+    throw OptionsError("RigidAlignOptions.iterations",
+                       std::to_string(iterations) + " must be in [1, 200]");
   }
   if (!(max_distance_m > 0)) {
-    throw OptionsError("RigidAlignOptions.max_distance_m", std::to_string(max_distance_m) + " must be > 0");
+    throw OptionsError("RigidAlignOptions.max_distance_m",
+                       std::to_string(max_distance_m) + " must be > 0");
   }
   if (!(trim_share > 0 && trim_share <= 1)) {
-    throw OptionsError("RigidAlignOptions.trim_share", std::to_string(trim_share) + " must be in (0, 1]");
+    throw OptionsError("RigidAlignOptions.trim_share",
+                       std::to_string(trim_share) + " must be in (0, 1]");
   }
 }
 
@@ -375,8 +376,7 @@ Eigen::Isometry3d RigidAlign(const std::vector<Eigen::Vector3d>& vertices,
     }
     const Eigen::Isometry3d step(Eigen::umeyama(from, to, false));
     motion = step * motion;
-    if (step.translation().norm() < 1e-7 &&
-        Eigen::AngleAxisd(step.rotation()).angle() < 1e-6) {
+    if (step.translation().norm() < 1e-7 && Eigen::AngleAxisd(step.rotation()).angle() < 1e-6) {
       break;
     }
   }

@@ -7,12 +7,12 @@
 // has one position per input vertex. Metres throughout; compute only.
 #pragma once
 
+#include <ceres/cost_function.h>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
 #include <vector>
-
-#include <ceres/cost_function.h>
 
 #include "temporal/deformation_graph.h"
 #include "temporal/image_tracks.h"
@@ -32,14 +32,14 @@ struct NonRigidFitOptions {
   std::vector<double> rigid_weights = {1000.0, 100.0, 10.0};
   // E_smooth weight per graph edge (residual in metres), one per stage; >= 0.
   std::vector<double> smooth_weights = {100.0, 10.0, 2.0};
-  double point_weight = 0.1;   // point-to-point weight per vertex; >= 0
-  double plane_weight = 1.0;   // point-to-plane weight per vertex; >= 0
-  int icp_iterations = 1;      // correspondence updates per stage; [1, 50]
-  int max_solver_iterations = 5;   // Ceres iterations per correspondence set; [1, 200]
+  double point_weight = 0.1;      // point-to-point weight per vertex; >= 0
+  double plane_weight = 1.0;      // point-to-plane weight per vertex; >= 0
+  int icp_iterations = 1;         // correspondence updates per stage; [1, 50]
+  int max_solver_iterations = 5;  // Ceres iterations per correspondence set; [1, 200]
   // Every n-th matched vertex (in vertex order) becomes a residual of the graph solve;
   // the detail step and the residuals still use every vertex; [1, 16]; docs/DEFAULTS.md.
   int fit_vertex_stride = 16;
-  double max_distance_m = 0.01;    // reject pairs farther apart, metres; > 0
+  double max_distance_m = 0.01;        // reject pairs farther apart, metres; > 0
   double max_normal_angle_deg = 60.0;  // reject pairs whose normals differ more; (0, 180]
   // Viewing rays of image tracks (temporal/image_tracks.h), in every stage: weight per
   // ray (residual in metres); >= 0; docs/DEFAULTS.md.
@@ -47,20 +47,20 @@ struct NonRigidFitOptions {
   // Huber scale of a ray's robust loss, metres (a wrong track pulls at most linearly);
   // >= 0, 0 = plain least squares.
   double ray_loss_m = 0.001;
-  bool detail_step = true;             // per-vertex step along the normal at the end
-  double max_detail_m = 0.002;         // bound of that step, metres; >= 0
-  int num_threads = 2;                 // Ceres threads; [1, 64]
+  bool detail_step = true;      // per-vertex step along the normal at the end
+  double max_detail_m = 0.002;  // bound of that step, metres; >= 0
+  int num_threads = 2;          // Ceres threads; [1, 64]
 
   // Throws OptionsError naming the field, value and rule.
   void Validate() const;
 };
 
 struct NonRigidFitSummary {
-  double mean_residual_m = 0.0;   // mean point-to-plane distance of matched vertices
-  double unmatched_share = 0.0;   // vertices without an accepted correspondence, [0,1]
+  double mean_residual_m = 0.0;  // mean point-to-plane distance of matched vertices
+  double unmatched_share = 0.0;  // vertices without an accepted correspondence, [0,1]
   int num_nodes = 0;
-  int solver_iterations = 0;      // Ceres iterations, summed
-  int rays = 0;                   // viewing rays of image tracks used
+  int solver_iterations = 0;  // Ceres iterations, summed
+  int rays = 0;               // viewing rays of image tracks used
   double seconds = 0.0;
 };
 
@@ -100,9 +100,9 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
                            const std::vector<RayConstraint>& rays = {});
 
 struct RigidAlignOptions {
-  int iterations = 20;            // ICP iterations; [1, 200]
-  double max_distance_m = 0.05;   // ignore pairs farther apart, metres; > 0
-  double trim_share = 0.8;        // keep this share of the closest pairs per iteration; (0, 1]
+  int iterations = 20;           // ICP iterations; [1, 200]
+  double max_distance_m = 0.05;  // ignore pairs farther apart, metres; > 0
+  double trim_share = 0.8;       // keep this share of the closest pairs per iteration; (0, 1]
   // Throws OptionsError naming the field, value and rule.
   void Validate() const;
 };
@@ -182,7 +182,9 @@ struct RigidResidual {
   template <typename T>
   bool operator()(const T* p, T* r) const {
     const T c[3][3] = {{p[0], p[3], p[6]}, {p[1], p[4], p[7]}, {p[2], p[5], p[8]}};
-    auto dot = [&](int a, int b) { return c[a][0] * c[b][0] + c[a][1] * c[b][1] + c[a][2] * c[b][2]; };
+    auto dot = [&](int a, int b) {
+      return c[a][0] * c[b][0] + c[a][1] * c[b][1] + c[a][2] * c[b][2];
+    };
     r[0] = T(scale) * dot(0, 1);
     r[1] = T(scale) * dot(0, 2);
     r[2] = T(scale) * dot(1, 2);

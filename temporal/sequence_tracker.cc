@@ -17,7 +17,8 @@ void SequenceTrackerOptions::Validate() const {
   auto fail = [](const std::string& field, double value, const std::string& rule) {
     throw OptionsError("SequenceTrackerOptions." + field, std::to_string(value) + " " + rule);
   };
-  if (!(keyframe_max_residual_m > 0)) fail("keyframe_max_residual_m", keyframe_max_residual_m, "must be > 0");
+  if (!(keyframe_max_residual_m > 0))
+    fail("keyframe_max_residual_m", keyframe_max_residual_m, "must be > 0");
   if (!(keyframe_max_unmatched > 0 && keyframe_max_unmatched <= 1)) {
     fail("keyframe_max_unmatched", keyframe_max_unmatched, "must be in (0, 1]");
   }
@@ -31,7 +32,8 @@ void SequenceTrackerOptions::Validate() const {
   if (!(detail_smoothing > 0 && detail_smoothing <= 1)) {
     fail("detail_smoothing", detail_smoothing, "must be in (0, 1]");
   }
-  if (!(keyframe_max_edge_stretch > 1)) fail("keyframe_max_edge_stretch", keyframe_max_edge_stretch, "must be > 1");
+  if (!(keyframe_max_edge_stretch > 1))
+    fail("keyframe_max_edge_stretch", keyframe_max_edge_stretch, "must be > 1");
   reregister_align.Validate();
 }
 
@@ -75,10 +77,11 @@ void SequenceTracker::SetRest(const std::vector<Eigen::Vector3d>& rest) {
   previous_ = rest;
 }
 
-TrackedFrame SequenceTracker::StartTemplate(int frame,
-                                            const std::vector<Eigen::Vector3d>& surface_vertices,
-                                            const std::vector<std::array<int, 3>>& surface_triangles) {
-  TemplateMesh fresh = BuildTemplate(surface_vertices, surface_triangles, options_.template_options);
+TrackedFrame SequenceTracker::StartTemplate(
+    int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
+    const std::vector<std::array<int, 3>>& surface_triangles) {
+  TemplateMesh fresh =
+      BuildTemplate(surface_vertices, surface_triangles, options_.template_options);
   if (fresh.vertices.empty()) return TrackedFrame{};
   template_ = std::move(fresh);
   SetRest(template_.vertices);
@@ -115,10 +118,12 @@ int MatchedCount(const std::vector<Eigen::Vector3d>& vertices, const NearestNeig
 std::vector<Eigen::Vector3d> SequenceTracker::WithDetail(const NonRigidFitResult& fit) {
   std::vector<Eigen::Vector3d> out = fit.base_vertices;
   if (!options_.fit.detail_step) return out;
-  const std::vector<Eigen::Vector3d> normals = VertexNormals(fit.base_vertices, template_.triangles);
+  const std::vector<Eigen::Vector3d> normals =
+      VertexNormals(fit.base_vertices, template_.triangles);
   const double s = options_.detail_smoothing;
   for (size_t v = 0; v < out.size() && v < detail_m_.size(); ++v) {
-    const double step = v < fit.detail_m.size() && std::isfinite(fit.detail_m[v]) ? fit.detail_m[v] : 0.0;
+    const double step =
+        v < fit.detail_m.size() && std::isfinite(fit.detail_m[v]) ? fit.detail_m[v] : 0.0;
     detail_m_[v] += s * (step - detail_m_[v]);
     out[v] += detail_m_[v] * normals[v];
   }
@@ -172,7 +177,8 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
       for (int k = 0; k < 12; ++k) initial[j][k] += params_[j][k] - previous_params_[j][k];
     }
   }
-  NonRigidFitResult fit = FitGraph(*graph_, template_.triangles, target, tracked_fit_, std::move(initial), rays);
+  NonRigidFitResult fit =
+      FitGraph(*graph_, template_.triangles, target, tracked_fit_, std::move(initial), rays);
   // Quality and the state use the smooth graph deformation: the per-vertex
   // detail step is output only, so its noise does not accumulate over frames.
   const double stretch =

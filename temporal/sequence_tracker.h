@@ -33,16 +33,16 @@ namespace hair4d {
 struct SequenceTrackerOptions {
   TemplateOptions template_options;
   NonRigidFitOptions fit;
-  double keyframe_max_residual_m = 0.002;   // mean fit residual bound, metres; > 0
-  double keyframe_max_unmatched = 0.35;     // share of unmatched vertices bound; (0, 1]
+  double keyframe_max_residual_m = 0.002;  // mean fit residual bound, metres; > 0
+  double keyframe_max_unmatched = 0.35;    // share of unmatched vertices bound; (0, 1]
   // ... raised to (the share the last key-frame's fit reached + this), so that
   // a template that a re-registration cannot bring under the bound (depth maps
   // covering less of the hair than the template) is not re-registered at
   // every frame; [0, 1].
   double keyframe_unmatched_margin = 0.1;
-  double keyframe_max_edge_stretch = 2.0;   // p95 of edge length / template edge length; > 1
-  RigidAlignOptions reregister_align;       // rigid pre-alignment at a key-frame
-  bool constant_velocity = true;            // predict from the last two frames
+  double keyframe_max_edge_stretch = 2.0;  // p95 of edge length / template edge length; > 1
+  RigidAlignOptions reregister_align;      // rigid pre-alignment at a key-frame
+  bool constant_velocity = true;           // predict from the last two frames
   // Stiffness stages of `fit` a frame tracked from the prediction uses: the last n (a
   // key-frame's fresh fit uses them all); [1, stages of `fit`]; docs/DEFAULTS.md.
   int tracked_stages = 2;
@@ -64,9 +64,9 @@ struct TrackedFrame {
   // detail step (the output carries the running offset instead, see
   // detail_smoothing); NaN where unmatched.
   std::vector<double> vertex_residual_m;
-  bool key_frame = false;   // the template was built (first frame) or re-registered here
-  int segment = 0;          // number of the template: topology is constant within a segment
-                            // (one template per tracker, so 0 for every frame)
+  bool key_frame = false;        // the template was built (first frame) or re-registered here
+  int segment = 0;               // number of the template: topology is constant within a segment
+                                 // (one template per tracker, so 0 for every frame)
   std::string key_frame_reason;  // empty, "first frame", or the bound that was crossed
   NonRigidFitSummary fit;
   double edge_stretch_p95 = 1.0;
@@ -118,16 +118,16 @@ class SequenceTracker {
   std::vector<Eigen::Vector3d> WithDetail(const NonRigidFitResult& fit);
 
   SequenceTrackerOptions options_;
-  TemplateMesh template_;                 // vertices = the current rest shape
-  std::vector<double> template_edges_m_;  // rest edge lengths, EdgeLengths order
-  std::unique_ptr<DeformationGraph> graph_;  // built on template_.vertices
+  TemplateMesh template_;                                 // vertices = the current rest shape
+  std::vector<double> template_edges_m_;                  // rest edge lengths, EdgeLengths order
+  std::unique_ptr<DeformationGraph> graph_;               // built on template_.vertices
   std::vector<NodeParameters> params_, previous_params_;  // last two frames' graph parameters
-  std::vector<Eigen::Vector3d> previous_;    // last frame's smooth (graph-only) vertices
+  std::vector<Eigen::Vector3d> previous_;  // last frame's smooth (graph-only) vertices
   int key_frames_ = 0;
   int segment_ = -1;
   double rest_unmatched_share_ = 0.0;  // unmatched share of the last key-frame's fit
-  std::vector<double> detail_m_;      // running detail offset per vertex, metres
-  NonRigidFitOptions tracked_fit_;    // fit with the last `tracked_stages` stages only
+  std::vector<double> detail_m_;       // running detail offset per vertex, metres
+  NonRigidFitOptions tracked_fit_;     // fit with the last `tracked_stages` stages only
 };
 
 }  // namespace hair4d

@@ -47,11 +47,13 @@ class StateWriter {
 
 class StateReader {
  public:
-  StateReader(const std::string& bytes, std::string source) : bytes_(bytes), source_(std::move(source)) {}
+  StateReader(const std::string& bytes, std::string source)
+      : bytes_(bytes), source_(std::move(source)) {}
   template <typename T>
   T Get() {
     static_assert(std::is_trivially_copyable_v<T>);
-    if (offset_ + sizeof(T) > bytes_.size()) throw FormatError(source_, "tracking state is truncated");
+    if (offset_ + sizeof(T) > bytes_.size())
+      throw FormatError(source_, "tracking state is truncated");
     T value;
     std::memcpy(&value, bytes_.data() + offset_, sizeof(T));
     offset_ += sizeof(T);

@@ -66,9 +66,10 @@ TemplateMesh BuildTemplate(const std::vector<Eigen::Vector3d>& vertices,
   std::vector<int> cluster(vertices.size(), -1);
   for (size_t v = 0; v < vertices.size(); ++v) {
     if (!used[v]) continue;
-    const std::array<long, 3> key = {static_cast<long>(std::floor(vertices[v].x() / options.edge_m)),
-                                     static_cast<long>(std::floor(vertices[v].y() / options.edge_m)),
-                                     static_cast<long>(std::floor(vertices[v].z() / options.edge_m))};
+    const std::array<long, 3> key = {
+        static_cast<long>(std::floor(vertices[v].x() / options.edge_m)),
+        static_cast<long>(std::floor(vertices[v].y() / options.edge_m)),
+        static_cast<long>(std::floor(vertices[v].z() / options.edge_m))};
     auto [it, inserted] = cell_of.emplace(key, static_cast<int>(sums.size()));
     if (inserted) {
       sums.push_back(Eigen::Vector3d::Zero());
@@ -115,7 +116,8 @@ TemplateMesh BuildTemplate(const std::vector<Eigen::Vector3d>& vertices,
   TemplateMesh mesh;
   std::vector<int> new_index(n, -1);
   for (int i = 0; i < n; ++i) {
-    if (!in_triangle[i] || component_size[Find(parent, i)] < options.min_component_vertices) continue;
+    if (!in_triangle[i] || component_size[Find(parent, i)] < options.min_component_vertices)
+      continue;
     new_index[i] = static_cast<int>(mesh.vertices.size());
     mesh.vertices.push_back(sums[i] / counts[i]);
     mesh.vertex_ids.push_back(new_index[i]);

@@ -20,7 +20,7 @@ struct TemplateMesh {
 };
 
 struct TemplateOptions {
-  double edge_m = 0.002;     // target edge length (clustering cell), metres; > 0
+  double edge_m = 0.002;            // target edge length (clustering cell), metres; > 0
   int min_component_vertices = 30;  // drop smaller connected components; >= 1
 
   // Throws OptionsError naming the field, value and rule.

@@ -23,9 +23,9 @@ double MeanJitter(const std::vector<std::vector<Eigen::Vector3f>>& paths);
 
 struct DisplacementScores {
   int vertices = 0;
-  double median_error_mm = 0;        // |Δvertex − Δtrue| after the last frame
+  double median_error_mm = 0;  // |Δvertex − Δtrue| after the last frame
   double p90_error_mm = 0;
-  double median_true_motion_mm = 0;  // |Δtrue| of the matched samples, for scale
+  double median_true_motion_mm = 0;     // |Δtrue| of the matched samples, for scale
   double median_tracked_motion_mm = 0;  // |Δvertex|
   // Share of the true motion the vertices followed: Δvertex·Δtrue / |Δtrue|²
   // (1 = all of it, 0 = stood still), median over samples that moved > 1 mm.

@@ -33,7 +33,8 @@ TrackedFrame TrajectoryFilter::Filtered(size_t index) const {
   if (r == 0 || centre.vertices.empty()) return out;
   auto same_segment = [&](long i) {
     return i >= 0 && i < static_cast<long>(window_.size()) &&
-           window_[i].segment == centre.segment && window_[i].vertices.size() == centre.vertices.size();
+           window_[i].segment == centre.segment &&
+           window_[i].vertices.size() == centre.vertices.size();
   };
   // Use the largest symmetric window inside the segment, so the filter stays
   // unbiased for linear motion near segment ends too.

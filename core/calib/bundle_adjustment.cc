@@ -216,8 +216,9 @@ BundleAdjustmentSummary AdjustBundle(const BundleAdjustmentOptions& options,
   summary.camera_rms_px = per_camera;
   summary.iterations = static_cast<int>(ceres_summary.iterations.size());
   summary.converged = ceres_summary.termination_type == ceres::CONVERGENCE;
-  summary.termination = std::string(ceres::TerminationTypeToString(ceres_summary.termination_type)) +
-                        ": " + ceres_summary.message;
+  summary.termination =
+      std::string(ceres::TerminationTypeToString(ceres_summary.termination_type)) + ": " +
+      ceres_summary.message;
   return summary;
 }
 

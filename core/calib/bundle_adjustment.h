@@ -32,26 +32,26 @@ struct BundleAdjustmentOptions {
   DistortionModel distortion = DistortionModel::kNone;
   bool refine_intrinsics = true;  // false: fx, fy, cx, cy and distortion fixed
   RobustLoss loss = RobustLoss::kHuber;
-  double loss_scale_px = 1.0;   // residual (pixels) where the robust loss bends, > 0
-  int reference_camera = 0;     // camera whose pose is fixed (the world frame), >= 0
-  int max_iterations = 200;     // Levenberg-Marquardt iterations, >= 1
+  double loss_scale_px = 1.0;          // residual (pixels) where the robust loss bends, > 0
+  int reference_camera = 0;            // camera whose pose is fixed (the world frame), >= 0
+  int max_iterations = 200;            // Levenberg-Marquardt iterations, >= 1
   double function_tolerance = 1e-12;   // relative cost change to stop at, in (0, 1)
   double parameter_tolerance = 1e-12;  // relative step size to stop at, in (0, 1)
-  int num_threads = 1;          // Ceres threads, >= 1
+  int num_threads = 1;                 // Ceres threads, >= 1
 
   void Validate() const;  // OptionsError naming field, value, rule
 };
 
 // The corners of one board pose as one camera saw them.
 struct BoardObservation {
-  int camera = 0;      // index into the cameras
-  int board_pose = 0;  // index into the board poses
+  int camera = 0;                           // index into the cameras
+  int board_pose = 0;                       // index into the board poses
   std::vector<Eigen::Vector2d> corners_px;  // board corner order, one per corner
 };
 
 struct BundleAdjustmentSummary {
-  double initial_rms_px = 0;  // RMS corner reprojection distance before
-  double final_rms_px = 0;    // and after
+  double initial_rms_px = 0;          // RMS corner reprojection distance before
+  double final_rms_px = 0;            // and after
   std::vector<double> camera_rms_px;  // after, per camera (0 for a camera with no corners)
   std::vector<int> camera_corners;    // observed corners per camera
   int iterations = 0;

@@ -39,8 +39,7 @@ std::vector<Baseline> Baselines(const Rig& rig) {
   const int n = static_cast<int>(rig.cameras.size());
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
-      baselines.push_back(
-          {a, b, (rig.cameras[a].Center() - rig.cameras[b].Center()).norm()});
+      baselines.push_back({a, b, (rig.cameras[a].Center() - rig.cameras[b].Center()).norm()});
     }
   }
   return baselines;
@@ -52,9 +51,9 @@ CalibrationResult CalibrateRig(const std::vector<CameraDetections>& detections,
   const int n = static_cast<int>(detections.size());
   if (n == 0) throw CalibrationError("calibration", "no cameras to calibrate");
   if (options.reference_camera >= n) {
-    throw OptionsError("calibration.reference_camera",
-                       std::to_string(options.reference_camera) + "; there are " +
-                           std::to_string(n) + " cameras");
+    throw OptionsError(
+        "calibration.reference_camera",
+        std::to_string(options.reference_camera) + "; there are " + std::to_string(n) + " cameras");
   }
 
   CalibrationResult result;
@@ -67,7 +66,8 @@ CalibrationResult CalibrateRig(const std::vector<CameraDetections>& detections,
     for (const auto& [frame, corners] : d.corners_px) {
       if (static_cast<int>(corners.size()) != options.board.CornerCount()) {
         throw MismatchError(sources[c], "frame " + std::to_string(frame) + " has " +
-                                            std::to_string(corners.size()) + " corners, the board " +
+                                            std::to_string(corners.size()) +
+                                            " corners, the board " +
                                             std::to_string(options.board.CornerCount()));
       }
     }

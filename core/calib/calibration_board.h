@@ -18,8 +18,8 @@
 namespace hair4d::calib {
 
 struct CalibrationBoard {
-  int inner_cols = 9;      // inner corners along a row, >= 3
-  int inner_rows = 6;      // inner corners along a column, >= 3; cols + rows odd
+  int inner_cols = 9;       // inner corners along a row, >= 3
+  int inner_rows = 6;       // inner corners along a column, >= 3; cols + rows odd
   double square_m = 0.025;  // side of one square, metres, > 0
 
   int CornerCount() const { return inner_cols * inner_rows; }

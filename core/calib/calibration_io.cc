@@ -192,14 +192,13 @@ std::string CalibrationReportJson(const CalibrationResult& result,
   report["board"] = {{"inner_cols", options.board.inner_cols},
                      {"inner_rows", options.board.inner_rows},
                      {"square_m", options.board.square_m}};
-  report["options"] = {
-      {"distortion", DistortionModelName(options.distortion)},
-      {"robust_loss", RobustLossName(options.bundle_adjustment.loss)},
-      {"robust_loss_px", options.bundle_adjustment.loss_scale_px},
-      {"min_views_per_camera", options.min_views_per_camera},
-      {"max_intrinsics_views", options.max_intrinsics_views},
-      {"min_shared_frames", options.min_shared_frames},
-      {"frame_rate_hz", options.frame_rate_hz}};
+  report["options"] = {{"distortion", DistortionModelName(options.distortion)},
+                       {"robust_loss", RobustLossName(options.bundle_adjustment.loss)},
+                       {"robust_loss_px", options.bundle_adjustment.loss_scale_px},
+                       {"min_views_per_camera", options.min_views_per_camera},
+                       {"max_intrinsics_views", options.max_intrinsics_views},
+                       {"min_shared_frames", options.min_shared_frames},
+                       {"frame_rate_hz", options.frame_rate_hz}};
   json cameras = json::array();
   for (size_t c = 0; c < result.cameras.size(); ++c) {
     const CameraCalibrationSummary& s = result.cameras[c];
@@ -233,12 +232,10 @@ std::string CalibrationReportJson(const CalibrationResult& result,
   }
   report["links"] = links;
   const BundleAdjustmentSummary& ba = result.bundle_adjustment;
-  report["bundle_adjustment"] = {{"initial_rms_px", ba.initial_rms_px},
-                                 {"final_rms_px", ba.final_rms_px},
-                                 {"iterations", ba.iterations},
-                                 {"converged", ba.converged},
-                                 {"termination", ba.termination},
-                                 {"board_poses", result.board_poses}};
+  report["bundle_adjustment"] = {
+      {"initial_rms_px", ba.initial_rms_px}, {"final_rms_px", ba.final_rms_px},
+      {"iterations", ba.iterations},         {"converged", ba.converged},
+      {"termination", ba.termination},       {"board_poses", result.board_poses}};
   return report.dump(2) + "\n";
 }
 

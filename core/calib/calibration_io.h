@@ -48,8 +48,7 @@ std::vector<CameraStream> FindCameraStreams(const std::filesystem::path& dir,
 // changes within the stream.
 CameraDetections DetectBoardInStream(const CameraStream& stream, const CalibrationBoard& board,
                                      const CornerDetectionOptions& options, int step,
-                                     int max_frames,
-                                     const std::function<void(int done)>& on_frame);
+                                     int max_frames, const std::function<void(int done)>& on_frame);
 
 // The report JSON text (format above).
 std::string CalibrationReportJson(const CalibrationResult& result,

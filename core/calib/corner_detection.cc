@@ -127,8 +127,7 @@ std::optional<std::vector<Eigen::Vector2d>> DetectBoardCorners(
   std::vector<cv::Point2f> found;
   bool ok = false;
   if (options.sector_based) {
-    ok = cv::findChessboardCornersSB(gray, pattern, found,
-                                     cv::CALIB_CB_NORMALIZE_IMAGE);
+    ok = cv::findChessboardCornersSB(gray, pattern, found, cv::CALIB_CB_NORMALIZE_IMAGE);
   } else {
     ok = cv::findChessboardCorners(gray, pattern, found,
                                    cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
@@ -141,12 +140,14 @@ std::optional<std::vector<Eigen::Vector2d>> DetectBoardCorners(
     for (int r = 0; r < rows; ++r) {
       for (int c = 0; c < cols; ++c) {
         const cv::Point2f p = found[r * cols + c];
-        if (c + 1 < cols) min_spacing = std::min(min_spacing, cv::norm(found[r * cols + c + 1] - p));
-        if (r + 1 < rows) min_spacing = std::min(min_spacing, cv::norm(found[(r + 1) * cols + c] - p));
+        if (c + 1 < cols)
+          min_spacing = std::min(min_spacing, cv::norm(found[r * cols + c + 1] - p));
+        if (r + 1 < rows)
+          min_spacing = std::min(min_spacing, cv::norm(found[(r + 1) * cols + c] - p));
       }
     }
-    const int half = std::max(
-        2, std::min(options.subpix_half_window_px, static_cast<int>(min_spacing / 3.0)));
+    const int half =
+        std::max(2, std::min(options.subpix_half_window_px, static_cast<int>(min_spacing / 3.0)));
     cv::cornerSubPix(gray, found, cv::Size(half, half), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
   }

@@ -9,10 +9,10 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-#include <opencv2/core.hpp>
 
 #include "core/calib/calibration_board.h"
 

@@ -72,7 +72,8 @@ RotationAverage AverageRotations(const std::vector<Eigen::Matrix3d>& rotations,
       deviation.push_back(RotationAngleBetween(result.rotation, r));
     }
     result.median_deviation_rad = Median(deviation);
-    const double limit = std::max(outlier_factor * result.median_deviation_rad, min_outlier_angle_rad);
+    const double limit =
+        std::max(outlier_factor * result.median_deviation_rad, min_outlier_angle_rad);
     std::vector<bool> inlier(rotations.size());
     for (size_t i = 0; i < rotations.size(); ++i) inlier[i] = deviation[i] <= limit;
     if (inlier == result.inlier && round > 0) break;
@@ -100,9 +101,9 @@ RigInitialization InitializeRig(const std::vector<std::map<int, Eigen::Isometry3
   const int n = static_cast<int>(cam_from_board.size());
   assert(static_cast<int>(sources.size()) == n);
   if (options.reference_camera >= n) {
-    throw OptionsError("extrinsics.reference_camera",
-                       std::to_string(options.reference_camera) + "; the rig has " +
-                           std::to_string(n) + " cameras");
+    throw OptionsError("extrinsics.reference_camera", std::to_string(options.reference_camera) +
+                                                          "; the rig has " + std::to_string(n) +
+                                                          " cameras");
   }
   auto shared_frames = [&](int a, int b) {
     std::vector<int> frames;
@@ -138,12 +139,11 @@ RigInitialization InitializeRig(const std::vector<std::map<int, Eigen::Isometry3
       for (int b = 0; b < n && unlinked < 0; ++b) {
         if (!linked[b]) unlinked = b;
       }
-      throw CalibrationError(
-          sources[unlinked],
-          "sees the board in at most " + std::to_string(best_count) +
-              " frames together with a camera already linked to the reference " +
-              sources[options.reference_camera] + "; linking needs at least " +
-              std::to_string(options.min_shared_frames) + " shared frames");
+      throw CalibrationError(sources[unlinked],
+                             "sees the board in at most " + std::to_string(best_count) +
+                                 " frames together with a camera already linked to the reference " +
+                                 sources[options.reference_camera] + "; linking needs at least " +
+                                 std::to_string(options.min_shared_frames) + " shared frames");
     }
     const std::vector<int> frames = shared_frames(best_parent, best_child);
     // child_from_parent = child_from_board * board_from_parent, per shared frame.

@@ -21,7 +21,7 @@ namespace hair4d::calib {
 
 struct RotationAverage {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
-  std::vector<bool> inlier;        // per sample
+  std::vector<bool> inlier;         // per sample
   double median_deviation_rad = 0;  // of all samples from the final mean
 };
 
@@ -44,17 +44,17 @@ struct ExtrinsicsOptions {
 
 // One edge of the spanning tree.
 struct CameraLink {
-  int parent = 0;               // camera already linked to the reference
-  int child = 0;                // camera linked through it
-  int shared_frames = 0;        // frames both see the board in
-  int inlier_frames = 0;        // frames kept by the rotation average
+  int parent = 0;                  // camera already linked to the reference
+  int child = 0;                   // camera linked through it
+  int shared_frames = 0;           // frames both see the board in
+  int inlier_frames = 0;           // frames kept by the rotation average
   double rotation_spread_deg = 0;  // median deviation of the per-frame relative rotations
 };
 
 struct RigInitialization {
-  std::vector<Eigen::Isometry3d> cam_from_world;  // per camera; the reference is identity
+  std::vector<Eigen::Isometry3d> cam_from_world;      // per camera; the reference is identity
   std::map<int, Eigen::Isometry3d> world_from_board;  // per frame seen by any camera
-  std::vector<CameraLink> links;                     // in the order cameras were linked
+  std::vector<CameraLink> links;                      // in the order cameras were linked
 };
 
 // `cam_from_board[c]` holds camera c's board poses by frame; `sources[c]`

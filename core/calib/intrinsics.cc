@@ -89,8 +89,7 @@ IntrinsicsResult CalibrateIntrinsics(const CameraDetections& detections,
   int flags = 0;
   switch (model) {
     case DistortionModel::kNone:
-      flags = cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 |
-              cv::CALIB_FIX_K3;
+      flags = cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3;
       break;
     case DistortionModel::kRadial:
       flags = cv::CALIB_ZERO_TANGENT_DIST | cv::CALIB_FIX_K3;
@@ -104,8 +103,7 @@ IntrinsicsResult CalibrateIntrinsics(const CameraDetections& detections,
   std::vector<cv::Mat> rvecs, tvecs;
   const double rms = cv::calibrateCamera(
       object_points, image_points, cv::Size(detections.width, detections.height), k, dist, rvecs,
-      tvecs, flags,
-      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+      tvecs, flags, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
 
   IntrinsicsResult result;
   result.camera.name = detections.name;

@@ -37,9 +37,8 @@ std::vector<Eigen::Vector3f> BackProjectDepth(const Camera& camera, const cv::Ma
   return points;
 }
 
-DepthScores ScoreDepthMap(const Camera& camera, const cv::Mat& depth_m,
-                          const cv::Mat& true_depth_m, const cv::Mat& true_hair,
-                          const StrandDistance& true_strands) {
+DepthScores ScoreDepthMap(const Camera& camera, const cv::Mat& depth_m, const cv::Mat& true_depth_m,
+                          const cv::Mat& true_hair, const StrandDistance& true_strands) {
   DepthScores scores;
   // Accuracy: reconstructed points to the nearest true strand.
   const std::vector<Eigen::Vector3f> recon = BackProjectDepth(camera, depth_m);
@@ -61,7 +60,8 @@ DepthScores ScoreDepthMap(const Camera& camera, const cv::Mat& depth_m,
       completeness_mm.assign(truth.size(), std::numeric_limits<double>::infinity());
     } else {
       const NearestNeighbors3d recon_index(recon);
-      for (const auto& n : recon_index.Nearest(truth)) completeness_mm.push_back(n.distance_m * 1e3);
+      for (const auto& n : recon_index.Nearest(truth))
+        completeness_mm.push_back(n.distance_m * 1e3);
     }
     scores.completeness_2mm = ShareBelow(completeness_mm, 2.0);
     scores.completeness_5mm = ShareBelow(completeness_mm, 5.0);
@@ -103,17 +103,17 @@ cv::Mat MedianSmoothedTruth(const cv::Mat& true_depth_m, const cv::Mat& true_hai
   return out;
 }
 
-OrientationScores ScoreOrientation(const cv::Mat& re, const cv::Mat& im,
-                                   const cv::Mat& confidence, const cv::Mat& true_re,
-                                   const cv::Mat& true_im, const cv::Mat& true_hair) {
+OrientationScores ScoreOrientation(const cv::Mat& re, const cv::Mat& im, const cv::Mat& confidence,
+                                   const cv::Mat& true_re, const cv::Mat& true_im,
+                                   const cv::Mat& true_hair) {
   std::vector<double> errors_deg, confidences;
   for (int y = 0; y < re.rows; ++y) {
     for (int x = 0; x < re.cols; ++x) {
       if (true_hair.at<uchar>(y, x) == 0) continue;
       const double a = re.at<float>(y, x), b = im.at<float>(y, x);
       if (a == 0.0 && b == 0.0) continue;  // no estimate (outside the mask)
-      const double doubled = std::atan2(b, a) - std::atan2(true_im.at<float>(y, x),
-                                                           true_re.at<float>(y, x));
+      const double doubled =
+          std::atan2(b, a) - std::atan2(true_im.at<float>(y, x), true_re.at<float>(y, x));
       // Doubled-angle difference wrapped to [0, pi], halved: [0, 90] degrees.
       const double wrapped = std::abs(std::remainder(doubled, 2.0 * M_PI));
       errors_deg.push_back(wrapped / 2.0 * 180.0 / M_PI);

@@ -22,8 +22,8 @@ Eigen::Vector2d Camera::ProjectCam(const Eigen::Vector3d& point_in_cam) const {
   double x = point_in_cam.x() / point_in_cam.z();
   double y = point_in_cam.y() / point_in_cam.z();
   if (HasDistortion()) {
-    const double k1 = distortion[0], k2 = distortion[1], p1 = distortion[2],
-                 p2 = distortion[3], k3 = distortion[4];
+    const double k1 = distortion[0], k2 = distortion[1], p1 = distortion[2], p2 = distortion[3],
+                 k3 = distortion[4];
     const double r2 = x * x + y * y;
     const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
     const double xd = x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x);

@@ -14,13 +14,13 @@ namespace hair4d {
 
 struct Camera {
   std::string name;
-  int width = 0;   // pixels
-  int height = 0;  // pixels
-  double fx = 0, fy = 0, cx = 0, cy = 0;          // pixels
+  int width = 0;                                    // pixels
+  int height = 0;                                   // pixels
+  double fx = 0, fy = 0, cx = 0, cy = 0;            // pixels
   std::array<double, 5> distortion{0, 0, 0, 0, 0};  // k1 k2 p1 p2 k3
-  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();   // cam_from_world rotation
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();       // cam_from_world translation, metres
-  double time_offset_s = 0.0;  // added to frame time k / frame_rate_hz
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // cam_from_world rotation
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();      // cam_from_world translation, metres
+  double time_offset_s = 0.0;                       // added to frame time k / frame_rate_hz
 
   Eigen::Matrix3d K() const;
   bool HasDistortion() const;

@@ -54,8 +54,8 @@ std::vector<NearestNeighbors3d::Neighbor> NearestNeighbors3d::KNearest(
       }
     }
   };
-  ParallelFor(0, static_cast<int>(queries.size()), std::min(HardwareThreads(), 8),
-              Split::kBlocks, work);
+  ParallelFor(0, static_cast<int>(queries.size()), std::min(HardwareThreads(), 8), Split::kBlocks,
+              work);
   return result;
 }
 

@@ -28,8 +28,8 @@ std::string SizeText(int width, int height) {
 void CheckSize(const cv::Mat& image, const Camera& camera, const std::string& subject) {
   if (image.cols != camera.width || image.rows != camera.height) {
     throw MismatchError(subject, "image is " + SizeText(image.cols, image.rows) + ", expected " +
-                                     SizeText(camera.width, camera.height) +
-                                     " (rig.json, " + CameraText(camera.name) + ")");
+                                     SizeText(camera.width, camera.height) + " (rig.json, " +
+                                     CameraText(camera.name) + ")");
   }
 }
 
@@ -159,8 +159,8 @@ struct CaptureReader::Impl {
     }
     ++stream.next_frame;
     if (image.type() != CV_8UC3) {
-      throw FormatError(subject, "frame " + std::to_string(frame) +
-                                     ": decoded image is not 8-bit BGR");
+      throw FormatError(subject,
+                        "frame " + std::to_string(frame) + ": decoded image is not 8-bit BGR");
     }
     CheckSize(image, camera, subject + ": frame " + std::to_string(frame));
     return image;
@@ -175,9 +175,8 @@ CaptureReader::~CaptureReader() = default;
 CaptureReader CaptureReader::Open(const fs::path& capture_dir) {
   std::error_code ec;
   if (!fs::is_directory(capture_dir, ec)) {
-    throw IoError(capture_dir.string(), fs::exists(capture_dir, ec)
-                                            ? "not a folder"
-                                            : "capture folder does not exist");
+    throw IoError(capture_dir.string(),
+                  fs::exists(capture_dir, ec) ? "not a folder" : "capture folder does not exist");
   }
   auto impl = std::make_unique<Impl>();
   impl->capture_dir = capture_dir;
@@ -201,9 +200,8 @@ CaptureReader CaptureReader::Open(const fs::path& capture_dir) {
           throw MismatchError(timestamps.string(),
                               Plural(static_cast<long long>(stream.times.time_s.size()),
                                      "frame time", "frame times") +
-                                  " for " + Plural(stream.frame_count, "frame", "frames") +
-                                  " in " + camera.name + "/ (" +
-                                  FrameFileName(0, stream.extension) + ".." +
+                                  " for " + Plural(stream.frame_count, "frame", "frames") + " in " +
+                                  camera.name + "/ (" + FrameFileName(0, stream.extension) + ".." +
                                   FrameFileName(stream.frame_count - 1, stream.extension) +
                                   "); give one line per frame file");
         }
@@ -215,9 +213,8 @@ CaptureReader CaptureReader::Open(const fs::path& capture_dir) {
       }
     } else {
       impl->CountVideoFrames(stream, camera);
-      VideoTimes video_times =
-          ChooseVideoTimes(stream.presentation_time_s, stream.video_fps, rig.frame_rate_hz,
-                           stream.path.filename().string());
+      VideoTimes video_times = ChooseVideoTimes(stream.presentation_time_s, stream.video_fps,
+                                                rig.frame_rate_hz, stream.path.filename().string());
       stream.times.source = video_times.source;
       stream.times.source_text = std::move(video_times.source_text);
       stream.times.time_s = std::move(video_times.time_s);
@@ -323,9 +320,9 @@ std::string CaptureReader::Describe() const {
   const int frame_count = impl_->timing.frame_count();
   out << "capture " << impl_->capture_dir.string() << ": " << impl_->rig.cameras.size()
       << (impl_->rig.cameras.size() == 1 ? " camera, " : " cameras, ") << frame_count
-      << (frame_count == 1 ? " frame" : " frames") << " at " << impl_->rig.frame_rate_hz
-      << " fps (" << frame_count / impl_->rig.frame_rate_hz << " s), masks: "
-      << (impl_->has_masks ? "yes" : "no") << "\n";
+      << (frame_count == 1 ? " frame" : " frames") << " at " << impl_->rig.frame_rate_hz << " fps ("
+      << frame_count / impl_->rig.frame_rate_hz
+      << " s), masks: " << (impl_->has_masks ? "yes" : "no") << "\n";
   for (size_t c = 0; c < impl_->streams.size(); ++c) {
     const Impl::Stream& stream = impl_->streams[c];
     const Camera& camera = impl_->rig.cameras[c];

@@ -41,14 +41,14 @@ namespace hair4d {
 
 // The images of all cameras at one frame index, in rig order.
 struct FrameSet {
-  int frame = 0;                // output frame index, 0 <= frame < frame_count()
-  std::vector<cv::Mat> images;  // CV_8UC3, BGR, rig width x height, one per camera
-  std::vector<cv::Mat> masks;   // CV_8U, 255 = hair, 0 = not; empty when there are no masks
-  std::vector<double> time_s;   // rig time of each camera's image, s: its timestamp (or
-                                // frame / frame_rate_hz) + the camera's time_offset_s
+  int frame = 0;                   // output frame index, 0 <= frame < frame_count()
+  std::vector<cv::Mat> images;     // CV_8UC3, BGR, rig width x height, one per camera
+  std::vector<cv::Mat> masks;      // CV_8U, 255 = hair, 0 = not; empty when there are no masks
+  std::vector<double> time_s;      // rig time of each camera's image, s: its timestamp (or
+                                   // frame / frame_rate_hz) + the camera's time_offset_s
   std::vector<int> source_frames;  // frame index of each camera's image in its stream
-  double sync_time_s = 0.0;     // time the views were matched at (frame / frame_rate_hz
-                                // when matched by index)
+  double sync_time_s = 0.0;        // time the views were matched at (frame / frame_rate_hz
+                                   // when matched by index)
 };
 
 class CaptureReader {

@@ -1,19 +1,18 @@
 #include "core/io/exr_map.h"
 
+#include <Iex.h>
 #include <ImathBox.h>
 #include <ImathMatrix.h>
 #include <ImfChannelList.h>
+#include <ImfFloatAttribute.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfIO.h>
 #include <ImfInputFile.h>
 #include <ImfIntAttribute.h>
-#include <ImfFloatAttribute.h>
 #include <ImfMatrixAttribute.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
-
-#include <Iex.h>
 
 #include <algorithm>
 #include <climits>
@@ -103,8 +102,8 @@ void ValidateForWrite(const fs::path& path, const ExrImage& image) {
     const cv::Mat& m = channel.values;
     if (m.empty()) throw FormatError(subject, "channel '" + channel.name + "' is empty");
     if (m.type() != CV_32FC1 && m.type() != CV_32SC1) {
-      throw FormatError(subject, "channel '" + channel.name +
-                                     "' must be CV_32F or CV_32S with one channel");
+      throw FormatError(subject,
+                        "channel '" + channel.name + "' must be CV_32F or CV_32S with one channel");
     }
     if (m.size() != first.size()) {
       throw FormatError(subject, "channel '" + channel.name + "' is " + SizeText(m) +
@@ -115,8 +114,8 @@ void ValidateForWrite(const fs::path& path, const ExrImage& image) {
       double min_value = 0.0;
       cv::minMaxLoc(m, &min_value);
       if (min_value < 0) {
-        throw FormatError(subject, "id channel '" + channel.name +
-                                       "' has negative values (stored as uint32)");
+        throw FormatError(
+            subject, "id channel '" + channel.name + "' has negative values (stored as uint32)");
       }
     }
   }
@@ -152,8 +151,7 @@ Imf::Header MakeHeader(const ExrImage& image) {
   header.insert(kAttrDepthMax, Imf::FloatAttribute(static_cast<float>(h.depth_max_m)));
   header.insert(kAttrSourceViews, Imf::StringAttribute(JoinNames(h.source_views)));
   for (const ExrChannel& channel : image.channels) {
-    const Imf::PixelType type =
-        channel.values.type() == CV_32SC1 ? Imf::UINT : Imf::FLOAT;
+    const Imf::PixelType type = channel.values.type() == CV_32SC1 ? Imf::UINT : Imf::FLOAT;
     header.channels().insert(channel.name, Imf::Channel(type));
   }
   return header;
@@ -191,8 +189,8 @@ ExrHeader ParseHeader(const Imf::Header& header, const std::string& subject) {
   ExrHeader h;
   const auto* version = header.findTypedAttribute<Imf::IntAttribute>(kAttrFormatVersion);
   if (version == nullptr) {
-    throw FormatError(subject, std::string("not a hair4d map (no '") + kAttrFormatVersion +
-                                   "' attribute)");
+    throw FormatError(subject,
+                      std::string("not a hair4d map (no '") + kAttrFormatVersion + "' attribute)");
   }
   h.format_version = version->value();
   if (h.format_version > kExrFormatVersion || h.format_version < 1) {
@@ -250,11 +248,11 @@ ExrImage DecodeExr(const fs::path& path) {
     const bool is_uint = channel.type == Imf::UINT;
     ExrChannel out;
     out.name = it.name();
-    out.values = cv::Mat(static_cast<int>(height), static_cast<int>(width),
-                         is_uint ? CV_32SC1 : CV_32FC1);
-    frame_buffer.insert(it.name(),
-                        Imf::Slice::Make(is_uint ? Imf::UINT : Imf::FLOAT, out.values.data,
-                                         data_window, sizeof(float), out.values.step[0]));
+    out.values =
+        cv::Mat(static_cast<int>(height), static_cast<int>(width), is_uint ? CV_32SC1 : CV_32FC1);
+    frame_buffer.insert(
+        it.name(), Imf::Slice::Make(is_uint ? Imf::UINT : Imf::FLOAT, out.values.data, data_window,
+                                    sizeof(float), out.values.step[0]));
     image.channels.push_back(out);
   }
   if (image.channels.empty()) throw FormatError(subject, "file has no channels");
@@ -278,8 +276,7 @@ void CheckFloatChannel(const cv::Mat& m, const std::string& name, const cv::Size
   }
   if (m.size() != size) {
     throw FormatError(subject, "channel '" + name + "' is " + SizeText(m) + ", expected " +
-                                   std::to_string(size.width) + "x" +
-                                   std::to_string(size.height));
+                                   std::to_string(size.width) + "x" + std::to_string(size.height));
   }
 }
 
@@ -320,9 +317,9 @@ ExrImage ReadExr(const fs::path& path) {
     throw IoError(path.string(), std::string("cannot read: ") + e.what());
   } catch (const std::exception& e) {
     // Iex::BaseExc derives from std::exception: corrupt, truncated or not OpenEXR.
-    throw FormatError(path.string(),
-                      std::string("not a readable OpenEXR file (corrupt or truncated): ") +
-                          e.what());
+    throw FormatError(
+        path.string(),
+        std::string("not a readable OpenEXR file (corrupt or truncated): ") + e.what());
   }
 }
 

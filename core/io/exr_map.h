@@ -72,9 +72,9 @@ ExrImage ReadExr(const std::filesystem::path& path);
 
 // Depth map of one reference view.
 struct DepthMapFile {
-  ExrHeader header;   // kind "depth"
-  cv::Mat depth_m;    // CV_32F, NaN invalid
-  cv::Mat confidence; // CV_32F in [0,1]; may be empty (e.g. ground truth), then not stored
+  ExrHeader header;    // kind "depth"
+  cv::Mat depth_m;     // CV_32F, NaN invalid
+  cv::Mat confidence;  // CV_32F in [0,1]; may be empty (e.g. ground truth), then not stored
 };
 // Writes channel "Z" (and "confidence" when present). An empty kind becomes
 // "depth" and empty units "metres". Throws FormatError for wrong types/sizes.

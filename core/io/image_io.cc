@@ -16,9 +16,8 @@ cv::Mat Decode(const fs::path& path, int flags) {
   if (bytes.empty()) throw FormatError(path.string(), "file is empty");
   cv::Mat image;
   try {
-    image = cv::imdecode(cv::Mat(1, static_cast<int>(bytes.size()), CV_8U,
-                                 const_cast<char*>(bytes.data())),
-                         flags);
+    image = cv::imdecode(
+        cv::Mat(1, static_cast<int>(bytes.size()), CV_8U, const_cast<char*>(bytes.data())), flags);
   } catch (const cv::Exception&) {
     image.release();
   }

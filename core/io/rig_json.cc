@@ -61,8 +61,8 @@ const json& Require(const json& object, const std::string& key, const std::strin
 // emit the bare words. Both are reported as "not a finite number".
 double ReadNumber(const json& value, const std::string& field, const std::string& subject) {
   if (!value.is_number()) {
-    throw FormatError(subject, "field '" + field + "' must be a finite number (got " +
-                                   Describe(value) + ")");
+    throw FormatError(
+        subject, "field '" + field + "' must be a finite number (got " + Describe(value) + ")");
   }
   const double x = value.get<double>();
   if (!std::isfinite(x)) {
@@ -87,9 +87,8 @@ int ReadPositiveInt(const json& value, const std::string& field, const std::stri
 std::vector<double> ReadArray(const json& value, size_t size, const std::string& field,
                               const std::string& subject) {
   if (!value.is_array() || value.size() != size) {
-    throw FormatError(subject, "field '" + field + "' must be an array of " +
-                                   std::to_string(size) + " numbers (got " + Describe(value) +
-                                   ")");
+    throw FormatError(subject, "field '" + field + "' must be an array of " + std::to_string(size) +
+                                   " numbers (got " + Describe(value) + ")");
   }
   std::vector<double> out;
   for (size_t i = 0; i < size; ++i) {
@@ -111,16 +110,16 @@ void ValidateCamera(const Camera& cam, const std::string& subject) {
   };
   if (cam.width <= 0 || cam.height <= 0) {
     throw FormatError(subject, "fields 'width'/'height' must be positive (got " +
-                                   std::to_string(cam.width) + "x" +
-                                   std::to_string(cam.height) + ")");
+                                   std::to_string(cam.width) + "x" + std::to_string(cam.height) +
+                                   ")");
   }
   finite(cam.fx, "K[0]");
   finite(cam.fy, "K[1]");
   finite(cam.cx, "K[2]");
   finite(cam.cy, "K[3]");
   if (cam.fx <= 0 || cam.fy <= 0) {
-    throw FormatError(subject, "field 'K': focal lengths must be positive (got fx=" +
-                                   Fmt(cam.fx) + ", fy=" + Fmt(cam.fy) + ")");
+    throw FormatError(subject, "field 'K': focal lengths must be positive (got fx=" + Fmt(cam.fx) +
+                                   ", fy=" + Fmt(cam.fy) + ")");
   }
   for (int i = 0; i < 5; ++i) finite(cam.distortion[i], "distortion[" + std::to_string(i) + "]");
   for (int i = 0; i < 9; ++i) finite(cam.R(i / 3, i % 3), "R[" + std::to_string(i) + "]");
@@ -141,8 +140,8 @@ void ValidateCamera(const Camera& cam, const std::string& subject) {
 
 void ValidateRig(const Rig& rig, const std::string& source) {
   if (!std::isfinite(rig.frame_rate_hz) || rig.frame_rate_hz <= 0) {
-    throw FormatError(source, "field 'frame_rate_hz' must be > 0 (got " +
-                                  Fmt(rig.frame_rate_hz) + ")");
+    throw FormatError(source,
+                      "field 'frame_rate_hz' must be > 0 (got " + Fmt(rig.frame_rate_hz) + ")");
   }
   if (rig.cameras.empty()) throw FormatError(source, "field 'cameras' is empty");
   std::set<std::string> names;

@@ -51,8 +51,8 @@ FrameFolder ScanFrameFolder(const fs::path& folder, const std::string& camera,
   if (frames_by_extension.empty()) {
     std::string names;
     for (const std::string& e : extensions) names += (names.empty() ? "" : " or ") + e;
-    throw IoError(folder.string(), "no frames for " + CameraText(camera) +
-                                       " (expected 000000" + names + ", 000001...)");
+    throw IoError(folder.string(), "no frames for " + CameraText(camera) + " (expected 000000" +
+                                       names + ", 000001...)");
   }
   if (frames_by_extension.size() > 1) {
     throw FormatError(folder.string(), "mixes " + frames_by_extension.begin()->first + " and " +
@@ -90,10 +90,10 @@ StreamLocation FindCameraStream(const fs::path& capture_dir, const std::string& 
   }
   const bool has_folder = fs::is_directory(folder, ec);
   if (!has_folder && videos.empty()) {
-    throw IoError(folder.string(),
-                  "no stream for " + CameraText(camera) + ": expected folder " + folder.string() +
-                      "/ with 000000.png, 000001.png, ... or a video " +
-                      (capture_dir / camera).string() + ".{mp4,avi,mkv,mov}");
+    throw IoError(folder.string(), "no stream for " + CameraText(camera) + ": expected folder " +
+                                       folder.string() +
+                                       "/ with 000000.png, 000001.png, ... or a video " +
+                                       (capture_dir / camera).string() + ".{mp4,avi,mkv,mov}");
   }
   if ((has_folder ? 1 : 0) + videos.size() > 1) {
     std::string found = has_folder ? folder.string() + "/" : "";
@@ -130,8 +130,8 @@ FrameFolder FindCameraMasks(const fs::path& capture_dir, const std::string& came
   }
   const FrameFolder frames = ScanFrameFolder(folder, camera, kMaskExtensions);
   if (frames.frame_count != stream_frame_count) {
-    throw MismatchError(folder.string(), std::to_string(frames.frame_count) +
-                                             " mask frames, but " + CameraText(camera) + " has " +
+    throw MismatchError(folder.string(), std::to_string(frames.frame_count) + " mask frames, but " +
+                                             CameraText(camera) + " has " +
                                              std::to_string(stream_frame_count) + " frames");
   }
   return frames;

@@ -97,19 +97,18 @@ StreamAnalysis AnalyseStream(const StreamTimes& stream, double frame_rate_hz) {
   timing.offset_s = stream.offset_s;
   a.rig_time_s.resize(static_cast<size_t>(stream.frame_count));
   for (int i = 0; i < stream.frame_count; ++i) {
-    const double t = (timed ? stream.time_s[static_cast<size_t>(i)] : i / frame_rate_hz) +
-                     stream.offset_s;
+    const double t =
+        (timed ? stream.time_s[static_cast<size_t>(i)] : i / frame_rate_hz) + stream.offset_s;
     if (!std::isfinite(t) || std::abs(t) > kMaxAbsRigTime_s) {
-      throw MismatchError(subject, "frame " + std::to_string(i) + ": time is not finite or out "
-                                   "of range (|time| > 2e9 s)");
+      throw MismatchError(subject, "frame " + std::to_string(i) +
+                                       ": time is not finite or out "
+                                       "of range (|time| > 2e9 s)");
     }
     if (i > 0 && t < a.rig_time_s[static_cast<size_t>(i) - 1]) {
-      throw MismatchError(subject, "frame " + std::to_string(i) +
-                                       ": time goes backwards (" + Seconds(t, frame_rate_hz) +
-                                       " s after " +
-                                       Seconds(a.rig_time_s[static_cast<size_t>(i) - 1],
-                                               frame_rate_hz) +
-                                       " s)");
+      throw MismatchError(
+          subject, "frame " + std::to_string(i) + ": time goes backwards (" +
+                       Seconds(t, frame_rate_hz) + " s after " +
+                       Seconds(a.rig_time_s[static_cast<size_t>(i) - 1], frame_rate_hz) + " s)");
     }
     a.rig_time_s[static_cast<size_t>(i)] = t;
   }
@@ -119,11 +118,11 @@ StreamAnalysis AnalyseStream(const StreamTimes& stream, double frame_rate_hz) {
   if (timed && stream.frame_count > kMinStepsForRateCheck) {
     const double median_s = Median(Steps(a.rig_time_s));
     if (std::abs(median_s * frame_rate_hz - 1.0) > kMaxRateMismatch) {
-      throw MismatchError(
-          subject, "its times step by " + Seconds(median_s, frame_rate_hz) +
-                       " s (median, " + stream.source_text + "), but rig.json's frame_rate_hz " +
-                       Fmt(frame_rate_hz) + " means " + Seconds(period_s, frame_rate_hz) +
-                       " s per frame; are the times in seconds and the rate right?");
+      throw MismatchError(subject,
+                          "its times step by " + Seconds(median_s, frame_rate_hz) + " s (median, " +
+                              stream.source_text + "), but rig.json's frame_rate_hz " +
+                              Fmt(frame_rate_hz) + " means " + Seconds(period_s, frame_rate_hz) +
+                              " s per frame; are the times in seconds and the rate right?");
     }
   }
 
@@ -139,8 +138,8 @@ StreamAnalysis AnalyseStream(const StreamTimes& stream, double frame_rate_hz) {
     }
     if (step_periods >= kDropFromPeriods) {
       const double missing = std::min(std::round(step_periods) - 1.0, kMaxSlots);
-      timing.dropped.push_back({previous, a.rig_time_s[static_cast<size_t>(previous)],
-                                static_cast<long long>(missing)});
+      timing.dropped.push_back(
+          {previous, a.rig_time_s[static_cast<size_t>(previous)], static_cast<long long>(missing)});
     }
     a.kept.push_back(i);
   }
@@ -167,8 +166,8 @@ CaptureTiming SynchronizeByIndex(const std::vector<StreamTimes>& streams,
     if (s.frame_count != frames) {
       throw MismatchError(capture, "unsynchronized streams: frame counts differ (" + s.camera +
                                        ": " + std::to_string(s.frame_count) + ", " +
-                                       streams.front().camera + ": " +
-                                       std::to_string(frames) + ")");
+                                       streams.front().camera + ": " + std::to_string(frames) +
+                                       ")");
     }
     if (s.source == TimeSource::kNominal) untimed.push_back("'" + s.camera + "'");
   }
@@ -339,9 +338,8 @@ std::string DescribeTiming(const CaptureTiming& timing, double frame_rate_hz) {
   std::vector<std::string> untimed;
   for (const StreamTiming& s : timing.streams) {
     out << "  " << s.camera << " times: " << s.source_text << "; "
-        << Plural(s.frame_count, "frame", "frames") << ", " << Seconds(s.first_time_s, rate)
-        << ".." << Seconds(s.last_time_s, rate) << " s, offset "
-        << SignedSeconds(s.offset_s, rate) << " s";
+        << Plural(s.frame_count, "frame", "frames") << ", " << Seconds(s.first_time_s, rate) << ".."
+        << Seconds(s.last_time_s, rate) << " s, offset " << SignedSeconds(s.offset_s, rate) << " s";
     if (s.source == TimeSource::kNominal) {
       untimed.push_back(s.camera);
     } else {
@@ -382,8 +380,7 @@ std::string DescribeTiming(const CaptureTiming& timing, double frame_rate_hz) {
     out << "  synchronised by frame index ("
         << (untimed.size() == timing.streams.size()
                 ? std::string("no timestamps")
-                : CameraList(untimed) + (untimed.size() == 1 ? " has" : " have") +
-                      " no timestamps")
+                : CameraList(untimed) + (untimed.size() == 1 ? " has" : " have") + " no timestamps")
         << "): " << Plural(timing.frame_count(), "frame", "frames") << " used, time = frame / "
         << Fmt(rate) << " fps + offset\n";
   }

@@ -42,8 +42,8 @@ enum class TimeSource {
 
 // One stream's frame times before synchronisation (input of SynchronizeStreams).
 struct StreamTimes {
-  std::string camera;       // camera name, for messages and the summary
-  std::string subject;      // file or folder that messages name
+  std::string camera;   // camera name, for messages and the summary
+  std::string subject;  // file or folder that messages name
   TimeSource source = TimeSource::kNominal;
   std::string source_text;  // where the times come from, for the summary
   int frame_count = 0;
@@ -69,13 +69,13 @@ struct StreamTiming {
   std::string camera;
   TimeSource source = TimeSource::kNominal;
   std::string source_text;
-  int frame_count = 0;  // frames in the stream
+  int frame_count = 0;        // frames in the stream
   double first_time_s = 0.0;  // rig time of the stream's first and last frame
   double last_time_s = 0.0;
   double offset_s = 0.0;
   std::vector<DroppedFrames> dropped;
   std::vector<DuplicatedFrame> duplicated;  // skipped
-  int used_frames = 0;  // source frames that are part of an output frame
+  int used_frames = 0;                      // source frames that are part of an output frame
   int first_used_frame = 0;
   int last_used_frame = 0;
   int DroppedCount() const;

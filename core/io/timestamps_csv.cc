@@ -56,15 +56,14 @@ std::vector<double> ParseTimestampsCsv(const std::string& text, const std::strin
     const std::string_view second = two_fields ? TrimView(line.substr(comma + 1)) : "";
     if (!header) {
       if (!two_fields || first != "frame" || second != "time_s") {
-        throw FormatError(where, "expected the header 'frame,time_s', got '" + Excerpt(line) +
-                                     "'");
+        throw FormatError(where, "expected the header 'frame,time_s', got '" + Excerpt(line) + "'");
       }
       header = true;
       continue;
     }
     if (!two_fields) {
-      throw FormatError(where, "expected '<frame>,<time_s>' (two fields), got '" +
-                                   Excerpt(line) + "'");
+      throw FormatError(where,
+                        "expected '<frame>,<time_s>' (two fields), got '" + Excerpt(line) + "'");
     }
     long long frame = -1;
     const auto frame_end = first.data() + first.size();
@@ -84,8 +83,8 @@ std::vector<double> ParseTimestampsCsv(const std::string& text, const std::strin
       throw FormatError(where, "time_s '" + Excerpt(second) + "' is not a number");
     }
     if (!std::isfinite(time_s) || std::abs(time_s) > kMaxAbsTime_s) {
-      throw FormatError(where, "time_s '" + Excerpt(second) +
-                                   "' is not a finite number of seconds within +-1e9");
+      throw FormatError(
+          where, "time_s '" + Excerpt(second) + "' is not a finite number of seconds within +-1e9");
     }
     if (!times.empty() && time_s < times.back()) {
       throw FormatError(where, "time_s " + Excerpt(second) + " is before the previous frame's " +
@@ -95,8 +94,9 @@ std::vector<double> ParseTimestampsCsv(const std::string& text, const std::strin
     previous_text = Excerpt(second);
   }
   if (!header) {
-    throw FormatError(source, "file is empty (expected the header 'frame,time_s', then one "
-                              "line '<frame>,<time_s>' per frame)");
+    throw FormatError(source,
+                      "file is empty (expected the header 'frame,time_s', then one "
+                      "line '<frame>,<time_s>' per frame)");
   }
   if (times.empty()) throw FormatError(source, "no frames after the header 'frame,time_s'");
   return times;

@@ -83,11 +83,20 @@ std::string EscapeXml(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -106,8 +115,8 @@ void ValidateForWrite(const PolyData& data, const std::string& subject) {
   }
   auto check_index = [&](int index, const std::string& cell) {
     if (index < 0 || static_cast<size_t>(index) >= n) {
-      throw FormatError(subject, cell + " refers to point " + std::to_string(index) + " of " +
-                                     std::to_string(n));
+      throw FormatError(
+          subject, cell + " refers to point " + std::to_string(index) + " of " + std::to_string(n));
     }
   };
   for (size_t i = 0; i < data.triangles.size(); ++i) {
@@ -139,8 +148,8 @@ void ValidateForWrite(const PolyData& data, const std::string& subject) {
       for (double v : array.values) {
         if (v != std::floor(v) || v < std::numeric_limits<int>::min() ||
             v > std::numeric_limits<int>::max()) {
-          throw FormatError(subject, "point array '" + array.name +
-                                         "' is int32 but holds value " + FormatDouble(v));
+          throw FormatError(subject, "point array '" + array.name + "' is int32 but holds value " +
+                                         FormatDouble(v));
         }
       }
     }
@@ -262,8 +271,8 @@ PolyData FromVtk(vtkPolyData* poly, const std::string& subject) {
     if (name == nullptr) throw FormatError(subject, "point array without a name");
     if (array->GetNumberOfTuples() != n) {
       throw FormatError(subject, std::string("point array '") + name + "' has " +
-                                     std::to_string(array->GetNumberOfTuples()) +
-                                     " tuples for " + std::to_string(n) + " points");
+                                     std::to_string(array->GetNumberOfTuples()) + " tuples for " +
+                                     std::to_string(n) + " points");
     }
     PointArray out;
     out.name = name;
@@ -321,8 +330,8 @@ void WritePolyData(const fs::path& path, const PolyData& data) {
   if (ok != 1 || writer->GetErrorCode() != vtkErrorCode::NoError || messages.has_errors()) {
     std::string reason = "VTK cannot encode the polydata";
     if (writer->GetErrorCode() != vtkErrorCode::NoError) {
-      reason += std::string(" (") +
-                vtkErrorCode::GetStringFromErrorCode(writer->GetErrorCode()) + ")";
+      reason +=
+          std::string(" (") + vtkErrorCode::GetStringFromErrorCode(writer->GetErrorCode()) + ")";
     }
     if (!messages.text().empty()) reason += ": " + messages.text();
     throw IoError(path.string(), reason);
@@ -346,8 +355,7 @@ PolyData ReadPolyData(const fs::path& path) {
   reader->SetFileName(path.c_str());
   reader->Update();
   vtkPolyData* poly = reader->GetOutput();
-  if (reader->GetErrorCode() != vtkErrorCode::NoError || messages.has_errors() ||
-      poly == nullptr) {
+  if (reader->GetErrorCode() != vtkErrorCode::NoError || messages.has_errors() || poly == nullptr) {
     std::string reason = "cannot read VTK PolyData (corrupt or truncated)";
     if (!messages.text().empty()) reason += ": " + messages.text();
     throw FormatError(subject, reason);

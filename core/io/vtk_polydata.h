@@ -30,9 +30,9 @@ struct PointArray {
 };
 
 struct PolyData {
-  std::vector<Eigen::Vector3d> points;            // metres, world frame
-  std::vector<std::array<int, 3>> triangles;      // point indices
-  std::vector<std::vector<int>> lines;            // polylines (strands), point indices
+  std::vector<Eigen::Vector3d> points;        // metres, world frame
+  std::vector<std::array<int, 3>> triangles;  // point indices
+  std::vector<std::vector<int>> lines;        // polylines (strands), point indices
   std::vector<PointArray> point_arrays;
   // Field data: named scalars such as frame index, time_s, key_frame flag.
   std::vector<std::pair<std::string, double>> field_values;

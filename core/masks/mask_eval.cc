@@ -14,7 +14,8 @@ void MaskEvalOptions::Validate() const {
 
 cv::Mat TriStateTruth(const cv::Mat& truth_mask, const MaskEvalOptions& options) {
   options.Validate();
-  if (truth_mask.type() != CV_8U) throw MismatchError("ground-truth mask", "must be 8-bit single channel");
+  if (truth_mask.type() != CV_8U)
+    throw MismatchError("ground-truth mask", "must be 8-bit single channel");
   cv::Mat hair = truth_mask != 0;
   cv::Mat not_hair = truth_mask == 0;
   if (options.band_px > 0) {
@@ -55,12 +56,15 @@ MaskScores& MaskScores::operator+=(const MaskScores& o) {
   return *this;
 }
 
-MaskScores EvaluateMask(const cv::Mat& estimate, const cv::Mat& truth_mask, const MaskEvalOptions& options) {
+MaskScores EvaluateMask(const cv::Mat& estimate, const cv::Mat& truth_mask,
+                        const MaskEvalOptions& options) {
   if (estimate.size() != truth_mask.size())
     throw MismatchError("mask", "estimate is " + std::to_string(estimate.cols) + "x" +
                                     std::to_string(estimate.rows) + ", ground truth is " +
-                                    std::to_string(truth_mask.cols) + "x" + std::to_string(truth_mask.rows));
-  if (estimate.type() != CV_8U) throw MismatchError("mask", "estimate must be 8-bit single channel");
+                                    std::to_string(truth_mask.cols) + "x" +
+                                    std::to_string(truth_mask.rows));
+  if (estimate.type() != CV_8U)
+    throw MismatchError("mask", "estimate must be 8-bit single channel");
   const cv::Mat labels = TriStateTruth(truth_mask, options);
   MaskScores s;
   for (int y = 0; y < labels.rows; ++y) {
@@ -70,7 +74,10 @@ MaskScores EvaluateMask(const cv::Mat& estimate, const cv::Mat& truth_mask, cons
       const bool est = e[x] != 0;
       if (l[x] == kTruthHair) {
         ++s.hair;
-        if (est) ++s.true_positive; else ++s.false_negative;
+        if (est)
+          ++s.true_positive;
+        else
+          ++s.false_negative;
       } else if (l[x] == kTruthNotHair) {
         ++s.not_hair;
         if (est) ++s.false_positive;

@@ -65,7 +65,8 @@ void PlateMaskOptions::Validate() const {
   auto fail = [](const std::string& field, const std::string& value, const std::string& rule) {
     throw OptionsError("PlateMaskOptions." + field, value + " " + rule);
   };
-  if (!(blur_sigma_px >= 0 && blur_sigma_px <= 10)) fail("blur_sigma_px", Str(blur_sigma_px), "is outside [0, 10]");
+  if (!(blur_sigma_px >= 0 && blur_sigma_px <= 10))
+    fail("blur_sigma_px", Str(blur_sigma_px), "is outside [0, 10]");
   if (!(difference_threshold > 0 && difference_threshold < 255))
     fail("difference_threshold", Str(difference_threshold), "is outside (0, 255)");
   if (texture_radius_px < 1 || texture_radius_px > 32)
@@ -77,12 +78,14 @@ void PlateMaskOptions::Validate() const {
     fail("skin_max_chroma_distance", Str(skin_max_chroma_distance), "is outside (0, 1]");
   if (!(skin_min_value >= 0 && skin_min_value <= 255))
     fail("skin_min_value", Str(skin_min_value), "is outside [0, 255]");
-  if (skin_grow_px < 0 || skin_grow_px > 32) fail("skin_grow_px", Str(skin_grow_px), "is outside [0, 32]");
+  if (skin_grow_px < 0 || skin_grow_px > 32)
+    fail("skin_grow_px", Str(skin_grow_px), "is outside [0, 32]");
   if (close_radius_px < 0 || close_radius_px > 32)
     fail("close_radius_px", Str(close_radius_px), "is outside [0, 32]");
   if (open_radius_px < 0 || open_radius_px > 32)
     fail("open_radius_px", Str(open_radius_px), "is outside [0, 32]");
-  if (min_component_pixels < 0) fail("min_component_pixels", Str(min_component_pixels), "must be >= 0");
+  if (min_component_pixels < 0)
+    fail("min_component_pixels", Str(min_component_pixels), "must be >= 0");
   if (max_hole_pixels < 0) fail("max_hole_pixels", Str(max_hole_pixels), "must be >= 0");
 }
 
@@ -93,7 +96,8 @@ PlateMaskResult EstimateHairMaskFromPlate(const cv::Mat& image, const cv::Mat& p
     throw MismatchError("background plate", "image and plate must both be 8-bit colour (CV_8UC3)");
   if (image.size() != plate.size())
     throw MismatchError("background plate", "plate is " + Str(plate.cols) + "x" + Str(plate.rows) +
-                                                ", image is " + Str(image.cols) + "x" + Str(image.rows));
+                                                ", image is " + Str(image.cols) + "x" +
+                                                Str(image.rows));
   cv::Mat img, plt;
   image.convertTo(img, CV_32FC3);
   plate.convertTo(plt, CV_32FC3);
@@ -134,10 +138,13 @@ PlateMaskResult EstimateHairMaskFromPlate(const cv::Mat& image, const cv::Mat& p
     for (int y = 0; y < energy.rows; ++y) {
       float* e = energy.ptr<float>(y);
       const float* n = count.ptr<float>(y);
-      for (int x = 0; x < energy.cols; ++x) e[x] = n[x] > 0.5f ? e[x] / n[x] : std::numeric_limits<float>::max();
+      for (int x = 0; x < energy.cols; ++x)
+        e[x] = n[x] > 0.5f ? e[x] / n[x] : std::numeric_limits<float>::max();
     }
-    const float max_energy = static_cast<float>(options.skin_max_texture * options.skin_max_texture);
-    const float max_chroma2 = static_cast<float>(options.skin_max_chroma_distance * options.skin_max_chroma_distance);
+    const float max_energy =
+        static_cast<float>(options.skin_max_texture * options.skin_max_texture);
+    const float max_chroma2 =
+        static_cast<float>(options.skin_max_chroma_distance * options.skin_max_chroma_distance);
     for (int y = 0; y < image.rows; ++y) {
       const cv::Vec3f* c = img.ptr<cv::Vec3f>(y);  // blurred colour: the key is on regions
       const float* e = energy.ptr<float>(y);
@@ -162,8 +169,10 @@ PlateMaskResult EstimateHairMaskFromPlate(const cv::Mat& image, const cv::Mat& p
     }
   }
   cv::Mat mask = result.foreground & ~result.skin;
-  if (options.close_radius_px > 0) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, Disc(options.close_radius_px));
-  if (options.open_radius_px > 0) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, Disc(options.open_radius_px));
+  if (options.close_radius_px > 0)
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, Disc(options.close_radius_px));
+  if (options.open_radius_px > 0)
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, Disc(options.open_radius_px));
   RemoveSmallRegions(options.min_component_pixels, &mask);
   FillSmallHoles(options.max_hole_pixels, &mask);
   result.mask = mask;

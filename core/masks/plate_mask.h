@@ -35,20 +35,22 @@
 namespace hair4d {
 
 struct PlateMaskOptions {
-  double blur_sigma_px = 1.0;          // Gaussian pre-blur of image and plate, pixels; [0, 10], 0 = none
-  double difference_threshold = 10.0;  // max channel |image - plate|, grey levels, that is foreground; (0, 255)
-  bool skin_key = true;                // separate skin from hair (step 2); false = head + hair
-  int texture_radius_px = 3;           // window radius of the texture measure, pixels; [1, 32]
-  double skin_max_texture = 4.0;       // grey levels per pixel: smoother is skin (if skin-coloured); > 0
-  double skin_r = 0.395;               // skin chromaticity R/(R+G+B) of the key; (0, 1)
-  double skin_g = 0.318;               // skin chromaticity G/(R+G+B) of the key; (0, 1)
-  double skin_max_chroma_distance = 0.06;  // Euclidean distance in (r, g) that is still skin; (0, 1]
-  double skin_min_value = 60.0;        // max(R,G,B) of skin, grey levels; [0, 255]
-  int skin_grow_px = 3;                // growth of the skin key into smooth foreground, pixels; [0, 32]
-  int close_radius_px = 2;             // closing disc radius, pixels; [0, 32], 0 = none
-  int open_radius_px = 1;              // opening disc radius, pixels; [0, 32], 0 = none
-  int min_component_pixels = 150;          // drop smaller hair regions, pixels; >= 0
-  int max_hole_pixels = 400;               // fill smaller enclosed holes, pixels; >= 0
+  double blur_sigma_px = 1.0;  // Gaussian pre-blur of image and plate, pixels; [0, 10], 0 = none
+  double difference_threshold =
+      10.0;              // max channel |image - plate|, grey levels, that is foreground; (0, 255)
+  bool skin_key = true;  // separate skin from hair (step 2); false = head + hair
+  int texture_radius_px = 3;      // window radius of the texture measure, pixels; [1, 32]
+  double skin_max_texture = 4.0;  // grey levels per pixel: smoother is skin (if skin-coloured); > 0
+  double skin_r = 0.395;          // skin chromaticity R/(R+G+B) of the key; (0, 1)
+  double skin_g = 0.318;          // skin chromaticity G/(R+G+B) of the key; (0, 1)
+  double skin_max_chroma_distance =
+      0.06;                        // Euclidean distance in (r, g) that is still skin; (0, 1]
+  double skin_min_value = 60.0;    // max(R,G,B) of skin, grey levels; [0, 255]
+  int skin_grow_px = 3;            // growth of the skin key into smooth foreground, pixels; [0, 32]
+  int close_radius_px = 2;         // closing disc radius, pixels; [0, 32], 0 = none
+  int open_radius_px = 1;          // opening disc radius, pixels; [0, 32], 0 = none
+  int min_component_pixels = 150;  // drop smaller hair regions, pixels; >= 0
+  int max_hole_pixels = 400;       // fill smaller enclosed holes, pixels; >= 0
 
   // Throws OptionsError naming the field, the value and the rule.
   void Validate() const;

@@ -44,8 +44,8 @@ PolyData DepthMapToMesh(const DepthMeshOptions& options, const DepthMap& depth,
   const int width = depth.width();
   const int height = depth.height();
   if (depth.depth_m.type() != CV_32F) {
-    throw MismatchError("depth_m", "type " + std::to_string(depth.depth_m.type()) +
-                                       " is not CV_32F");
+    throw MismatchError("depth_m",
+                        "type " + std::to_string(depth.depth_m.type()) + " is not CV_32F");
   }
   if (depth.camera.width != width || depth.camera.height != height) {
     throw MismatchError("camera " + depth.camera.name,
@@ -76,8 +76,8 @@ PolyData DepthMapToMesh(const DepthMeshOptions& options, const DepthMap& depth,
   auto valid = [&](size_t p) { return !std::isnan(z[p]); };
   auto joined = [&](size_t a, size_t b) {
     const double dz = std::abs(static_cast<double>(z[a]) - z[b]);
-    return dz <= std::max(options.max_relative_jump * std::min(z[a], z[b]),
-                          options.max_absolute_jump_m);
+    return dz <=
+           std::max(options.max_relative_jump * std::min(z[a], z[b]), options.max_absolute_jump_m);
   };
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
@@ -101,9 +101,9 @@ PolyData DepthMapToMesh(const DepthMeshOptions& options, const DepthMap& depth,
   for (int y = 0; y + 1 < height; ++y) {
     for (int x = 0; x + 1 < width; ++x) {
       const size_t a = static_cast<size_t>(y) * width + x;  // top left
-      const size_t b = a + 1;                                // top right
-      const size_t c = a + width;                            // bottom left
-      const size_t d = c + 1;                                // bottom right
+      const size_t b = a + 1;                               // top right
+      const size_t c = a + width;                           // bottom left
+      const size_t d = c + 1;                               // bottom right
       const int count = valid(a) + valid(b) + valid(c) + valid(d);
       if (count == 4) {
         if (std::abs(z[a] - z[d]) <= std::abs(z[b] - z[c])) {
@@ -160,8 +160,8 @@ PolyData DepthMapToMesh(const DepthMeshOptions& options, const DepthMap& depth,
       }
       t[j] = vertex[p];
     }
-    const Eigen::Vector3d area_normal = (mesh.points[t[1]] - mesh.points[t[0]])
-                                            .cross(mesh.points[t[2]] - mesh.points[t[0]]);
+    const Eigen::Vector3d area_normal =
+        (mesh.points[t[1]] - mesh.points[t[0]]).cross(mesh.points[t[2]] - mesh.points[t[0]]);
     for (int j = 0; j < 3; ++j) normal_sum[t[j]] += area_normal;
     mesh.triangles.push_back(t);
   }
@@ -177,8 +177,8 @@ PolyData DepthMapToMesh(const DepthMeshOptions& options, const DepthMap& depth,
     const Eigen::Vector3d nv = normal_sum[v].normalized();
     normals.values.insert(normals.values.end(), {nv.x(), nv.y(), nv.z()});
     const int p = pixel_of_vertex[v];
-    confidence.values.push_back(
-        has_confidence ? depth.confidence.at<float>(p / width, p % width) : 1.0);
+    confidence.values.push_back(has_confidence ? depth.confidence.at<float>(p / width, p % width)
+                                               : 1.0);
     ids.values.push_back(p);
   }
   mesh.point_arrays = {std::move(normals), std::move(confidence), std::move(ids)};

@@ -38,9 +38,9 @@ struct DepthMeshOptions {
 };
 
 struct DepthMeshSummary {
-  int valid_pixels = 0;               // pixels with a depth
-  int cut_edges = 0;              // grid edges between valid pixels cut by the jump test
-  int dropped_triangles = 0;      // in components below min_component_triangles
+  int valid_pixels = 0;       // pixels with a depth
+  int cut_edges = 0;          // grid edges between valid pixels cut by the jump test
+  int dropped_triangles = 0;  // in components below min_component_triangles
   int vertices = 0;
   int triangles = 0;
 };

@@ -84,8 +84,8 @@ void UpdateArgmax(int n, const float* __restrict magnitude, int width, float* __
 }  // namespace
 
 void FilterBankOptions::Validate() const {
-  Require(num_orientations >= 4 && num_orientations <= 1024, "num_orientations",
-          num_orientations, "must be in [4, 1024]");
+  Require(num_orientations >= 4 && num_orientations <= 1024, "num_orientations", num_orientations,
+          "must be in [4, 1024]");
   Require(sigma_along_px > 0 && sigma_along_px <= 32, "sigma_along_px", sigma_along_px,
           "must be in (0, 32]");
   Require(sigma_across_px > 0 && sigma_across_px <= 32, "sigma_across_px", sigma_across_px,
@@ -94,12 +94,11 @@ void FilterBankOptions::Validate() const {
           "must be in [2, 64]");
   Require(dog_sigma_across_px > 0 && dog_sigma_across_px <= 32, "dog_sigma_across_px",
           dog_sigma_across_px, "must be in (0, 32]");
-  Require(kernel_size_px >= 3 && kernel_size_px <= 65 && kernel_size_px % 2 == 1,
-          "kernel_size_px", kernel_size_px, "must be odd and in [3, 65]");
+  Require(kernel_size_px >= 3 && kernel_size_px <= 65 && kernel_size_px % 2 == 1, "kernel_size_px",
+          kernel_size_px, "must be odd and in [3, 65]");
   Require(steering_tolerance >= 0 && steering_tolerance <= 0.01, "steering_tolerance",
           steering_tolerance, "must be in [0, 0.01]");
-  Require(num_threads >= 1 && num_threads <= 64, "num_threads", num_threads,
-          "must be in [1, 64]");
+  Require(num_threads >= 1 && num_threads <= 64, "num_threads", num_threads, "must be in [1, 64]");
 }
 
 cv::Mat MakeOrientedKernel(const FilterBankOptions& options, double theta_rad) {
@@ -115,8 +114,8 @@ cv::Mat MakeOrientedKernel(const FilterBankOptions& options, double theta_rad) {
       const double u = j - r, v = i - r;
       const double along = u * c + v * s;
       const double across = -u * s + v * c;
-      envelope.at<double>(i, j) = std::exp(-(along * along / (2 * sigma_u * sigma_u) +
-                                             across * across / (2 * sigma_v * sigma_v)));
+      envelope.at<double>(i, j) = std::exp(
+          -(along * along / (2 * sigma_u * sigma_u) + across * across / (2 * sigma_v * sigma_v)));
       carrier.at<double>(i, j) = gabor ? std::cos(2 * M_PI * across / options.wavelength_px)
                                        : 1.0 - across * across / (sigma_v * sigma_v);
     }
@@ -271,11 +270,10 @@ BankMaxResponse FilterBank::MaxResponse(const cv::Mat& image, const cv::Mat& mas
   assert(image.type() == CV_32FC1);
   const int w = image.cols, h = image.rows;
   if (!mask.empty() && (mask.size() != image.size() || mask.type() != CV_8UC1)) {
-    throw MismatchError("filter bank mask", "expected CV_8UC1 " + std::to_string(w) + "x" +
-                                                std::to_string(h) + ", got " +
-                                                std::to_string(mask.cols) + "x" +
-                                                std::to_string(mask.rows) + " of type " +
-                                                std::to_string(mask.type()));
+    throw MismatchError("filter bank mask",
+                        "expected CV_8UC1 " + std::to_string(w) + "x" + std::to_string(h) +
+                            ", got " + std::to_string(mask.cols) + "x" + std::to_string(mask.rows) +
+                            " of type " + std::to_string(mask.type()));
   }
   const int num = num_orientations();
   const int num_basis = num_basis_kernels();
@@ -288,8 +286,7 @@ BankMaxResponse FilterBank::MaxResponse(const cv::Mat& image, const cv::Mat& mas
     cv::Mat product;
     for (const int b : basis) {
       cv::mulSpectrums(spectrum, spectra->kernels[b], product, 0);
-      cv::dft(product, basis_response[b],
-              cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, h);
+      cv::dft(product, basis_response[b], cv::DFT_INVERSE | cv::DFT_SCALE | cv::DFT_REAL_OUTPUT, h);
     }
   };
   ParallelFor(0, num_basis, options_.num_threads, Split::kInterleaved, filter_basis);
@@ -331,8 +328,8 @@ BankMaxResponse FilterBank::MaxResponse(const cv::Mat& image, const cv::Mat& mas
       }
       for (int b = 0; b < num_basis; ++b) rows[b] = basis_response[b].ptr<float>(y) + x0;
       for (int n = 0; n < num; n += kOrientationBlock) {
-        SteeredMagnitudes(&coefficients[static_cast<size_t>(n) * num_basis], rows.data(),
-                          num_basis, span, &magnitudes[static_cast<size_t>(n) * span]);
+        SteeredMagnitudes(&coefficients[static_cast<size_t>(n) * num_basis], rows.data(), num_basis,
+                          span, &magnitudes[static_cast<size_t>(n) * span]);
       }
       std::fill(best, best + span, -1.0f);
       std::fill(index, index + span, 0);

@@ -43,16 +43,16 @@ enum class FilterKernel {
 };
 
 struct FilterBankOptions {
-  int num_orientations = 180;          // N, orientations θ_n = nπ/N; [4, 1024]
+  int num_orientations = 180;                  // N, orientations θ_n = nπ/N; [4, 1024]
   FilterKernel kernel = FilterKernel::kGabor;  // kernel shape
-  double sigma_along_px = 2.4;         // σ_u, envelope along the strand, pixels; (0, 32]
-  double sigma_across_px = 1.8;        // σ_v, Gabor envelope across the strand, pixels; (0, 32]
-  double wavelength_px = 4.0;          // λ, Gabor carrier wavelength, pixels; [2, 64]
-  double dog_sigma_across_px = 1.0;    // σ_d, oriented-DoG width across the strand, pixels; (0, 32]
-  int kernel_size_px = 17;             // kernel side, pixels; odd, [3, 65]
-  double steering_tolerance = 1e-5;    // kernel energy share left out of the steerable
-                                       // basis; [0, 0.01], 0 keeps every harmonic (exact)
-  int num_threads = 2;                 // worker threads (basis filters, then rows); [1, 64]
+  double sigma_along_px = 2.4;                 // σ_u, envelope along the strand, pixels; (0, 32]
+  double sigma_across_px = 1.8;      // σ_v, Gabor envelope across the strand, pixels; (0, 32]
+  double wavelength_px = 4.0;        // λ, Gabor carrier wavelength, pixels; [2, 64]
+  double dog_sigma_across_px = 1.0;  // σ_d, oriented-DoG width across the strand, pixels; (0, 32]
+  int kernel_size_px = 17;           // kernel side, pixels; odd, [3, 65]
+  double steering_tolerance = 1e-5;  // kernel energy share left out of the steerable
+                                     // basis; [0, 0.01], 0 keeps every harmonic (exact)
+  int num_threads = 2;               // worker threads (basis filters, then rows); [1, 64]
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;
@@ -113,7 +113,7 @@ class FilterBank {
 
   FilterBankOptions options_;
   std::vector<cv::Mat> kernels_;
-  std::vector<cv::Mat> basis_;               // steerable basis kernels, CV_32F
+  std::vector<cv::Mat> basis_;                // steerable basis kernels, CV_32F
   std::vector<float> steering_coefficients_;  // [n * basis + b]: K̂_n = Σ_b c_nb basis_b
   int steering_order_ = 0;
   double steering_residual_ = 0.0;

@@ -20,8 +20,8 @@ void Require(bool ok, const std::string& field, double value, const std::string&
 cv::Mat HairMask(const cv::Mat& mask, const cv::Size& size) {
   if (mask.empty()) return cv::Mat(size, CV_8U, cv::Scalar(255));
   if (mask.size() != size || mask.type() != CV_8UC1) {
-    throw MismatchError("orientation mask", "expected CV_8UC1 " + std::to_string(size.width) +
-                                                "x" + std::to_string(size.height) + ", got " +
+    throw MismatchError("orientation mask", "expected CV_8UC1 " + std::to_string(size.width) + "x" +
+                                                std::to_string(size.height) + ", got " +
                                                 std::to_string(mask.cols) + "x" +
                                                 std::to_string(mask.rows) + " of type " +
                                                 std::to_string(mask.type()));
@@ -47,8 +47,7 @@ bool OrientationField::Sample(double x, double y, float* re_out, float* im_out) 
   const int y0 = std::min(static_cast<int>(y), std::max(height() - 2, 0));
   const int x1 = std::min(x0 + 1, width() - 1), y1 = std::min(y0 + 1, height() - 1);
   const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-  const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy,
-              w11 = fx * fy;
+  const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
   const float* re0 = re.ptr<float>(y0);
   const float* re1 = re.ptr<float>(y1);
   const float* im0 = im.ptr<float>(y0);
@@ -142,8 +141,9 @@ OrientationField SmoothOrientationField(const OrientationField& input, double si
     const float* length = mean_length.empty() ? nullptr : mean_length.ptr<float>(y);
     for (int x = 0; x < re.cols; ++x) {
       if (!m[x]) continue;  // θ outside the mask stays the filter's
-      const float f = length != nullptr ? (length[x] > 0 ? std::min(1.0f, mag[x] / length[x]) : 0.0f)
-                                        : std::min(1.0f, mag[x] * scale);
+      const float f = length != nullptr
+                          ? (length[x] > 0 ? std::min(1.0f, mag[x] / length[x]) : 0.0f)
+                          : std::min(1.0f, mag[x] * scale);
       double angle = 0.5 * std::atan2(i[x], r[x]);
       if (angle < 0) angle += M_PI;
       if (angle >= M_PI) angle -= M_PI;
@@ -241,9 +241,9 @@ void ExtendOrientationPyramid(const cv::Mat& image, const FilterBank& bank,
                               OrientationPyramid* pyramid) {
   if (pyramid->levels.empty() || pyramid->levels[0].width() != image.cols ||
       pyramid->levels[0].height() != image.rows) {
-    throw MismatchError("orientation pyramid",
-                        "extending needs level 0 of the " + std::to_string(image.cols) + "x" +
-                            std::to_string(image.rows) + " image");
+    throw MismatchError("orientation pyramid", "extending needs level 0 of the " +
+                                                   std::to_string(image.cols) + "x" +
+                                                   std::to_string(image.rows) + " image");
   }
   if (pyramid->num_levels() >= num_levels) return;
   cv::Mat grey = GreyImage(image);

@@ -62,9 +62,10 @@ enum class SmoothedConfidence {
 // each pixel by its F and lets disagreeing orientations cancel. Outside the mask the
 // field is copied. Throws OptionsError for sigma_px outside [0.5, 16] or a percentile
 // outside (0, 1].
-OrientationField SmoothOrientationField(const OrientationField& field, double sigma_px,
-                                        SmoothedConfidence confidence = SmoothedConfidence::kResponse,
-                                        double confidence_percentile = 0.95);
+OrientationField SmoothOrientationField(
+    const OrientationField& field, double sigma_px,
+    SmoothedConfidence confidence = SmoothedConfidence::kResponse,
+    double confidence_percentile = 0.95);
 
 // Levels 0..L-1 of one view, level l at 1/2^l of the input resolution.
 struct OrientationPyramid {

@@ -70,14 +70,16 @@ std::vector<std::vector<cv::Rect>> WorkRegions(const LabelBand& band, const cv::
       }
     }
     for (int k = 0; k < num_labels; ++k) {
-      if (x_max[k] >= x_min[k]) regions[k].push_back(cv::Rect(x_min[k], y0, x_max[k] - x_min[k] + 1, y1 - y0));
+      if (x_max[k] >= x_min[k])
+        regions[k].push_back(cv::Rect(x_min[k], y0, x_max[k] - x_min[k] + 1, y1 - y0));
     }
   }
   return regions;
 }
 
 cv::Rect Pad(const cv::Rect& r, int by, int width, int height) {
-  return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by) & cv::Rect(0, 0, width, height);
+  return cv::Rect(r.x - by, r.y - by, r.width + 2 * by, r.height + 2 * by) &
+         cv::Rect(0, 0, width, height);
 }
 
 }  // namespace
@@ -161,8 +163,8 @@ void AggregateCost(const cv::Mat& guide_re, const cv::Mat& guide_im, const cv::M
   // One set per worker; labels interleave over the workers (a band's labels come in runs).
   std::vector<Buffers> buffers(NumWorkers(cost->num_labels(), options.num_threads));
   for (Buffers& buf : buffers) {
-    for (cv::Mat* mat : {&buf.mc, &buf.sc, &buf.sg1c, &buf.sg2c, &buf.a1, &buf.a2, &buf.b,
-                         &buf.sa1, &buf.sa2, &buf.sb, &buf.out}) {
+    for (cv::Mat* mat : {&buf.mc, &buf.sc, &buf.sg1c, &buf.sg2c, &buf.a1, &buf.a2, &buf.b, &buf.sa1,
+                         &buf.sa2, &buf.sb, &buf.out}) {
       mat->create(h, w, CV_32F);
     }
   }

@@ -28,9 +28,9 @@ enum class AggregationMethod { kGuided, kBox, kNone };
 struct AggregationOptions {
   // Filter applied to each slice; none by default (docs/DEFAULTS.md).
   AggregationMethod method = AggregationMethod::kNone;
-  int radius_px = 3;       // r, box half-size: (2r+1)² pixels; [1, 64]; docs/DEFAULTS.md
-  double epsilon = 1e-3;   // ε, guided-filter regulariser (guide units: |O| ≤ 1); (0, 10]
-  int num_threads = 2;     // worker threads over labels; [1, 64]
+  int radius_px = 3;      // r, box half-size: (2r+1)² pixels; [1, 64]; docs/DEFAULTS.md
+  double epsilon = 1e-3;  // ε, guided-filter regulariser (guide units: |O| ≤ 1); (0, 10]
+  int num_threads = 2;    // worker threads over labels; [1, 64]
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;

@@ -50,8 +50,8 @@ void OcclusionOptions::Validate() const {
   RequireOption(min_gap_m > 0, "OcclusionOptions", "min_gap_m", min_gap_m, "must be > 0");
   RequireOption(min_views >= 1 && min_views <= 16, "OcclusionOptions", "min_views", min_views,
                 "must be in [1, 16]");
-  RequireOption(splat_radius_px >= 0 && splat_radius_px <= 8, "OcclusionOptions",
-                "splat_radius_px", splat_radius_px, "must be in [0, 8]");
+  RequireOption(splat_radius_px >= 0 && splat_radius_px <= 8, "OcclusionOptions", "splat_radius_px",
+                splat_radius_px, "must be in [0, 8]");
 }
 
 cv::Mat CountOccludingViews(const OcclusionOptions& options, const Camera& camera,
@@ -116,9 +116,8 @@ OcclusionSummary CheckOcclusion(const OcclusionOptions& options,
   }
   const cv::Mat count = CountOccludingViews(options, depth->camera, depth->depth_m, others);
   OcclusionSummary summary;
-  DropPixels(depth, &summary.checked_pixels, &summary.dropped_pixels, [&](int x, int y, float) {
-    return count.at<uchar>(y, x) >= options.min_views;
-  });
+  DropPixels(depth, &summary.checked_pixels, &summary.dropped_pixels,
+             [&](int x, int y, float) { return count.at<uchar>(y, x) >= options.min_views; });
   return summary;
 }
 

@@ -86,7 +86,8 @@ void FrameStereoOptions::Validate() const {
   filter_bank.Validate();
   orientation.Validate();
   label_range.Validate();
-  if (depth_range && !(depth_range->depth_min_m > 0 && depth_range->depth_max_m > depth_range->depth_min_m)) {
+  if (depth_range &&
+      !(depth_range->depth_min_m > 0 && depth_range->depth_max_m > depth_range->depth_min_m)) {
     throw OptionsError("FrameStereoOptions.depth_range",
                        std::to_string(depth_range->depth_min_m) + ":" +
                            std::to_string(depth_range->depth_max_m) +
@@ -98,14 +99,16 @@ void FrameStereoOptions::Validate() const {
   aggregation.Validate();
   mrf.Validate();
   if (!(edge_sigma_w > 0)) {
-    throw OptionsError("FrameStereoOptions.edge_sigma_w", std::to_string(edge_sigma_w) + " must be > 0");
+    throw OptionsError("FrameStereoOptions.edge_sigma_w",
+                       std::to_string(edge_sigma_w) + " must be > 0");
   }
   refinement.Validate();
   cleanup.Validate();
   view_support.Validate();
   mask_estimate.Validate();
   if (!(ncc_weight >= 0 && ncc_weight <= 1)) {
-    throw OptionsError("FrameStereoOptions.ncc_weight", std::to_string(ncc_weight) + " must be in [0, 1]");
+    throw OptionsError("FrameStereoOptions.ncc_weight",
+                       std::to_string(ncc_weight) + " must be in [0, 1]");
   }
   if (min_hair_pixels < 1) {
     throw OptionsError("FrameStereoOptions.min_hair_pixels",
@@ -165,7 +168,8 @@ void FrameStereo::SetFrame(const std::vector<cv::Mat>& images, const std::vector
       // The mask estimate thresholds the filter's own confidence, unsmoothed.
       OrientationFieldOptions unsmoothed = options_.orientation;
       unsmoothed.smoothing_sigma_px = 0.0;
-      const OrientationField whole = ComputeOrientationField(images[v], cv::Mat(), bank_, unsmoothed);
+      const OrientationField whole =
+          ComputeOrientationField(images[v], cv::Mat(), bank_, unsmoothed);
       mask = EstimateHairMask(whole, options_.mask_estimate);
       mask_estimated_[v] = true;
     } else if (mask.size() != images[v].size()) {
@@ -245,8 +249,8 @@ DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out
   PredictedLabels predicted;
   LabelBand compute_band;
   if (prediction != nullptr && !prediction->empty()) {
-    predicted = PredictLabels(*prediction, labels, field.mask, rig_.frame_rate_hz,
-                              options_.propagation);
+    predicted =
+        PredictLabels(*prediction, labels, field.mask, rig_.frame_rate_hz, options_.propagation);
     compute_band = WidenBand(predicted.band, 1, labels.count);
     summary.propagated = true;
     summary.predicted_pixels = predicted.predicted_pixels;
@@ -263,15 +267,16 @@ DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out
         ++mask_pixels;
       }
     }
-    summary.label_work_share = mask_pixels > 0 ? entries / (static_cast<double>(mask_pixels) * labels.count) : 1.0;
+    summary.label_work_share =
+        mask_pixels > 0 ? entries / (static_cast<double>(mask_pixels) * labels.count) : 1.0;
   }
   clock.Lap("labels");
 
   // Data term.
   MatchingCost cost;
   if (options_.data_term != DataTerm::kColorNcc) {
-    cost = ComputeOrientationCost(rig_.cameras, pyramids_, reference, labels, options_.orientation_cost,
-                                  compute_band);
+    cost = ComputeOrientationCost(rig_.cameras, pyramids_, reference, labels,
+                                  options_.orientation_cost, compute_band);
   }
   if (options_.data_term == DataTerm::kColorNcc) {
     cost = ComputeNccCost(rig_.cameras, images_, masks_, reference, labels, options_.ncc_cost,
@@ -338,7 +343,8 @@ DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out
   const RefinedLabels refined =
       options_.refine
           ? RefineLabels(options_.refinement, cost.volume, label_map, cost.valid, terms.weights)
-          : IntegerLabels(cost.volume, label_map, cost.valid, options_.cleanup.full_confidence_curvature);
+          : IntegerLabels(cost.volume, label_map, cost.valid,
+                          options_.cleanup.full_confidence_curvature);
   DepthMap depth = MakeDepthMap(options_.cleanup, refined, labels, camera, &summary.cleanup);
   summary.valid_pixels = summary.cleanup.valid_pixels;
   if (options_.view_support.enabled) {
@@ -354,7 +360,8 @@ DepthMap FrameStereo::Reconstruct(int reference, FrameStereoSummary* summary_out
       const float* z_hat = prediction->depth_m.ptr<float>(y);
       const float* k_hat = predicted.label.ptr<float>(y);
       for (int x = 0; x < depth.depth_m.cols; ++x) {
-        if (std::isfinite(z[x]) && std::isfinite(k_hat[x])) errors_mm.push_back(1e3f * std::abs(z[x] - z_hat[x]));
+        if (std::isfinite(z[x]) && std::isfinite(k_hat[x]))
+          errors_mm.push_back(1e3f * std::abs(z[x] - z_hat[x]));
       }
     }
     if (!errors_mm.empty()) {

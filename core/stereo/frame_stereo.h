@@ -43,7 +43,7 @@ enum class Optimizer { kMrf, kWinnerTakeAll };
 struct MaskEstimateOptions {
   double min_confidence = 0.2;  // orientation confidence F (normalised) that counts as hair; (0, 1)
   int close_radius_px = 4;      // morphological closing radius, pixels; [0, 32]
-  int min_component_pixels = 200;   // drop smaller regions, pixels; >= 0
+  int min_component_pixels = 200;  // drop smaller regions, pixels; >= 0
   void Validate() const;
 };
 
@@ -58,7 +58,7 @@ struct FrameStereoOptions {
   std::optional<DepthRange> depth_range;
   OrientationCostOptions orientation_cost;
   NccCostOptions ncc_cost;
-  double ncc_weight = 0.8;     // w of DataTerm::kBlend; [0, 1]; docs/DEFAULTS.md
+  double ncc_weight = 0.8;         // w of DataTerm::kBlend; [0, 1]; docs/DEFAULTS.md
   AggregationOptions aggregation;  // none by default (docs/DEFAULTS.md)
   Optimizer optimizer = Optimizer::kMrf;
   MrfOptions mrf;
@@ -71,7 +71,7 @@ struct FrameStereoOptions {
   ViewSupportOptions view_support;
   MaskEstimateOptions mask_estimate;
   LabelPropagationOptions propagation;  // used when Reconstruct gets a prediction
-  int min_hair_pixels = 100;   // fewer reference mask pixels = "no hair in view"; >= 1
+  int min_hair_pixels = 100;            // fewer reference mask pixels = "no hair in view"; >= 1
 
   // Validates every stage's options; throws OptionsError naming the field.
   void Validate() const;
@@ -97,7 +97,7 @@ struct FrameStereoSummary {
   double prediction_error_p99_mm = 0.0;
   MrfSummary mrf;
   CleanupSummary cleanup;
-  ViewSupportSummary view_support;  // all 0 when the test is off
+  ViewSupportSummary view_support;        // all 0 when the test is off
   std::map<std::string, double> seconds;  // per stage
 };
 

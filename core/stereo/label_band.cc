@@ -24,8 +24,8 @@ void LabelPropagationOptions::Validate() const {
           "must be in [0, 64]");
   Require(temporal_weight >= 0 && std::isfinite(temporal_weight), "temporal_weight",
           temporal_weight, "must be finite and >= 0");
-  Require(temporal_truncation_labels >= 1, "temporal_truncation_labels",
-          temporal_truncation_labels, "must be >= 1");
+  Require(temporal_truncation_labels >= 1, "temporal_truncation_labels", temporal_truncation_labels,
+          "must be >= 1");
 }
 
 PredictedLabels PredictLabels(const DepthPrediction& prediction, const DepthLabels& labels,
@@ -66,8 +66,9 @@ PredictedLabels PredictLabels(const DepthPrediction& prediction, const DepthLabe
         const double near_m = z_near[x] - step_m;
         const double far_m = z_far[x] + step_m;
         // Labels grow with depth; a non-positive near depth is nearer than every label.
-        const double lo_label = near_m > 0 ? std::floor(labels.Label(near_m)) - options.margin_labels
-                                           : -std::numeric_limits<double>::infinity();
+        const double lo_label = near_m > 0
+                                    ? std::floor(labels.Label(near_m)) - options.margin_labels
+                                    : -std::numeric_limits<double>::infinity();
         const double hi_label = std::ceil(labels.Label(far_m)) + options.margin_labels;
         if (lo_label <= last && hi_label >= 0) {
           lo[x] = static_cast<int>(std::max(0.0, lo_label));
@@ -103,8 +104,8 @@ LabelBand IntegerBand(const LabelBand& band, int width, int height) {
   LabelBand out;
   if (band.empty()) return out;
   if (band.lo.size() != cv::Size(width, height) || band.hi.size() != cv::Size(width, height)) {
-    throw MismatchError("label band", "lo and hi must be " + std::to_string(width) + "x" +
-                                          std::to_string(height));
+    throw MismatchError(
+        "label band", "lo and hi must be " + std::to_string(width) + "x" + std::to_string(height));
   }
   band.lo.convertTo(out.lo, CV_32S);
   band.hi.convertTo(out.hi, CV_32S);

@@ -56,9 +56,9 @@ struct LabelPropagationOptions {
 
 // Labels predicted for one frame.
 struct PredictedLabels {
-  LabelBand band;           // CV_32S; full range where not predicted
-  cv::Mat label;            // CV_32F fractional k̂, NaN where not predicted
-  int predicted_pixels = 0; // mask pixels with a prediction
+  LabelBand band;                 // CV_32S; full range where not predicted
+  cv::Mat label;                  // CV_32F fractional k̂, NaN where not predicted
+  int predicted_pixels = 0;       // mask pixels with a prediction
   double mean_band_labels = 0.0;  // mean hi − lo + 1 over mask pixels
 };
 

@@ -37,8 +37,8 @@ void LabelRangeOptions::Validate() const {
 std::vector<int> AdjacentViews(int num_cameras, int reference, const std::vector<int>& requested) {
   if (reference < 0 || reference >= num_cameras) {
     throw MismatchError("reference view", "index " + std::to_string(reference) +
-                                              " is not one of the " +
-                                              std::to_string(num_cameras) + " cameras");
+                                              " is not one of the " + std::to_string(num_cameras) +
+                                              " cameras");
   }
   std::vector<int> views;
   if (requested.empty()) {
@@ -48,8 +48,8 @@ std::vector<int> AdjacentViews(int num_cameras, int reference, const std::vector
   } else {
     for (int i : requested) {
       if (i < 0 || i >= num_cameras || i == reference) {
-        throw MismatchError("adjacent views", "index " + std::to_string(i) +
-                                                  " is out of range or the reference");
+        throw MismatchError("adjacent views",
+                            "index " + std::to_string(i) + " is out of range or the reference");
       }
       views.push_back(i);
     }
@@ -61,15 +61,15 @@ std::vector<int> AdjacentViews(int num_cameras, int reference, const std::vector
 int LabelCount(const std::vector<Camera>& cameras, int reference, const DepthRange& range,
                const LabelRangeOptions& options) {
   options.Validate();
-  const std::vector<int> adjacent = AdjacentViews(static_cast<int>(cameras.size()), reference,
-                                                  options.adjacent_views);
+  const std::vector<int> adjacent =
+      AdjacentViews(static_cast<int>(cameras.size()), reference, options.adjacent_views);
   const Camera& ref = cameras[reference];
   double max_shift_px = 0;
   for (int j : adjacent) {
     const double baseline_m = (cameras[j].Center() - ref.Center()).norm();
     const double focal_px = std::max(cameras[j].fx, cameras[j].fy);
-    max_shift_px = std::max(max_shift_px, focal_px * baseline_m *
-                                              (1.0 / range.depth_min_m - 1.0 / range.depth_max_m));
+    max_shift_px = std::max(
+        max_shift_px, focal_px * baseline_m * (1.0 / range.depth_min_m - 1.0 / range.depth_max_m));
   }
   const double count = std::ceil(max_shift_px) + 1;
   return static_cast<int>(std::clamp(count, 2.0, static_cast<double>(options.max_labels)));
@@ -94,8 +94,8 @@ std::optional<DepthRange> VisualHullDepthRange(const std::vector<Camera>& camera
                                                const std::vector<cv::Mat>& masks, int reference,
                                                const LabelRangeOptions& options) {
   options.Validate();
-  const std::vector<int> adjacent = AdjacentViews(static_cast<int>(cameras.size()), reference,
-                                                  options.adjacent_views);
+  const std::vector<int> adjacent =
+      AdjacentViews(static_cast<int>(cameras.size()), reference, options.adjacent_views);
   if (masks.size() != cameras.size()) {
     throw MismatchError("visual hull masks", std::to_string(masks.size()) + " masks for " +
                                                  std::to_string(cameras.size()) + " cameras");

@@ -26,15 +26,15 @@ struct DepthRange {
 };
 
 struct LabelRangeOptions {
-  std::vector<int> adjacent_views;   // views used with the reference; empty = all others
-  int max_labels = 128;              // cap on the label count N_d; [2, 1024]
-  double search_depth_min_m = 0.1;   // nearest depth tried along reference rays, metres; > 0
-  double search_depth_max_m = 5.0;   // farthest depth tried, metres; > search_depth_min_m
-  int num_depth_samples = 256;       // candidate depths per ray, uniform in 1/z; [8, 65536]
-  int max_missed_views = 1;          // a depth may fall outside this many adjacent masks; [0, 16]
-  int pixel_stride = 2;              // reference mask pixels sampled every stride px in x, y; [1, 64]
-  double margin_m = 0.01;            // widens the hull range at both ends, metres; [0, 1]
-  int num_threads = 2;               // worker threads over rows of VisualHullDepthRange; [1, 64]
+  std::vector<int> adjacent_views;  // views used with the reference; empty = all others
+  int max_labels = 128;             // cap on the label count N_d; [2, 1024]
+  double search_depth_min_m = 0.1;  // nearest depth tried along reference rays, metres; > 0
+  double search_depth_max_m = 5.0;  // farthest depth tried, metres; > search_depth_min_m
+  int num_depth_samples = 256;      // candidate depths per ray, uniform in 1/z; [8, 65536]
+  int max_missed_views = 1;         // a depth may fall outside this many adjacent masks; [0, 16]
+  int pixel_stride = 2;    // reference mask pixels sampled every stride px in x, y; [1, 64]
+  double margin_m = 0.01;  // widens the hull range at both ends, metres; [0, 1]
+  int num_threads = 2;     // worker threads over rows of VisualHullDepthRange; [1, 64]
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;

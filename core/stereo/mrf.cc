@@ -25,8 +25,8 @@ void CheckMap(const cv::Mat& m, const char* name, int type, const CostVolume& co
                                   std::to_string(cost.height()));
   }
   if (m.type() != type) {
-    throw MismatchError(name, "type " + std::to_string(m.type()) + " is not the expected " +
-                                  std::to_string(type));
+    throw MismatchError(
+        name, "type " + std::to_string(m.type()) + " is not the expected " + std::to_string(type));
   }
 }
 
@@ -185,7 +185,8 @@ class Expansion {
       std::vector<int> fill(label_start_.begin(), label_start_.end() - 1);
       for (size_t p = 0; p < n; ++p) {
         if (!pr_.valid[p]) continue;
-        for (int k = pr_.band_lo[p]; k <= pr_.band_hi[p]; ++k) label_pixels_[fill[k]++] = static_cast<int>(p);
+        for (int k = pr_.band_lo[p]; k <= pr_.band_hi[p]; ++k)
+          label_pixels_[fill[k]++] = static_cast<int>(p);
       }
     }
     if (options_.label_skip_margin) {
@@ -327,8 +328,8 @@ class Expansion {
       const size_t p = static_cast<size_t>(pi);
       delta += static_cast<double>(pr_.Cost(alpha, p)) - cur_cost_[p];
       auto pair_delta = [&](size_t a, size_t b, float lw) {
-        return static_cast<double>(lw) * (pr_.Truncated(new_label(a), new_label(b)) -
-                                          pr_.Truncated(labels_[a], labels_[b]));
+        return static_cast<double>(lw) *
+               (pr_.Truncated(new_label(a), new_label(b)) - pr_.Truncated(labels_[a], labels_[b]));
       };
       // An edge between two changed pixels is counted from its left / upper end.
       if (pr_.lw_right[p] > 0) delta += pair_delta(p, p + 1, pr_.lw_right[p]);
@@ -481,9 +482,8 @@ MrfResult SolveMrf(const MrfOptions& options, const CostVolume& cost, const MrfT
   options.Validate();
   const Problem pr = BuildProblem(options, cost, terms);
 
-  cv::Mat init = terms.initial_labels.empty()
-                     ? WinnerTakeAll(cost, terms.valid_mask, terms.band)
-                     : terms.initial_labels;
+  cv::Mat init = terms.initial_labels.empty() ? WinnerTakeAll(cost, terms.valid_mask, terms.band)
+                                              : terms.initial_labels;
   std::vector<int> labels = LabelsFromMat(pr, init);
   if (!pr.band_lo.empty()) {
     for (size_t p = 0; p < pr.size(); ++p) {

@@ -28,9 +28,9 @@ cv::Mat BinaryMask(const std::vector<cv::Mat>& masks, size_t i, const Camera& ca
   }
   if (masks[i].type() != CV_8UC1 || masks[i].cols != camera.width ||
       masks[i].rows != camera.height) {
-    throw MismatchError("NCC mask " + std::to_string(i),
-                        "expected CV_8UC1 " + std::to_string(camera.width) + "x" +
-                            std::to_string(camera.height));
+    throw MismatchError(
+        "NCC mask " + std::to_string(i),
+        "expected CV_8UC1 " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
   }
   cv::Mat binary;
   cv::compare(masks[i], 0, binary, cv::CMP_GT);
@@ -67,9 +67,9 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
     }
     grey[i] = GreyImage(images[i]);
     if (grey[i].cols != cameras[i].width || grey[i].rows != cameras[i].height) {
-      throw MismatchError("NCC image " + std::to_string(i),
-                          "expected " + std::to_string(cameras[i].width) + "x" +
-                              std::to_string(cameras[i].height));
+      throw MismatchError(
+          "NCC image " + std::to_string(i),
+          "expected " + std::to_string(cameras[i].width) + "x" + std::to_string(cameras[i].height));
     }
     mask[i] = BinaryMask(masks, i, cameras[i]);
   }
@@ -126,7 +126,8 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
     for (int x = 0; x < width; ++x) {
       if (!m[x]) continue;
       const int lo = band_lo.empty() ? 0 : std::max(0, band_lo.at<int>(y, x));
-      const int hi = band_hi.empty() ? labels.count - 1 : std::min(labels.count - 1, band_hi.at<int>(y, x));
+      const int hi =
+          band_hi.empty() ? labels.count - 1 : std::min(labels.count - 1, band_hi.at<int>(y, x));
       if (lo > hi) continue;
       row_lo[y] = std::min(row_lo[y], lo);
       row_hi[y] = std::max(row_hi[y], hi);
@@ -187,7 +188,8 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
             double px, py;
             in[xx] = 0;
             out[xx] = 0;
-            if (!n[xx] || !view.Project(u * view.origin.x() + d[xx].x(), u * view.origin.y() + d[xx].y(),
+            if (!n[xx] ||
+                !view.Project(u * view.origin.x() + d[xx].x(), u * view.origin.y() + d[xx].y(),
                               u * view.origin.z() + d[xx].z(), &px, &py) ||
                 !view.camera->InImage(Eigen::Vector2d(px, py))) {
               continue;
@@ -198,7 +200,8 @@ MatchingCost ComputeNccCost(const std::vector<Camera>& cameras, const std::vecto
             const float cy = std::clamp(static_cast<float>(py), 0.0f, image.rows - 1.0f);
             const int ix0 = std::min(static_cast<int>(cx), std::max(image.cols - 2, 0));
             const int iy0 = std::min(static_cast<int>(cy), std::max(image.rows - 2, 0));
-            const int ix1 = std::min(ix0 + 1, image.cols - 1), iy1 = std::min(iy0 + 1, image.rows - 1);
+            const int ix1 = std::min(ix0 + 1, image.cols - 1),
+                      iy1 = std::min(iy0 + 1, image.rows - 1);
             const float fx = cx - ix0, fy = cy - iy0;
             const float* r0 = image.ptr<float>(iy0);
             const float* r1 = image.ptr<float>(iy1);

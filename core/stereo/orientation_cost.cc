@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <sstream>
 #include <string>
-#include <opencv2/core.hpp>
 
 #include "core/stereo/internal/sweep_geometry.h"
 #include "core/stereo/label_range.h"
@@ -113,8 +113,8 @@ PairOrientationCost::PairOrientationCost(const Camera& reference,
       options_(options) {
   options.Validate();
   const int num_levels = static_cast<int>(options.level_weights.size());
-  const std::pair<const Camera*, const OrientationPyramid*> sides[] = {{&reference, &reference_pyramid},
-                                                                       {&view, &view_pyramid}};
+  const std::pair<const Camera*, const OrientationPyramid*> sides[] = {
+      {&reference, &reference_pyramid}, {&view, &view_pyramid}};
   for (const auto& [camera, pyramid] : sides) {
     if (pyramid->num_levels() < num_levels || pyramid->levels[0].width() != camera->width ||
         pyramid->levels[0].height() != camera->height) {
@@ -129,7 +129,8 @@ PairOrientationCost::PairOrientationCost(const Camera& reference,
   for (double w : options.level_weights) level_weight_.push_back(w / sum);
 }
 
-std::optional<double> PairOrientationCost::Cost(const Eigen::Vector2d& pixel, double depth_m) const {
+std::optional<double> PairOrientationCost::Cost(const Eigen::Vector2d& pixel,
+                                                double depth_m) const {
   const Camera& ref = *reference_;
   const Camera& view = *view_;
   const Eigen::Vector3d point = ref.BackProject(pixel, depth_m);
@@ -150,8 +151,9 @@ std::optional<double> PairOrientationCost::Cost(const Eigen::Vector2d& pixel, do
   std::complex<double> rho(1, 0);
   bool have_rho = false;
   if (options_.plane_jacobian) {
-    const Eigen::Vector3d tangent = view.R * ref.R.transpose() *
-                                    Eigen::Vector3d(std::cos(theta) / ref.fx, std::sin(theta) / ref.fy, 0.0);
+    const Eigen::Vector3d tangent =
+        view.R * ref.R.transpose() *
+        Eigen::Vector3d(std::cos(theta) / ref.fx, std::sin(theta) / ref.fy, 0.0);
     const double jx = view.fx * (tangent.x() * in_view.z() - in_view.x() * tangent.z());
     const double jy = view.fy * (tangent.y() * in_view.z() - in_view.y() * tangent.z());
     if (jx * jx + jy * jy > 0) {
@@ -181,10 +183,9 @@ std::optional<double> PairOrientationCost::Cost(const Eigen::Vector2d& pixel, do
 }
 
 MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
-                                    const std::vector<OrientationPyramid>& pyramids,
-                                    int reference, const DepthLabels& labels,
-                                    const OrientationCostOptions& options,
-                                    const LabelBand& band) {
+                                    const std::vector<OrientationPyramid>& pyramids, int reference,
+                                    const DepthLabels& labels,
+                                    const OrientationCostOptions& options, const LabelBand& band) {
   options.Validate();
   const int num_cameras = static_cast<int>(cameras.size());
   if (pyramids.size() != cameras.size()) {
@@ -235,8 +236,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
     rho_re[v] = static_cast<float>(std::cos(-2 * roll));
     rho_im[v] = static_cast<float>(std::sin(-2 * roll));
     const double alpha = OpticalAxisAngle(ref, cam);
-    axis_weight[v] = static_cast<float>(
-        std::exp(-alpha * alpha / (2 * options.axis_angle_sigma_rad * options.axis_angle_sigma_rad)));
+    axis_weight[v] = static_cast<float>(std::exp(
+        -alpha * alpha / (2 * options.axis_angle_sigma_rad * options.axis_angle_sigma_rad)));
     epipole[v] = ref.K() * ref.CamFromWorld(cam.Center());  // homogeneous pixel
   }
 
@@ -271,7 +272,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
   const size_t slice = result.volume.slice_size();
   float* cost_data = result.volume.data();
   std::vector<float> inverse_depth(labels.count);
-  for (int k = 0; k < labels.count; ++k) inverse_depth[k] = static_cast<float>(1.0 / labels.Depth(k));
+  for (int k = 0; k < labels.count; ++k)
+    inverse_depth[k] = static_cast<float>(1.0 / labels.Depth(k));
 
   // Interleaved (re, im) of every adjacent view and level, for one fetch per corner.
   std::vector<std::vector<cv::Mat>> fields(num_views, std::vector<cv::Mat>(num_levels));
@@ -286,9 +288,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
   auto worker = [&](const WorkerShare& rows) {
     // Row buffers over the row's mask pixels i (columns[i]); per view v at [v * width + i].
     std::vector<int> columns(width);
-    std::vector<float> dir_x(static_cast<size_t>(num_views) * width),
-        dir_y(dir_x.size()), dir_z(dir_x.size()), pair_weight(dir_x.size()),
-        view_cost(dir_x.size());
+    std::vector<float> dir_x(static_cast<size_t>(num_views) * width), dir_y(dir_x.size()),
+        dir_z(dir_x.size()), pair_weight(dir_x.size()), view_cost(dir_x.size());
     std::vector<float> px(width), py(width), inside(width), sum(width);
     // Plane Jacobian: per view v the reference tangent in camera v, [v * width + i];
     // per pixel e^{2iθ_r}; per (k, v) the rotation ρ of each pixel.
@@ -346,7 +347,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
           pair_weight[at] = axis_weight[v] * transversal;
           if (options.plane_jacobian) {
             const double theta = theta_row[x];
-            const Eigen::Vector3d tangent = views[v].rotation *
+            const Eigen::Vector3d tangent =
+                views[v].rotation *
                 Eigen::Vector3d(std::cos(theta) / ref.fx, std::sin(theta) / ref.fy, 0.0);
             tan_x[at] = static_cast<float>(tangent.x());
             tan_y[at] = static_cast<float>(tangent.y());
@@ -417,7 +419,8 @@ MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
             const int i = sel[j];
             px[i] = fx * px[i] + cx;
             py[i] = fy * py[i] + cy;
-            const bool in_image = px[i] >= -0.5f && py[i] >= -0.5f && px[i] < x_max && py[i] < y_max;
+            const bool in_image =
+                px[i] >= -0.5f && py[i] >= -0.5f && px[i] < x_max && py[i] < y_max;
             inside[i] = in_image ? inside[i] : 0.0f;
             sum[i] = 0.0f;
           }

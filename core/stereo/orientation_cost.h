@@ -57,21 +57,21 @@ struct MatchingCost {
 };
 
 struct OrientationCostOptions {
-  std::vector<int> adjacent_views;           // views matched with the reference; empty = all others
+  std::vector<int> adjacent_views;  // views matched with the reference; empty = all others
   std::vector<double> level_weights{1, 1, 1};  // λ_l for pyramid levels 0..; each ≥ 0, sum > 0,
-                                             // size ≤ the pyramids' level count
-  double truncation = 1.0;                   // T_d, cap of one sample's |ΔO| (|ΔO| ≤ 2); (0, 2]
-  double axis_angle_sigma_rad = 0.6;         // σ of the optical-axis-angle falloff, radians; (0, π]
+                                               // size ≤ the pyramids' level count
+  double truncation = 1.0;            // T_d, cap of one sample's |ΔO| (|ΔO| ≤ 2); (0, 2]
+  double axis_angle_sigma_rad = 0.6;  // σ of the optical-axis-angle falloff, radians; (0, π]
   // η of the epipolar-transversality factor; [0, 10] (ALGORITHM.md: 0.1); docs/DEFAULTS.md.
   double epipolar_eta = 1.0;
-  bool epipolar_weighting = true;            // false: transversality factor 1 (ablation)
-  bool roll_compensation = true;             // false: ρ_rj = 1 (ablation)
+  bool epipolar_weighting = true;  // false: transversality factor 1 (ablation)
+  bool roll_compensation = true;   // false: ρ_rj = 1 (ablation)
   // true: ρ per (p, k, j) from the Jacobian of the homography of the fronto-parallel
   // plane at z_k (see above), overriding roll_compensation; false: one roll per pair.
   bool plane_jacobian = true;
-  int views_kept = 2;                        // best adjacent views per (p, k); [1, 16], capped at
-                                             // the number of adjacent views
-  int num_threads = 2;                       // worker threads over rows; [1, 64]
+  int views_kept = 2;   // best adjacent views per (p, k); [1, 16], capped at
+                        // the number of adjacent views
+  int num_threads = 2;  // worker threads over rows; [1, 64]
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;
@@ -84,8 +84,8 @@ struct OrientationCostOptions {
 // With a non-empty `band` only the labels inside each pixel's band are computed
 // (the work scales with the band); every other entry of the volume is T_d.
 MatchingCost ComputeOrientationCost(const std::vector<Camera>& cameras,
-                                    const std::vector<OrientationPyramid>& pyramids,
-                                    int reference, const DepthLabels& labels,
+                                    const std::vector<OrientationPyramid>& pyramids, int reference,
+                                    const DepthLabels& labels,
                                     const OrientationCostOptions& options,
                                     const LabelBand& band = LabelBand());
 

@@ -21,8 +21,8 @@ void CheckSize(const cv::Mat& m, const char* name, int type, int width, int heig
                                   std::to_string(height));
   }
   if (m.type() != type) {
-    throw MismatchError(name, "type " + std::to_string(m.type()) + " is not the expected " +
-                                  std::to_string(type));
+    throw MismatchError(
+        name, "type " + std::to_string(m.type()) + " is not the expected " + std::to_string(type));
   }
 }
 
@@ -56,8 +56,8 @@ void CleanupOptions::Validate() const {
                        std::to_string(min_curvature) + " must be >= 0");
   }
   if (min_margin && !std::isfinite(*min_margin)) {
-    throw OptionsError("CleanupOptions.min_margin", std::to_string(*min_margin) +
-                                                        " must be finite");
+    throw OptionsError("CleanupOptions.min_margin",
+                       std::to_string(*min_margin) + " must be finite");
   }
   if (!(full_confidence_curvature > 0.0)) {
     throw OptionsError("CleanupOptions.full_confidence_curvature",
@@ -251,9 +251,9 @@ DepthMap MakeDepthMap(const CleanupOptions& options, const RefinedLabels& refine
       const float label = f.at<float>(y, x);
       if (std::isnan(label)) continue;
       out.depth_m.at<float>(y, x) = static_cast<float>(depth_labels.Depth(label));
-      out.confidence.at<float>(y, x) = std::min(
-          1.0f, refined.curvature.at<float>(y, x) /
-                    static_cast<float>(options.full_confidence_curvature));
+      out.confidence.at<float>(y, x) =
+          std::min(1.0f, refined.curvature.at<float>(y, x) /
+                             static_cast<float>(options.full_confidence_curvature));
       ++s.valid_pixels;
     }
   }

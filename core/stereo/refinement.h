@@ -84,12 +84,12 @@ struct CleanupOptions {
 };
 
 struct CleanupSummary {
-  int input_pixels = 0;            // pixels with a refined label
-  int dropped_cost = 0;        // cost above max_cost
-  int dropped_curvature = 0;   // curvature below min_curvature
-  int dropped_margin = 0;      // margin below min_margin
-  int dropped_component = 0;   // in a component below min_component_pixels
-  int valid_pixels = 0;            // pixels left with a depth
+  int input_pixels = 0;       // pixels with a refined label
+  int dropped_cost = 0;       // cost above max_cost
+  int dropped_curvature = 0;  // curvature below min_curvature
+  int dropped_margin = 0;     // margin below min_margin
+  int dropped_component = 0;  // in a component below min_component_pixels
+  int valid_pixels = 0;       // pixels left with a depth
 };
 
 // Depth and confidence from refined labels, then the clean-up. `camera` must have

@@ -1,9 +1,9 @@
 #include "core/stereo/support_maps.h"
 
-#include <opencv2/imgproc.hpp>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "core/util/error.h"
@@ -66,7 +66,8 @@ FrameStereoOptions SupportStereoOptions(const FrameStereoOptions& options,
   FrameStereoOptions out = options;
   out.optimizer = support.optimizer;
   const int step = 1 << support.level;
-  out.ncc_cost.window_radius_px = std::max(1, (options.ncc_cost.window_radius_px + step / 2) / step);
+  out.ncc_cost.window_radius_px =
+      std::max(1, (options.ncc_cost.window_radius_px + step / 2) / step);
   out.aggregation.radius_px = std::max(1, (options.aggregation.radius_px + step / 2) / step);
   return out;
 }
@@ -94,7 +95,7 @@ Camera DownsampledCamera(const Camera& camera, int level) {
 }
 
 SupportMaps::SupportMaps(const Rig& rig, const FrameStereoOptions& options,
-                           const SupportMapOptions& support)
+                         const SupportMapOptions& support)
     : level_((support.Validate(), support.level)),
       solve_interval_(support.solve_interval),
       full_cameras_(rig.cameras),
@@ -103,11 +104,11 @@ SupportMaps::SupportMaps(const Rig& rig, const FrameStereoOptions& options,
       stereo_(rig_, SupportStereoOptions(options, support)) {}
 
 std::vector<DepthMap> SupportMaps::Reconstruct(const std::vector<cv::Mat>& images,
-                                                const std::vector<OrientationPyramid>& pyramids,
-                                                int reference,
-                                                const std::vector<DepthPrediction>& predictions,
-                                                std::vector<FrameStereoSummary>* summaries,
-                                                int frame) {
+                                               const std::vector<OrientationPyramid>& pyramids,
+                                               int reference,
+                                               const std::vector<DepthPrediction>& predictions,
+                                               std::vector<FrameStereoSummary>* summaries,
+                                               int frame) {
   if (images.size() != full_cameras_.size() || pyramids.size() != images.size() ||
       (!predictions.empty() && predictions.size() != images.size())) {
     throw MismatchError("support views", std::to_string(images.size()) + " images, " +

@@ -5,8 +5,8 @@
 #include <limits>
 #include <string>
 
-#include "core/stereo/label_range.h"
 #include "core/stereo/internal/drop_pixels.h"
+#include "core/stereo/label_range.h"
 #include "core/util/error.h"
 
 namespace hair4d {
@@ -40,15 +40,15 @@ ViewSupportSummary CheckViewSupport(const ViewSupportOptions& options,
   }
   const Camera& ref = cameras[reference];
   if (depth->depth_m.cols != ref.width || depth->depth_m.rows != ref.height) {
-    throw MismatchError("view support", "depth map is " + std::to_string(depth->depth_m.cols) +
-                                            "x" + std::to_string(depth->depth_m.rows) +
-                                            ", camera '" + ref.name + "' is " +
-                                            std::to_string(ref.width) + "x" +
-                                            std::to_string(ref.height));
+    throw MismatchError("view support",
+                        "depth map is " + std::to_string(depth->depth_m.cols) + "x" +
+                            std::to_string(depth->depth_m.rows) + ", camera '" + ref.name +
+                            "' is " + std::to_string(ref.width) + "x" + std::to_string(ref.height));
   }
 
   ViewSupportSummary summary;
-  const std::vector<int> adjacent = AdjacentViews(num_cameras, reference, cost_options.adjacent_views);
+  const std::vector<int> adjacent =
+      AdjacentViews(num_cameras, reference, cost_options.adjacent_views);
   std::vector<PairOrientationCost> pairs;
   pairs.reserve(adjacent.size());
   for (int j : adjacent) {

@@ -44,9 +44,9 @@ struct ViewSupportOptions {
 };
 
 struct ViewSupportSummary {
-  int checked_pixels = 0;         // valid pixels tested
-  int dropped_pixels = 0;         // of those, supported by fewer than min_views views
-  int outside_mask_pixels = 0;    // dropped pixels that no view's mask holds (conditions 1–2)
+  int checked_pixels = 0;       // valid pixels tested
+  int dropped_pixels = 0;       // of those, supported by fewer than min_views views
+  int outside_mask_pixels = 0;  // dropped pixels that no view's mask holds (conditions 1–2)
 };
 
 // Drops (NaN depth, confidence 0) the pixels of `depth` (a depth map of

@@ -54,7 +54,8 @@ inline void RequireOption(bool ok, const std::string& options, const std::string
   if (ok) return;
   std::ostringstream value_text;
   value_text << value;
-  throw OptionsError(options + "." + field, "value " + value_text.str() + " violates rule: " + rule);
+  throw OptionsError(options + "." + field,
+                     "value " + value_text.str() + " violates rule: " + rule);
 }
 
 }  // namespace hair4d

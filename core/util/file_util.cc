@@ -49,7 +49,8 @@ fs::path TemporarySibling(const fs::path& final_path) {
 
 void WriteAtomically(const fs::path& final_path,
                      const std::function<void(const fs::path& tmp)>& write) {
-  const fs::path parent = final_path.parent_path().empty() ? fs::path(".") : final_path.parent_path();
+  const fs::path parent =
+      final_path.parent_path().empty() ? fs::path(".") : final_path.parent_path();
   EnsureWritableDirectory(parent);
   const fs::path tmp = TemporarySibling(final_path);
   auto cleanup = [&tmp] {

@@ -18,8 +18,7 @@ enum class QuantileRule {
 
 // The q-quantile of `values`, q in [0, 1]; NaN for empty input. `values` is reordered.
 // With kNearest, Quantile(values, 0.5) is the upper of the two middle values for even n.
-double Quantile(std::vector<double>& values, double q,
-                QuantileRule rule = QuantileRule::kNearest);
+double Quantile(std::vector<double>& values, double q, QuantileRule rule = QuantileRule::kNearest);
 float Quantile(std::vector<float>& values, double q, QuantileRule rule = QuantileRule::kNearest);
 
 }  // namespace hair4d

@@ -63,7 +63,8 @@ struct FramePaths {
   fs::path strands, board;
   std::vector<fs::path> All() const {
     std::vector<fs::path> all;
-    for (const auto* v : {&color, &mask, &depth, &orientation}) all.insert(all.end(), v->begin(), v->end());
+    for (const auto* v : {&color, &mask, &depth, &orientation})
+      all.insert(all.end(), v->begin(), v->end());
     if (!strands.empty()) all.push_back(strands);
     if (!board.empty()) all.push_back(board);
     return all;
@@ -150,7 +151,8 @@ json BoardJson(const Rig& rig, const Checkerboard& board, const Eigen::Isometry3
   j["time_s"] = time_s;
   j["inner_corners"] = json::array({board.inner_cols, board.inner_rows});
   j["square_size_m"] = board.square_m;
-  j["corner_order"] = "index = row * inner_cols + col; corner (col,row) at (col,row,0)*square in board frame";
+  j["corner_order"] =
+      "index = row * inner_cols + col; corner (col,row) at (col,row,0)*square in board frame";
   j["world_from_board"] = {{"R", Matrix(pose.linear())}, {"t", Vec(pose.translation())}};
   const std::vector<Eigen::Vector3d> corners = board.CornersInBoard();
   json world = json::array();
@@ -224,7 +226,8 @@ class VideoSet {
       if (!Exists(tmp_[c]) || fs::file_size(tmp_[c], ec) == 0)
         throw IoError(final_[c].string(), "the video writer produced no file");
       fs::rename(tmp_[c], final_[c], ec);
-      if (ec) throw IoError(final_[c].string(), "cannot rename the finished video: " + ec.message());
+      if (ec)
+        throw IoError(final_[c].string(), "cannot rename the finished video: " + ec.message());
     }
     tmp_.clear();
     needed_ = false;
@@ -297,8 +300,9 @@ std::string SceneJson(const SynthCaptureOptions& o) {
                  {"layer_thickness_m", o.hair.layer_thickness_m}};
     j["head_ellipsoid"] = {{"centre_m", json::array({0.0, 0.0, 0.0})},
                            {"semi_axes_m", Vec(Ellipsoid().semi_axes_m)}};
-    j["head_motion"] = {{"model", "R = Ry(yaw) Rx(nod) about pivot; yaw = A sin(2 pi f t), "
-                                  "nod = A sin(2 pi f t + phase)"},
+    j["head_motion"] = {{"model",
+                         "R = Ry(yaw) Rx(nod) about pivot; yaw = A sin(2 pi f t), "
+                         "nod = A sin(2 pi f t + phase)"},
                         {"yaw_amplitude_rad", o.motion.yaw_amplitude_rad},
                         {"yaw_frequency_hz", o.motion.yaw_frequency_hz},
                         {"nod_amplitude_rad", o.motion.nod_amplitude_rad},
@@ -312,8 +316,9 @@ std::string SceneJson(const SynthCaptureOptions& o) {
                             {"substeps_per_frame", o.dynamics.substeps_per_frame},
                             {"preroll_s", o.dynamics.preroll_s},
                             {"clearance_m", o.dynamics.clearance_m}};
-    j["mask_rule"] = "255 where the pixel-centre subsample sees a strand or at least 1/3 of the "
-                     "pixel's subsamples do";
+    j["mask_rule"] =
+        "255 where the pixel-centre subsample sees a strand or at least 1/3 of the "
+        "pixel's subsamples do";
   }
   j["render"] = {{"supersampling", o.render.supersampling},
                  {"strand_width_px", o.render.strand_width_px},
@@ -323,7 +328,8 @@ std::string SceneJson(const SynthCaptureOptions& o) {
                  {"shutter_fraction", o.motion_blur ? o.shutter_fraction : 0.0}};
   j["video"] = o.video == VideoFormat::kNone ? "none" : VideoExtension(o.video).substr(1);
   // Keys only when set, so captures made before these options still resume.
-  if (o.background_plates && o.rig != RigPreset::kCheckerboard) j["background_plates"] = "plates/<cam>.png";
+  if (o.background_plates && o.rig != RigPreset::kCheckerboard)
+    j["background_plates"] = "plates/<cam>.png";
   if (o.masks_in_groundtruth && o.rig != RigPreset::kCheckerboard) j["masks"] = "groundtruth/masks";
   return j.dump(2) + "\n";
 }
@@ -390,11 +396,13 @@ SynthCaptureSummary WriteSynthCapture(const SynthCaptureOptions& o, const SynthP
         ++summary.frames_skipped;
       } else {
         std::vector<Eigen::Isometry3d> poses;
-        for (int64_t s : SubframeSteps(o, substeps, f)) poses.push_back(BoardPoseAt(board, s * step_s));
+        for (int64_t s : SubframeSteps(o, substeps, f))
+          poses.push_back(BoardPoseAt(board, s * step_s));
         std::vector<cv::Mat> images(cams);
         ForEachCamera(cams, o.render.threads, [&](int c) {
-          images[c] = RenderBoardView(rig.cameras[c], board, poses, o.render,
-                                      MixSeed(seed, static_cast<uint32_t>(c), static_cast<uint32_t>(f)));
+          images[c] =
+              RenderBoardView(rig.cameras[c], board, poses, o.render,
+                              MixSeed(seed, static_cast<uint32_t>(c), static_cast<uint32_t>(f)));
         });
         for (int c = 0; c < cams; ++c) {
           if (o.video == VideoFormat::kNone) {
@@ -404,8 +412,9 @@ SynthCaptureSummary WriteSynthCapture(const SynthCaptureOptions& o, const SynthP
           }
         }
         if (!Exists(paths.board))
-          WriteJsonFile(paths.board, BoardJson(rig, board, BoardPoseAt(board, f / rig.frame_rate_hz),
-                                               f, f / rig.frame_rate_hz));
+          WriteJsonFile(paths.board,
+                        BoardJson(rig, board, BoardPoseAt(board, f / rig.frame_rate_hz), f,
+                                  f / rig.frame_rate_hz));
         ++summary.frames_rendered;
       }
       if (progress) progress(f + 1, o.frames);
@@ -420,8 +429,9 @@ SynthCaptureSummary WriteSynthCapture(const SynthCaptureOptions& o, const SynthP
     ForEachCamera(cams, o.render.threads, [&](int c) {
       const fs::path plate = o.out_dir / "plates" / (rig.cameras[c].name + ".png");
       if (!Exists(plate))
-        WriteImage(plate, RenderBackgroundPlate(rig.cameras[c], o.render,
-                                                MixSeed(seed ^ kPlateSeedSalt, static_cast<uint32_t>(c))));
+        WriteImage(plate,
+                   RenderBackgroundPlate(rig.cameras[c], o.render,
+                                         MixSeed(seed ^ kPlateSeedSalt, static_cast<uint32_t>(c))));
     });
   }
   const HairModel model = GenerateHair(o.hair);
@@ -436,11 +446,13 @@ SynthCaptureSummary WriteSynthCapture(const SynthCaptureOptions& o, const SynthP
     const std::vector<int64_t> steps = SubframeSteps(o, simulator.substeps_per_frame(), f);
     std::vector<PreparedFrame> prepared;
     prepared.reserve(steps.size());
-    for (int64_t s : steps) prepared.push_back(PrepareFrame(model, simulator.FrameAtStep(s), o.render));
+    for (int64_t s : steps)
+      prepared.push_back(PrepareFrame(model, simulator.FrameAtStep(s), o.render));
     std::vector<const PreparedFrame*> subframes;
     for (const PreparedFrame& p : prepared) subframes.push_back(&p);
     const PreparedFrame& truth = prepared[prepared.size() / 2];
-    const std::vector<RenderedView> views = RenderHairViews(rig, model, subframes, o.render, seed, f);
+    const std::vector<RenderedView> views =
+        RenderHairViews(rig, model, subframes, o.render, seed, f);
     for (int c = 0; c < cams; ++c) {
       const Camera& cam = rig.cameras[c];
       const RenderedView& v = views[c];
@@ -480,7 +492,8 @@ SynthCaptureSummary WriteSynthCapture(const SynthCaptureOptions& o, const SynthP
         WriteExr(paths.orientation[c], orient);
       }
     }
-    if (!Exists(paths.strands)) WritePolyData(paths.strands, StrandsPolyData(model, truth.frame, f));
+    if (!Exists(paths.strands))
+      WritePolyData(paths.strands, StrandsPolyData(model, truth.frame, f));
     ++summary.frames_rendered;
     if (progress) progress(f + 1, o.frames);
   }

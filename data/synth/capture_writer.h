@@ -52,22 +52,22 @@ namespace hair4d::synth {
 enum class VideoFormat { kNone, kMp4, kAvi };  // mp4: fourcc mp4v; avi: MJPG
 
 struct SynthCaptureOptions {
-  std::filesystem::path out_dir;   // required
+  std::filesystem::path out_dir;     // required
   std::string preset_name = "demo";  // recorded in scene.json
   HairOptions hair;
   HeadMotionOptions motion;
   DynamicsOptions dynamics;
   RenderOptions render;
   RigPreset rig = RigPreset::kFront;
-  int frames = 50;                 // [1, 100000]
-  int width = 640;                 // pixels, [16, 8192]
-  int height = 480;                // pixels, [16, 8192]
-  bool motion_blur = false;        // average of motion_blur_subframes renders
-  int motion_blur_subframes = 5;   // odd, [3, 15]; spread over the shutter
-  double shutter_fraction = 0.4;   // open shutter as a share of the frame interval, (0, 1]
+  int frames = 50;                // [1, 100000]
+  int width = 640;                // pixels, [16, 8192]
+  int height = 480;               // pixels, [16, 8192]
+  bool motion_blur = false;       // average of motion_blur_subframes renders
+  int motion_blur_subframes = 5;  // odd, [3, 15]; spread over the shutter
+  double shutter_fraction = 0.4;  // open shutter as a share of the frame interval, (0, 1]
   VideoFormat video = VideoFormat::kNone;
-  bool background_plates = false;    // also write plates/<cam>.png (not with the checkerboard rig)
-  bool masks_in_groundtruth = false; // hair masks to groundtruth/masks/ instead of masks/
+  bool background_plates = false;     // also write plates/<cam>.png (not with the checkerboard rig)
+  bool masks_in_groundtruth = false;  // hair masks to groundtruth/masks/ instead of masks/
 
   void Validate() const;  // OptionsError naming the field, the value and the rule
 };

@@ -83,7 +83,8 @@ std::vector<Eigen::Vector3d> GrowBasePath(const Ellipsoid& head, const StrandPla
     if (gn < 0.0) {
       // Combing direction points into the head: lie along the surface.
       desired = (comb - gn * nn).normalized();
-      desired += 2.5 * std::clamp((plan.height_m - dist) / std::max(plan.height_m, 1e-3), -0.5, 1.0) *
+      desired += 2.5 *
+                 std::clamp((plan.height_m - dist) / std::max(plan.height_m, 1e-3), -0.5, 1.0) *
                  nn * 0.4;
     } else {
       // The head turns away: hang under gravity, drifting slightly outward.
@@ -267,8 +268,8 @@ HairModel GenerateHair(const HairOptions& options, const Ellipsoid& head) {
     const ClumpParams& cp = clumps[model.clump_of_strand[i]];
     const bool guide = i < clump_count;
     plan.length_m = guide ? cp.length_m
-                          : std::clamp(cp.length_m * rng.Uniform(0.85, 1.05),
-                                       options.MinLength(), options.MaxLength());
+                          : std::clamp(cp.length_m * rng.Uniform(0.85, 1.05), options.MinLength(),
+                                       options.MaxLength());
     // Heights: many strands near the scalp, fewer at the top of the layer.
     plan.height_m = 0.001 + (options.layer_thickness_m - 0.001) * std::pow(rng.Uniform(), 0.8);
     plan.comb_back = 0.35 + 1.6 * std::max(0.0, plan.unit.z()) + 0.15 * rng.Normal();

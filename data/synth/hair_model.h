@@ -53,13 +53,13 @@ struct HairOptions {
 
 struct HairModel {
   Ellipsoid head;
-  std::vector<int> offsets;                     // strand_count + 1 entries
-  std::vector<Eigen::Vector3d> rest_points;     // head frame, metres
-  std::vector<int> clump_of_strand;             // clump index per strand
-  std::vector<int> guide_of_clump;              // guide strand per clump
-  std::vector<Eigen::Vector3f> strand_albedo;   // linear RGB in [0,1]
-  std::vector<float> strand_width_scale;        // multiplies the drawn width, ~[0.55, 1.45]
-  std::vector<float> strand_stiffness_scale;    // multiplies the dynamics stiffness, ~[0.6, 1.6]
+  std::vector<int> offsets;                    // strand_count + 1 entries
+  std::vector<Eigen::Vector3d> rest_points;    // head frame, metres
+  std::vector<int> clump_of_strand;            // clump index per strand
+  std::vector<int> guide_of_clump;             // guide strand per clump
+  std::vector<Eigen::Vector3f> strand_albedo;  // linear RGB in [0,1]
+  std::vector<float> strand_width_scale;       // multiplies the drawn width, ~[0.55, 1.45]
+  std::vector<float> strand_stiffness_scale;   // multiplies the dynamics stiffness, ~[0.6, 1.6]
 
   int StrandCount() const { return static_cast<int>(offsets.size()) - 1; }
   int PointCount() const { return static_cast<int>(rest_points.size()); }

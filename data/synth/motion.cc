@@ -1,7 +1,7 @@
 #include "data/synth/motion.h"
 
-#include <cassert>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -43,13 +43,12 @@ void DynamicsOptions::Validate() const {
   Check(root_frequency_hz > 0 && root_frequency_hz <= 60, "DynamicsOptions.root_frequency_hz",
         root_frequency_hz, "is outside (0, 60] Hz");
   Check(tip_frequency_hz > 0 && tip_frequency_hz <= root_frequency_hz,
-        "DynamicsOptions.tip_frequency_hz", tip_frequency_hz,
-        "is outside (0, root_frequency_hz]");
+        "DynamicsOptions.tip_frequency_hz", tip_frequency_hz, "is outside (0, root_frequency_hz]");
   Check(damping_ratio > 0 && damping_ratio <= 2, "DynamicsOptions.damping_ratio", damping_ratio,
         "is outside (0, 2]");
   Check(lag_gain >= 0 && lag_gain <= 2, "DynamicsOptions.lag_gain", lag_gain, "is outside [0, 2]");
-  Check(substeps_per_frame >= 1 && substeps_per_frame <= 100,
-        "DynamicsOptions.substeps_per_frame", substeps_per_frame, "is outside [1, 100]");
+  Check(substeps_per_frame >= 1 && substeps_per_frame <= 100, "DynamicsOptions.substeps_per_frame",
+        substeps_per_frame, "is outside [1, 100]");
   Check(preroll_s >= 0 && preroll_s <= 10, "DynamicsOptions.preroll_s", preroll_s,
         "is outside [0, 10] s");
   Check(clearance_m >= 0 && clearance_m <= 0.01, "DynamicsOptions.clearance_m", clearance_m,
@@ -113,16 +112,16 @@ StrandSimulator::StrandSimulator(const HairModel& model, const HeadMotionOptions
       rest_dir_[begin + j] = d / d.norm();
     }
     const double scale = std::clamp<double>(model.strand_stiffness_scale[i], kScaleLo, kScaleHi);
-    const int level = static_cast<int>(std::lround(std::log(scale / kScaleLo) /
-                                                    std::log(kScaleHi / kScaleLo) *
-                                                    (kStiffnessLevels - 1)));
+    const int level = static_cast<int>(std::lround(
+        std::log(scale / kScaleLo) / std::log(kScaleHi / kScaleLo) * (kStiffnessLevels - 1)));
     const auto key = std::make_pair(level, segments);
     auto it = chain_index.find(key);
     if (it == chain_index.end()) {
       Chain chain;
       chain.segments = segments;
       const double level_scale =
-          kScaleLo * std::pow(kScaleHi / kScaleLo, static_cast<double>(level) / (kStiffnessLevels - 1));
+          kScaleLo *
+          std::pow(kScaleHi / kScaleLo, static_cast<double>(level) / (kStiffnessLevels - 1));
       for (int j = 0; j < segments; ++j) {
         const double u = segments > 1 ? static_cast<double>(j) / (segments - 1) : 0.0;
         const double k = k_root * std::pow(k_tip / k_root, u) * level_scale;

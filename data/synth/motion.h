@@ -99,8 +99,8 @@ class StrandSimulator {
 
   struct Chain {
     int segments = 0;
-    std::vector<double> k, c;             // per segment
-    std::vector<Eigen::Vector3d> x, v;    // per segment, bend and its rate
+    std::vector<double> k, c;           // per segment
+    std::vector<Eigen::Vector3d> x, v;  // per segment, bend and its rate
   };
 
   const HairModel& model_;

@@ -33,7 +33,8 @@ class Random {
 // Mixes values into one 32-bit seed (splitmix-style), for per-camera and
 // per-frame streams derived from the scene seed.
 inline uint32_t MixSeed(uint32_t a, uint32_t b, uint32_t c = 0) {
-  uint64_t x = (static_cast<uint64_t>(a) << 32) ^ (static_cast<uint64_t>(b) * 0x9E3779B97F4A7C15ull) ^
+  uint64_t x = (static_cast<uint64_t>(a) << 32) ^
+               (static_cast<uint64_t>(b) * 0x9E3779B97F4A7C15ull) ^
                (static_cast<uint64_t>(c) * 0xBF58476D1CE4E5B9ull);
   x ^= x >> 30;
   x *= 0xBF58476D1CE4E5B9ull;

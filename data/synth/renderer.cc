@@ -94,10 +94,13 @@ Eigen::Vector3f Background(const Eigen::Vector3f& dir) {
   const float up = 0.5f + 0.5f * dir.y();
   Eigen::Vector3f c = (1.0f - up) * Eigen::Vector3f(0.05f, 0.07f, 0.09f) +
                       up * Eigen::Vector3f(0.22f, 0.26f, 0.30f);
-  const float t1 = std::sin(3.1f * dir.x() + 1.3f) * std::cos(2.3f * dir.y() - 0.4f + 1.7f * dir.z());
+  const float t1 =
+      std::sin(3.1f * dir.x() + 1.3f) * std::cos(2.3f * dir.y() - 0.4f + 1.7f * dir.z());
   const float t2 = std::sin(5.3f * dir.x() - 2.2f + 3.7f * dir.y() + 2.1f * dir.z());
-  const float t3 = std::cos(4.1f * dir.y() + 0.8f) * std::sin(2.2f * dir.z() + 2.9f * dir.x() + 0.5f);
-  c += 0.05f * t1 * Eigen::Vector3f(0.6f, 1.0f, 0.8f) + 0.03f * t2 * Eigen::Vector3f(0.3f, 0.6f, 1.0f) +
+  const float t3 =
+      std::cos(4.1f * dir.y() + 0.8f) * std::sin(2.2f * dir.z() + 2.9f * dir.x() + 0.5f);
+  c += 0.05f * t1 * Eigen::Vector3f(0.6f, 1.0f, 0.8f) +
+       0.03f * t2 * Eigen::Vector3f(0.3f, 0.6f, 1.0f) +
        0.04f * t3 * Eigen::Vector3f(0.9f, 0.7f, 1.0f);
   return c.cwiseMax(0.005f);
 }
@@ -237,8 +240,8 @@ void RasterizeHead(const Camera& cam, const HairModel& model, const PreparedFram
       const Eigen::Vector3f p = (pf.frame.world_from_head * p_head).cast<float>();
       const Eigen::Vector3f v = (cam_centre - p).normalized();
       const Eigen::Vector3d u_sphere = p_head.cwiseQuotient(head.semi_axes_m).normalized();
-      const double threshold = u_sphere.z() >= 0.0 ? 0.05 + 0.75 * u_sphere.z()
-                                                   : 0.05 + 0.6 * u_sphere.z();
+      const double threshold =
+          u_sphere.z() >= 0.0 ? 0.05 + 0.75 * u_sphere.z() : 0.05 + 0.6 * u_sphere.z();
       const float scalp = SmoothStep(-0.08f, 0.02f, static_cast<float>(u_sphere.y() - threshold));
       const Eigen::Vector3f albedo = (1 - scalp) * kSkinAlbedo + scalp * kScalpAlbedo;
       Eigen::Vector3f c = albedo.cwiseProduct(kSkyColor) * static_cast<float>(options.ambient) *
@@ -250,7 +253,8 @@ void RasterizeHead(const Camera& cam, const HairModel& model, const PreparedFram
         const float t = SampleTrilinear(grid, pf.shading.light_transmittance[l], p);
         const Eigen::Vector3f h = (L + v).normalized();
         const float spec = 0.05f * std::pow(std::max(0.0f, n.dot(h)), 30.0f) * (1 - scalp);
-        c += (albedo * nl + Eigen::Vector3f::Constant(spec)).cwiseProduct(options.lights[l].color) * t;
+        c += (albedo * nl + Eigen::Vector3f::Constant(spec)).cwiseProduct(options.lights[l].color) *
+             t;
       }
       buf->color[idx] = c;
     }
@@ -325,8 +329,8 @@ Eigen::Vector3f ShadeStrandPoint(const HairModel& model, const PreparedFrame& pf
   const Eigen::Vector3f t1 = (T + kPrimaryShift * N).normalized();
   const Eigen::Vector3f t2 = (T + kSecondaryShift * N).normalized();
   const int lights = static_cast<int>(options.lights.size());
-  Eigen::Vector3f c = albedo_lin.cwiseProduct(kSkyColor) *
-                      static_cast<float>(options.ambient) * sh.ambient_occlusion[k];
+  Eigen::Vector3f c = albedo_lin.cwiseProduct(kSkyColor) * static_cast<float>(options.ambient) *
+                      sh.ambient_occlusion[k];
   for (int l = 0; l < lights; ++l) {
     const float vis = sh.light_visibility[static_cast<size_t>(k) * lights + l];
     if (vis <= 1e-4f) continue;
@@ -338,7 +342,8 @@ Eigen::Vector3f ShadeStrandPoint(const HairModel& model, const PreparedFrame& pf
     const float h1 = t1.dot(h), h2 = t2.dot(h);
     const float s1 = std::pow(std::sqrt(std::max(0.0f, 1 - h1 * h1)), kPrimaryExponent);
     const float s2 = std::pow(std::sqrt(std::max(0.0f, 1 - h2 * h2)), kSecondaryExponent);
-    const float facing = SmoothStep(-0.3f, 0.3f, N.dot(L)) * SmoothStep(-0.4f, 0.2f, N.dot(view_dir));
+    const float facing =
+        SmoothStep(-0.3f, 0.3f, N.dot(L)) * SmoothStep(-0.4f, 0.2f, N.dot(view_dir));
     const Eigen::Vector3f spec = (kPrimaryStrength * s1 * Eigen::Vector3f(1.0f, 0.97f, 0.92f) +
                                   kSecondaryStrength * s2 * tint) *
                                  facing;
@@ -462,7 +467,8 @@ PreparedFrame PrepareFrame(const HairModel& model, HairFrame frame, const Render
   for (int i = 0; i < model.StrandCount(); ++i) {
     const int b = model.offsets[i], e = model.offsets[i + 1];
     for (int k = b; k < e; ++k) {
-      const Eigen::Vector3d t = (pts[std::min(k + 1, e - 1)] - pts[std::max(k - 1, b)]).normalized();
+      const Eigen::Vector3d t =
+          (pts[std::min(k + 1, e - 1)] - pts[std::max(k - 1, b)]).normalized();
       const Eigen::Vector3d ph = head_from_world * pts[k];
       Eigen::Vector3d nh = ph - Eigen::Vector3d(0.0, std::min(0.0, ph.y()), 0.0);
       Eigen::Vector3d nw = pf.frame.world_from_head.linear() * nh;
@@ -671,7 +677,8 @@ std::vector<RenderedView> RenderHairViews(const Rig& rig, const HairModel& model
   return views;
 }
 
-cv::Mat RenderBackgroundPlate(const Camera& cam, const RenderOptions& options, uint32_t noise_seed) {
+cv::Mat RenderBackgroundPlate(const Camera& cam, const RenderOptions& options,
+                              uint32_t noise_seed) {
   options.Validate();
   return EncodeColor(BackgroundImage(cam), cam.width, cam.height, options.noise_sigma, noise_seed);
 }
@@ -701,7 +708,8 @@ cv::Mat RenderBoardView(const Camera& cam, const Checkerboard& board,
         Eigen::Vector3f sum = Eigen::Vector3f::Zero();
         for (int j = 0; j < ss; ++j) {
           for (int i = 0; i < ss; ++i) {
-            const Eigen::Vector3d d = board_from_world.linear() * (r_t * rays.Dir(x * ss + i, y * ss + j));
+            const Eigen::Vector3d d =
+                board_from_world.linear() * (r_t * rays.Dir(x * ss + i, y * ss + j));
             Eigen::Vector3f c = bg[static_cast<size_t>(y) * w + x];
             if (std::fabs(d.z()) > 1e-12) {
               const double s = -o.z() / d.z();
@@ -709,8 +717,8 @@ cv::Mat RenderBoardView(const Camera& cam, const Checkerboard& board,
               if (s > 0 && p.x() >= x_lo && p.x() <= x_hi && p.y() >= y_lo && p.y() <= y_hi) {
                 const int cx = static_cast<int>(std::floor(p.x() / sq));
                 const int cy = static_cast<int>(std::floor(p.y() / sq));
-                const bool inside = cx >= -1 && cx < board.inner_cols && cy >= -1 &&
-                                    cy < board.inner_rows;
+                const bool inside =
+                    cx >= -1 && cx < board.inner_cols && cy >= -1 && cy < board.inner_rows;
                 const bool black = inside && ((cx + cy) % 2 == 0);
                 const float albedo = black ? 0.03f : 0.75f;
                 c = Eigen::Vector3f::Constant(albedo * (0.25f + 0.55f * lambert));

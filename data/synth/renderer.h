@@ -52,25 +52,25 @@ std::vector<Light> DefaultLights();
 constexpr double kMaskMinHairShare = 1.0 / 3.0;
 
 struct RenderOptions {
-  int supersampling = 3;            // odd, [1, 7]; subsamples per pixel per axis
-  double strand_width_px = 0.6;     // nominal strand width at the output resolution, [0.1, 3]
-  double noise_sigma = 0.0;         // Gaussian sensor noise, grey levels (0-255), [0, 50]
-  double ambient = 0.35;            // ambient light level, [0, 2]
-  double shadow_extinction_width_m = 2.0e-4;  // effective strand width for shadows, [0, 0.01] m
-  double shadow_voxel_m = 0.006;    // voxel size of the shadow grid, [0.002, 0.05] m
+  int supersampling = 3;         // odd, [1, 7]; subsamples per pixel per axis
+  double strand_width_px = 0.6;  // nominal strand width at the output resolution, [0.1, 3]
+  double noise_sigma = 0.0;      // Gaussian sensor noise, grey levels (0-255), [0, 50]
+  double ambient = 0.35;         // ambient light level, [0, 2]
+  double shadow_extinction_width_m = 2.0e-4;    // effective strand width for shadows, [0, 0.01] m
+  double shadow_voxel_m = 0.006;                // voxel size of the shadow grid, [0.002, 0.05] m
   std::vector<Light> lights = DefaultLights();  // 1-4 lights
-  int threads = 0;                  // worker threads (cameras, shadow grid), 0 = hardware; any value
-                                    // gives identical images
+  int threads = 0;  // worker threads (cameras, shadow grid), 0 = hardware; any value
+                    // gives identical images
 
   void Validate() const;  // OptionsError naming the field
 };
 
 // View-independent shading of one frame (computed once, shared by all views).
 struct HairShading {
-  std::vector<Eigen::Vector3f> tangent;       // per point, unit, world
-  std::vector<Eigen::Vector3f> normal;        // per point, unit, orthogonal to tangent
-  std::vector<float> light_visibility;        // per point x light, in [0, 1]
-  std::vector<float> ambient_occlusion;       // per point, in [0, 1]
+  std::vector<Eigen::Vector3f> tangent;  // per point, unit, world
+  std::vector<Eigen::Vector3f> normal;   // per point, unit, orthogonal to tangent
+  std::vector<float> light_visibility;   // per point x light, in [0, 1]
+  std::vector<float> ambient_occlusion;  // per point, in [0, 1]
   // Shadow grid: transmittance toward each light, for the skin.
   Eigen::Vector3f grid_origin = Eigen::Vector3f::Zero();
   float voxel_m = 0.01f;
@@ -115,7 +115,8 @@ std::vector<RenderedView> RenderHairViews(const Rig& rig, const HairModel& model
 // films with the empty rig before the subject sits down), exactly the backdrop
 // that RenderHairView composites behind the subject, with sensor noise from
 // `noise_seed`. CV_8UC3 BGR.
-cv::Mat RenderBackgroundPlate(const Camera& camera, const RenderOptions& options, uint32_t noise_seed);
+cv::Mat RenderBackgroundPlate(const Camera& camera, const RenderOptions& options,
+                              uint32_t noise_seed);
 
 // Checkerboard scene: the board (world_from_board per subframe, averaged for
 // motion blur) in front of the background, lit by the key light. CV_8UC3 BGR.

@@ -47,8 +47,8 @@ Rig MakeRig(RigPreset preset, int width, int height) {
   const double focal_px = kFocalPerWidth * width;
   const bool back = preset == RigPreset::kBack;
   // The back rig looks a little lower: that is where the hair falls.
-  const Eigen::Vector3d target = back ? Eigen::Vector3d(0.0, -0.06, 0.0)
-                                      : Eigen::Vector3d(0.0, 0.0, 0.0);
+  const Eigen::Vector3d target =
+      back ? Eigen::Vector3d(0.0, -0.06, 0.0) : Eigen::Vector3d(0.0, 0.0, 0.0);
   int index = 0;
   for (const CameraPlacement& place : kFrontPlacements) {
     const double yaw = (place.yaw_deg + (back ? 180.0 : 0.0)) * kDegToRad;
@@ -56,8 +56,8 @@ Rig MakeRig(RigPreset preset, int width, int height) {
     const Eigen::Vector3d dir(std::sin(yaw) * std::cos(elev), std::sin(elev),
                               std::cos(yaw) * std::cos(elev));
     const Eigen::Vector3d eye = target + place.distance_m * dir;
-    rig.cameras.push_back(LookAtCamera("cam" + std::to_string(index), width, height, focal_px,
-                                       eye, target, Eigen::Vector3d::UnitY()));
+    rig.cameras.push_back(LookAtCamera("cam" + std::to_string(index), width, height, focal_px, eye,
+                                       target, Eigen::Vector3d::UnitY()));
     ++index;
   }
   return rig;

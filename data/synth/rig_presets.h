@@ -26,7 +26,7 @@ enum class RigPreset { kFront, kBack, kCheckerboard };
 
 std::string RigPresetName(RigPreset preset);
 
-constexpr double kFocalPerWidth = 1.3;       // focal length in pixels per image-width pixel
+constexpr double kFocalPerWidth = 1.3;  // focal length in pixels per image-width pixel
 constexpr double kSynthFrameRate_hz = 100.0;
 
 // The rig for `preset` at `width` x `height` pixels (each in [16, 8192]).

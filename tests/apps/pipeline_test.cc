@@ -4,7 +4,6 @@
 // nothing already written; a killed run resumes without redoing frames and
 // gives the same outputs as an uninterrupted one.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -72,7 +71,8 @@ void ExpectError(const CommandResult& r, const std::string& must_contain) {
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(must_contain), std::string::npos)
-      << "message should contain '" << must_contain << "':\n" << r.output;
+      << "message should contain '" << must_contain << "':\n"
+      << r.output;
   EXPECT_EQ(r.output.find("terminate called"), std::string::npos) << r.output;
 }
 
@@ -156,9 +156,10 @@ TEST_F(Pipeline, ReconstructTrackAndEvalProduceTheDocumentedOutputs) {
 TEST_F(Pipeline, SavedOrientationIsTheMatchingFieldAveragedAsAsked) {
   const fs::path raw = local_.path() / "raw", averaged = local_.path() / "averaged";
   for (const auto& [out, sigma] : {std::pair{raw, "0"}, std::pair{averaged, "2"}}) {
-    const CommandResult r = RunCommand(Hair4d(
-        "reconstruct --quiet --frames 0:1 --save-orientation --orientation-output-smoothing-sigma-px " +
-        std::string(sigma) + " --capture " + capture_.string() + " --out " + out.string()));
+    const CommandResult r = RunCommand(
+        Hair4d("reconstruct --quiet --frames 0:1 --save-orientation "
+               "--orientation-output-smoothing-sigma-px " +
+               std::string(sigma) + " --capture " + capture_.string() + " --out " + out.string()));
     ASSERT_EQ(r.exit_code, 0) << r.output;
   }
   const OrientationFile matching = ReadOrientationField(raw / "orientation/cam0/000000.exr");
@@ -179,7 +180,8 @@ TEST_F(Pipeline, SavedOrientationIsTheMatchingFieldAveragedAsAsked) {
   EXPECT_LT(cv::norm(written.confidence, expected.confidence, cv::NORM_INF), 1e-6);
   EXPECT_GT(cv::norm(written.re, matching.re, cv::NORM_INF), 0.01) << "nothing was averaged";
   const nlohmann::json run = nlohmann::json::parse(ReadFile(averaged / "run.json"));
-  EXPECT_EQ(run["options"]["orientation_output_smoothing_sigma_px"].get<double>(), 2.0) << run["options"];
+  EXPECT_EQ(run["options"]["orientation_output_smoothing_sigma_px"].get<double>(), 2.0)
+      << run["options"];
 }
 
 TEST_F(Pipeline, UnknownReferenceCameraIsAClearError) {
@@ -210,8 +212,8 @@ TEST_F(Pipeline, CorruptFrameNamesTheFileAndKeepsEarlierFrames) {
   const fs::path frame = capture / "cam2" / "000002.png";
   fs::resize_file(frame, fs::file_size(frame) / 3);
   const fs::path out = local_.path() / "o";
-  const CommandResult r = RunCommand(Hair4d("reconstruct --quiet --capture " + capture.string() +
-                                            " --out " + out.string()));
+  const CommandResult r = RunCommand(
+      Hair4d("reconstruct --quiet --capture " + capture.string() + " --out " + out.string()));
   ExpectError(r, "000002.png");
   // Frames before the bad one were finished and are still there, complete.
   EXPECT_NO_THROW(ReadDepthMap(out / "depth" / "cam0" / "000001.exr"));
@@ -273,7 +275,9 @@ TEST_F(Pipeline, NoHairInViewGivesAnEmptyDepthMapAndAWarning) {
 TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   const fs::path out = local_.path() / "support";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:2 --capture " + capture_.string() +
-                              " --out " + out.string())).exit_code, 0);
+                              " --out " + out.string()))
+                .exit_code,
+            0);
   const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
   EXPECT_TRUE(run["options"]["free_space_check"].get<bool>()) << run["options"].dump();
   EXPECT_EQ(run["options"]["free_space_min_gap_m"].get<double>(), 0.06) << run["options"].dump();
@@ -297,7 +301,8 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   for (const std::string frame : {"0", "1"}) {
     EXPECT_TRUE(run["frames"][frame]["seconds"].contains("support"));
     const nlohmann::json& view = run["frames"][frame]["views"]["cam0"];
-    const DepthMapFile depth = ReadDepthMap(out / "depth" / "cam0" / FrameFileName(std::stoi(frame), ".exr"));
+    const DepthMapFile depth =
+        ReadDepthMap(out / "depth" / "cam0" / FrameFileName(std::stoi(frame), ".exr"));
     EXPECT_EQ(view["valid_pixels"].get<int>(), cv::countNonZero(depth.depth_m == depth.depth_m));
     // The map before the check: the depth map plus the pixels the check dropped.
     const DepthMapFile unchecked =
@@ -313,36 +318,43 @@ TEST_F(Pipeline, OneReferenceViewIsCheckedAgainstSupportMapsByDefault) {
   EXPECT_GT(run["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>(), 0);
   const fs::path blank = local_.path() / "support_blank";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --support-interval 1 --capture " +
-                              capture_.string() + " --out " + blank.string())).exit_code, 0);
+                              capture_.string() + " --out " + blank.string()))
+                .exit_code,
+            0);
   const fs::path first = blank / "unchecked" / "cam0" / "000000.exr";
   DepthMapFile file = ReadDepthMap(first);
   file.depth_m.setTo(std::numeric_limits<float>::quiet_NaN());
   WriteDepthMap(first, file);
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:2 --support-interval 1 --capture " +
-                              capture_.string() + " --out " + blank.string())).exit_code, 0);
+                              capture_.string() + " --out " + blank.string()))
+                .exit_code,
+            0);
   const nlohmann::json blank_run = nlohmann::json::parse(ReadFile(blank / "run.json"));
   EXPECT_EQ(blank_run["frames"]["1"]["views"]["cam0"]["predicted_pixels"].get<int>(), 0);
   EXPECT_EQ(blank_run["frames"]["1"]["support_solved"], nlohmann::json({"cam1", "cam2", "cam3"}));
   const fs::path off = local_.path() / "support_off";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --no-free-space-check "
-                              "--no-occlusion-widening --capture " + capture_.string() + " --out " +
-                              off.string())).exit_code, 0);
+                              "--no-occlusion-widening --capture " +
+                              capture_.string() + " --out " + off.string()))
+                .exit_code,
+            0);
   const nlohmann::json run_off = nlohmann::json::parse(ReadFile(off / "run.json"));
   EXPECT_FALSE(run_off["frames"]["0"]["seconds"].contains("support"));
   EXPECT_EQ(run_off["frames"]["0"]["views"]["cam0"]["free_space_dropped_pixels"].get<int>(), 0);
   EXPECT_FALSE(run_off["frames"]["0"].contains("support_solved"));
   EXPECT_FALSE(fs::exists(off / "unchecked"));
   EXPECT_FALSE(fs::exists(off / "support"));
-  const CommandResult bad = RunCommand(Hair4d("reconstruct --support-level 4 --capture " +
-                                               capture_.string() + " --out " +
-                                               (local_.path() / "o").string()));
+  const CommandResult bad =
+      RunCommand(Hair4d("reconstruct --support-level 4 --capture " + capture_.string() + " --out " +
+                        (local_.path() / "o").string()));
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("--support-level"), std::string::npos) << bad.output;
-  const CommandResult bad_interval = RunCommand(Hair4d("reconstruct --support-interval 0 --capture " +
-                                                        capture_.string() + " --out " +
-                                                        (local_.path() / "o").string()));
+  const CommandResult bad_interval =
+      RunCommand(Hair4d("reconstruct --support-interval 0 --capture " + capture_.string() +
+                        " --out " + (local_.path() / "o").string()));
   EXPECT_NE(bad_interval.exit_code, 0);
-  EXPECT_NE(bad_interval.output.find("--support-interval"), std::string::npos) << bad_interval.output;
+  EXPECT_NE(bad_interval.output.find("--support-interval"), std::string::npos)
+      << bad_interval.output;
   EXPECT_FALSE(fs::exists(local_.path() / "o"));
 }
 
@@ -388,7 +400,8 @@ TEST_F(Pipeline, VisibilityTestsReportTheirDropsInRunJson) {
   const fs::path out = local_.path() / "visibility";
   const CommandResult r = RunCommand(
       Hair4d("reconstruct --quiet --frames 0:2 --all-references --free-space-min-gap-m 0.04 "
-             "--view-support --capture " + capture_.string() + " --out " + out.string()));
+             "--view-support --capture " +
+             capture_.string() + " --out " + out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const nlohmann::json run = nlohmann::json::parse(ReadFile(out / "run.json"));
   EXPECT_EQ(run["options"]["free_space_min_gap_m"].get<double>(), 0.04) << run["options"].dump();
@@ -410,7 +423,9 @@ TEST_F(Pipeline, VisibilityTestsReportTheirDropsInRunJson) {
 TEST_F(Pipeline, ResumingWithOtherOptionsIsRefusedAndKeepsTheOutputs) {
   const fs::path out = local_.path() / "o";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --capture " + capture_.string() +
-                              " --out " + out.string())).exit_code, 0);
+                              " --out " + out.string()))
+                .exit_code,
+            0);
   const auto before = Snapshot(out);
   ExpectError(RunCommand(Hair4d("reconstruct --quiet --frames 0:1 --mrf-lambda 0.3 --capture " +
                                 capture_.string() + " --out " + out.string())),
@@ -455,7 +470,8 @@ TEST_F(Pipeline, FullDiskFailsCleanlyAndKeepsFinishedFrames) {
     if (!e.is_regular_file()) continue;
     const std::string name = e.path().filename().string();
     EXPECT_EQ(name.find(".tmp-"), std::string::npos) << name;
-    if (e.path().extension() == ".exr" && e.path().parent_path().parent_path().filename() == "depth") {
+    if (e.path().extension() == ".exr" &&
+        e.path().parent_path().parent_path().filename() == "depth") {
       EXPECT_NO_THROW(ReadDepthMap(e.path())) << e.path();
     }
   }
@@ -486,8 +502,8 @@ bool KillWhenExists(const std::string& command, const fs::path& ready) {
 
 TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRun) {
   const fs::path whole = local_.path() / "whole", killed = local_.path() / "killed";
-  CommandResult r = RunCommand(Hair4d("run --quiet --capture " + capture_.string() + " --out " +
-                                      whole.string()));
+  CommandResult r =
+      RunCommand(Hair4d("run --quiet --capture " + capture_.string() + " --out " + whole.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
 
   const std::string command =
@@ -521,7 +537,8 @@ TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRu
     ASSERT_EQ(a.points.size(), b.points.size()) << name;
     EXPECT_EQ(a.triangles, b.triangles) << name;
     double max_diff = 0;
-    for (size_t i = 0; i < a.points.size(); ++i) max_diff = std::max(max_diff, (a.points[i] - b.points[i]).norm());
+    for (size_t i = 0; i < a.points.size(); ++i)
+      max_diff = std::max(max_diff, (a.points[i] - b.points[i]).norm());
     EXPECT_LT(max_diff, 1e-9) << name;
     const DepthMapFile da = ReadDepthMap(whole / "depth" / "cam0" / FrameFileName(f, ".exr"));
     const DepthMapFile db = ReadDepthMap(killed / "depth" / "cam0" / FrameFileName(f, ".exr"));
@@ -538,7 +555,9 @@ TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRu
 TEST_F(Pipeline, ImageTrackAnchorMovesOnlyWhenItStopsReTracking) {
   const fs::path out = local_.path() / "recon";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --capture " + capture_.string() + " --out " +
-                              out.string())).exit_code, 0);
+                              out.string()))
+                .exit_code,
+            0);
   for (const double refresh : {0.0, 1.0}) {
     fs::remove_all(out / "sequence");
     fs::remove(out / "track.json");
@@ -553,7 +572,8 @@ TEST_F(Pipeline, ImageTrackAnchorMovesOnlyWhenItStopsReTracking) {
     for (int f = 1; f < kFrames; ++f) {
       const auto& tracks = report["frames"][std::to_string(f)]["image_tracks"];
       ASSERT_TRUE(tracks.is_object()) << "frame " << f << ": " << report.dump();
-      EXPECT_EQ(tracks["anchor_frame"].get<int>(), expected_anchor) << "refresh " << refresh << ", frame " << f;
+      EXPECT_EQ(tracks["anchor_frame"].get<int>(), expected_anchor)
+          << "refresh " << refresh << ", frame " << f;
       EXPECT_GT(tracks["rays"].get<int>(), 0) << "frame " << f;
       if (tracks["anchored"].get<int>() < refresh * tracks["rays"].get<int>()) expected_anchor = f;
     }
@@ -567,7 +587,9 @@ TEST_F(Pipeline, TrackWithoutTheCaptureImagesWarnsAndFitsTheDepthOnly) {
   const fs::path capture = CopyCapture("capture");
   const fs::path out = local_.path() / "recon";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --capture " + capture.string() + " --out " +
-                              out.string())).exit_code, 0);
+                              out.string()))
+                .exit_code,
+            0);
   fs::remove_all(capture / "cam2");  // the images are gone, rig.json is still there
   const CommandResult r = RunCommand(Hair4d("track --quiet --recon " + out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -583,7 +605,9 @@ TEST_F(Pipeline, TrackWithoutTheCaptureImagesWarnsAndFitsTheDepthOnly) {
 TEST_F(Pipeline, TemplateComesFromTheFirstReferenceViewUnlessAllViewsAreAsked) {
   const fs::path out = local_.path() / "recon";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --all-references --frames 0:3 --capture " +
-                              capture_.string() + " --out " + out.string())).exit_code, 0);
+                              capture_.string() + " --out " + out.string()))
+                .exit_code,
+            0);
   const PolyData union_mesh = ReadPolyData(out / "meshes" / "000000.vtp");
   auto template_vertices = [&](const std::string& flags) {
     fs::remove_all(out / "sequence");
@@ -604,7 +628,9 @@ TEST_F(Pipeline, TemplateComesFromTheFirstReferenceViewUnlessAllViewsAreAsked) {
 TEST_F(Pipeline, TrackingStateOfAnOlderVersionIsRefusedAndKept) {
   const fs::path out = local_.path() / "recon";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --frames 0:3 --capture " + capture_.string() +
-                              " --out " + out.string())).exit_code, 0);
+                              " --out " + out.string()))
+                .exit_code,
+            0);
   ASSERT_EQ(RunCommand(Hair4d("track --quiet --recon " + out.string())).exit_code, 0);
   // Rewrite the state's magic to the one written before the anchor frame existed.
   const fs::path state = out / "sequence" / "tracker_state.bin";
@@ -612,7 +638,8 @@ TEST_F(Pipeline, TrackingStateOfAnOlderVersionIsRefusedAndKept) {
   ASSERT_GE(bytes.size(), 4u);
   const uint32_t old_magic = 0x48345357;  // "WS4H"
   std::memcpy(bytes.data(), &old_magic, sizeof(old_magic));
-  std::ofstream(state, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<long>(bytes.size()));
+  std::ofstream(state, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), static_cast<long>(bytes.size()));
   const auto before = Snapshot(out / "sequence");
   const CommandResult r = RunCommand(Hair4d("track --quiet --recon " + out.string()));
   ExpectError(r, "tracker_state.bin");
@@ -622,7 +649,10 @@ TEST_F(Pipeline, TrackingStateOfAnOlderVersionIsRefusedAndKept) {
 
 TEST_F(Pipeline, SequenceTopologyIsConstantWithinASegment) {
   const fs::path out = local_.path() / "o";
-  ASSERT_EQ(RunCommand(Hair4d("run --quiet --capture " + capture_.string() + " --out " + out.string())).exit_code, 0);
+  ASSERT_EQ(
+      RunCommand(Hair4d("run --quiet --capture " + capture_.string() + " --out " + out.string()))
+          .exit_code,
+      0);
   const auto pvd = ReadPvd(out / "sequence" / "hair.pvd");
   ASSERT_FALSE(pvd.empty());
   PolyData previous;

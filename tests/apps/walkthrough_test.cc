@@ -30,7 +30,8 @@ using testing::RunCommand;
 const char* const kSize = " --width 320 --height 240";
 constexpr int kBoardFrames = 24;
 constexpr int kFrames = 2;
-// Bounds, with margin over what the chain gives (docs/notes/2026-12-14-hair-masks-and-walkthrough.md).
+// Bounds, with margin over what the chain gives
+// (docs/notes/2026-12-14-hair-masks-and-walkthrough.md).
 constexpr double kMinMaskQuality = 0.8;
 // Per-pixel depth error mostly measures which hair layer a pixel sees: the
 // pipeline with the true rig and true masks has a median of 16.5 mm at 640x480
@@ -56,14 +57,16 @@ std::vector<std::array<double, 3>> Centres(const nlohmann::json& rig) {
   for (const auto& cam : rig["cameras"]) {
     std::array<double, 3> c{};
     for (int i = 0; i < 3; ++i)
-      for (int k = 0; k < 3; ++k) c[i] -= cam["R"][k * 3 + i].get<double>() * cam["t"][k].get<double>();
+      for (int k = 0; k < 3; ++k)
+        c[i] -= cam["R"][k * 3 + i].get<double>() * cam["t"][k].get<double>();
     centres.push_back(c);
   }
   return centres;
 }
 
 double Distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
-  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                   (a[2] - b[2]) * (a[2] - b[2]));
 }
 
 TEST(Walkthrough, VideosAndCheckerboardThroughCalibrateMasksAndRun) {
@@ -72,11 +75,13 @@ TEST(Walkthrough, VideosAndCheckerboardThroughCalibrateMasksAndRun) {
   const fs::path board = lab / "board", capture = lab / "capture", recon = lab / "recon";
 
   // 1. The recordings: a checkerboard and the subject, one .mp4 per camera, plus plates.
-  CommandResult r = RunCommand(Hair4d("synth --rig checkerboard --video mp4 --quiet --frames " +
-                                      std::to_string(kBoardFrames) + kSize + " --out " + board.string()));
+  CommandResult r =
+      RunCommand(Hair4d("synth --rig checkerboard --video mp4 --quiet --frames " +
+                        std::to_string(kBoardFrames) + kSize + " --out " + board.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = RunCommand(Hair4d("synth --preset demo --video mp4 --plates --no-masks --strands 3000 --quiet --frames " +
-                        std::to_string(kFrames) + kSize + " --out " + capture.string()));
+  r = RunCommand(Hair4d(
+      "synth --preset demo --video mp4 --plates --no-masks --strands 3000 --quiet --frames " +
+      std::to_string(kFrames) + kSize + " --out " + capture.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (int c = 0; c < 4; ++c) {
     const std::string cam = "cam" + std::to_string(c);
@@ -98,7 +103,8 @@ TEST(Walkthrough, VideosAndCheckerboardThroughCalibrateMasksAndRun) {
   ASSERT_EQ(calibrated.size(), truth.size());
   for (size_t a = 0; a < truth.size(); ++a)
     for (size_t b = a + 1; b < truth.size(); ++b)
-      EXPECT_NEAR(Distance(calibrated[a], calibrated[b]), Distance(truth[a], truth[b]), kMaxBaselineError_m)
+      EXPECT_NEAR(Distance(calibrated[a], calibrated[b]), Distance(truth[a], truth[b]),
+                  kMaxBaselineError_m)
           << "baseline cam" << a << " - cam" << b;
 
   // 3. Masks from the plates, scored against the true masks.
@@ -114,7 +120,8 @@ TEST(Walkthrough, VideosAndCheckerboardThroughCalibrateMasksAndRun) {
                                       (std::string("00000") + std::to_string(f) + ".png")));
 
   // 4. Run: reconstruct and track with the calibrated rig and the estimated masks.
-  r = RunCommand(Hair4d("run --capture " + capture.string() + " --out " + recon.string() + " --quiet"));
+  r = RunCommand(
+      Hair4d("run --capture " + capture.string() + " --out " + recon.string() + " --quiet"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(fs::is_regular_file(recon / "sequence" / "hair.pvd"));
   for (int f = 0; f < kFrames; ++f) {
@@ -145,8 +152,10 @@ TEST(Walkthrough, VideosAndCheckerboardThroughCalibrateMasksAndRun) {
 TEST(Walkthrough, MasksNamesAMissingOrWrongSizePlate) {
   testing::TempDir dir;
   const fs::path capture = dir.path() / "capture";
-  CommandResult r = RunCommand(Hair4d("synth --preset demo --no-masks --strands 500 --quiet --frames 1"
-                                      " --width 64 --height 48 --out " + capture.string()));
+  CommandResult r =
+      RunCommand(Hair4d("synth --preset demo --no-masks --strands 500 --quiet --frames 1"
+                        " --width 64 --height 48 --out " +
+                        capture.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = RunCommand(Hair4d("masks --capture " + capture.string() + " --quiet"));
   EXPECT_NE(r.exit_code, 0);

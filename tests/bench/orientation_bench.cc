@@ -1,7 +1,7 @@
 // Orientation fields of one frame: 4 views × 3 pyramid levels at 640×480 with
 // the default 180-orientation Gabor bank (ALGORITHM.md §1), and one view's
-// single level, and the field averaging, on strand-like synthetic images. The kernel spectra are cached
-// in the bank by the first iteration (reported separately as BankSetup).
+// single level, and the field averaging, on strand-like synthetic images. The kernel spectra are
+// cached in the bank by the first iteration (reported separately as BankSetup).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -60,7 +60,11 @@ void BM_OrientationFrame4Views3Levels(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_OrientationFrame4Views3Levels)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OrientationFrame4Views3Levels)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_OrientationSingleLevel(benchmark::State& state) {
   FilterBankOptions bank_options;
@@ -70,9 +74,14 @@ void BM_OrientationSingleLevel(benchmark::State& state) {
   const cv::Mat mask = EllipseMask();
   const OrientationFieldOptions options;
   ComputeOrientationField(image, mask, bank, options);
-  for (auto _ : state) benchmark::DoNotOptimize(ComputeOrientationField(image, mask, bank, options));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(ComputeOrientationField(image, mask, bank, options));
 }
-BENCHMARK(BM_OrientationSingleLevel)->Arg(180)->Arg(90)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OrientationSingleLevel)
+    ->Arg(180)
+    ->Arg(90)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // SmoothOrientationField on one 640×480 level, σ = state.range(0) / 10 px (the per-frame
 // pipeline averages every level of every view with σ 0.5; --save-orientation writes σ 3).

@@ -76,9 +76,9 @@ TEST_F(FramePipelineTest, DepthOrderingTestsOnlyRemovePixels) {
   const cv::Mat kept = r.depth[0].depth_m == r.depth[0].depth_m;
   EXPECT_EQ(cv::norm(r.unchecked[0].depth_m, r.depth[0].depth_m, cv::NORM_INF, kept), 0.0);
   const nlohmann::json& view = r.figures["views"]["cam0"];
-  EXPECT_EQ(Valid(r.unchecked[0].depth_m),
-            Valid(r.depth[0].depth_m) + view["free_space_dropped_pixels"].get<int>() +
-                view["occlusion_dropped_pixels"].get<int>());
+  EXPECT_EQ(Valid(r.unchecked[0].depth_m), Valid(r.depth[0].depth_m) +
+                                               view["free_space_dropped_pixels"].get<int>() +
+                                               view["occlusion_dropped_pixels"].get<int>());
   EXPECT_GT(view["occlusion_dropped_pixels"].get<int>(), 0);
   EXPECT_EQ(view["valid_pixels"].get<int>(), Valid(r.depth[0].depth_m));
 }

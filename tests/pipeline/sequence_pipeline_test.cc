@@ -69,7 +69,8 @@ TEST(SequencePipeline, ResumedFromItsStateReleasesTheSameFrames) {
   SequencePipeline resumed = fixture.Make();
   resumed.LoadState(state, "state.bin");
   EXPECT_EQ(resumed.last_frame(), std::optional<int>(1));
-  for (SequenceFrame& f : Track(&resumed, 2, testing::kSmallCaptureFrames)) got.push_back(std::move(f));
+  for (SequenceFrame& f : Track(&resumed, 2, testing::kSmallCaptureFrames))
+    got.push_back(std::move(f));
   for (SequenceFrame& f : resumed.Finish()) got.push_back(std::move(f));
   ASSERT_EQ(got.size(), expected.size());
   for (size_t i = 0; i < got.size(); ++i) {
@@ -86,7 +87,8 @@ TEST(SequencePipeline, ResumedFromItsStateReleasesTheSameFrames) {
   // Constant topology and ids: the template is the same in every frame.
   for (const SequenceFrame& f : expected) {
     EXPECT_EQ(f.mesh.triangles, expected[0].mesh.triangles);
-    EXPECT_EQ(f.mesh.FindArray("vertex_id")->values, expected[0].mesh.FindArray("vertex_id")->values);
+    EXPECT_EQ(f.mesh.FindArray("vertex_id")->values,
+              expected[0].mesh.FindArray("vertex_id")->values);
   }
 }
 
@@ -118,8 +120,7 @@ TEST(SequencePipeline, StatesOfOtherVersionsAndCorruptStatesAreRefusedByName) {
   EXPECT_NE(LoadError(newer).find("format 2"), std::string::npos) << LoadError(newer);
   const std::string cut = LoadError(state.substr(0, state.size() / 2));
   EXPECT_EQ(cut.rfind("tracker_state.bin: tracking state is", 0), 0u) << cut;  // truncated, corrupt
-  EXPECT_NE(LoadError("not a state at all").find("not a hair4d tracking state"),
-            std::string::npos);
+  EXPECT_NE(LoadError("not a state at all").find("not a hair4d tracking state"), std::string::npos);
 }
 
 TEST(SequencePipeline, WithoutImagesTheFitUsesTheDepthOnly) {

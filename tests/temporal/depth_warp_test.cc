@@ -2,10 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -98,7 +97,7 @@ TEST(WarpDepthPrediction, FillsSmallHolesAndLeavesLargeOnesInvalid) {
   const cv::Mat image = Texture()(cv::Rect(0, 0, kW, kH)).clone();
   cv::Mat depth(kH, kW, CV_32F, cv::Scalar(0.7f));
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  depth(cv::Rect(10, 10, 4, 4)).setTo(nan);   // small hole: filled
+  depth(cv::Rect(10, 10, 4, 4)).setTo(nan);    // small hole: filled
   depth(cv::Rect(40, 20, 40, 40)).setTo(nan);  // large hole: its centre stays invalid
   depth.at<float>(9, 9) = 0.69f;               // widens the filled pixels' interval
   DepthWarpOptions options;
@@ -110,7 +109,8 @@ TEST(WarpDepthPrediction, FillsSmallHolesAndLeavesLargeOnesInvalid) {
   EXPECT_TRUE(std::isfinite(p.depth_m.at<float>(20, 43)));  // within 4 rings of the edge
   EXPECT_TRUE(std::isnan(p.depth_m.at<float>(40, 60)));
   options.fill_iterations = 0;
-  EXPECT_TRUE(std::isnan(WarpDepthPrediction(depth, image, image, options).depth_m.at<float>(11, 11)));
+  EXPECT_TRUE(
+      std::isnan(WarpDepthPrediction(depth, image, image, options).depth_m.at<float>(11, 11)));
 }
 
 TEST(WarpDepthPrediction, RejectsMismatchedInputsAndBadOptions) {
@@ -122,8 +122,9 @@ TEST(WarpDepthPrediction, RejectsMismatchedInputsAndBadOptions) {
   try {
     bad.Validate();
     FAIL() << "no error";
-  } catch (const OptionsError& e) {
-    EXPECT_NE(std::string(e.what()).find("DepthWarpOptions.flow_levels"), std::string::npos) << e.what();
+  } catch (const OptionsError &e) {
+    EXPECT_NE(std::string(e.what()).find("DepthWarpOptions.flow_levels"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -50,7 +50,8 @@ struct Mesh {
   void Append(const Mesh& other) {
     const int offset = static_cast<int>(vertices.size());
     vertices.insert(vertices.end(), other.vertices.begin(), other.vertices.end());
-    for (const auto& t : other.triangles) triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+    for (const auto& t : other.triangles)
+      triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
   }
 };
 
@@ -59,7 +60,8 @@ Mesh PlaneMesh(double depth_m) {
   constexpr int kCols = 51, kRows = 37;
   Mesh mesh;
   for (int r = 0; r < kRows; ++r) {
-    for (int c = 0; c < kCols; ++c) mesh.vertices.push_back({-0.25 + 0.01 * c, -0.18 + 0.01 * r, depth_m});
+    for (int c = 0; c < kCols; ++c)
+      mesh.vertices.push_back({-0.25 + 0.01 * c, -0.18 + 0.01 * r, depth_m});
   }
   for (int r = 0; r + 1 < kRows; ++r) {
     for (int c = 0; c + 1 < kCols; ++c) {
@@ -113,7 +115,8 @@ TEST(TrackVertexRays, HiddenOrMaskedVerticesGetNoRay) {
   options.vertex_stride = 1;
   std::vector<RayConstraint> rays = TrackVertexRays(vertices, mesh.triangles, {view}, options);
   ASSERT_FALSE(rays.empty());
-  for (const RayConstraint& ray : rays) EXPECT_LT(ray.vertex, static_cast<int>(front)) << "hidden vertex tracked";
+  for (const RayConstraint& ray : rays)
+    EXPECT_LT(ray.vertex, static_cast<int>(front)) << "hidden vertex tracked";
 
   // Not hair at t−1 on the left half: nothing is tracked there.
   view.previous_mask = cv::Mat(240, 320, CV_8U, cv::Scalar(255));
@@ -163,20 +166,22 @@ TEST(TrackVertexRays, RaysOfOneVertexThatMissEachOtherAreDropped) {
   ImageTrackOptions options;
   options.vertex_stride = 2;
   auto rays_from = [](const std::vector<RayConstraint>& rays, double x_m) {
-    return std::count_if(rays.begin(), rays.end(),
-                         [&](const RayConstraint& r) { return std::abs(r.origin.x() - x_m) < 1e-9; });
+    return std::count_if(rays.begin(), rays.end(), [&](const RayConstraint& r) {
+      return std::abs(r.origin.x() - x_m) < 1e-9;
+    });
   };
   // All three views agree: (almost) nothing is dropped.
   ImageTrackSummary summary;
-  std::vector<RayConstraint> rays =
-      TrackVertexRays(plane.vertices, plane.triangles, ThreeViewsOfTheSlidingPlane(-1, 0.0), options, &summary);
+  std::vector<RayConstraint> rays = TrackVertexRays(
+      plane.vertices, plane.triangles, ThreeViewsOfTheSlidingPlane(-1, 0.0), options, &summary);
   ASSERT_GT(summary.tracked, 300);
   EXPECT_LT(summary.inconsistent, summary.tracked / 50);
   // The right-hand view's frame t is 3 px off: its rays leave wherever a
   // second view sees the vertex, the other two views' rays stay.
-  rays = TrackVertexRays(plane.vertices, plane.triangles, ThreeViewsOfTheSlidingPlane(2, 3.0), options,
-                         &summary);
-  const long left = rays_from(rays, -0.1), middle = rays_from(rays, 0.0), right = rays_from(rays, 0.1);
+  rays = TrackVertexRays(plane.vertices, plane.triangles, ThreeViewsOfTheSlidingPlane(2, 3.0),
+                         options, &summary);
+  const long left = rays_from(rays, -0.1), middle = rays_from(rays, 0.0),
+             right = rays_from(rays, 0.1);
   EXPECT_GT(left, 100);
   EXPECT_GT(middle, 100);
   EXPECT_GT(summary.inconsistent, 100);
@@ -192,8 +197,8 @@ TEST(TrackVertexRays, RaysOfOneVertexThatMissEachOtherAreDropped) {
   }
   // Without the check the 3 px view keeps its rays.
   options.max_multiview_px = 0;
-  rays = TrackVertexRays(plane.vertices, plane.triangles, ThreeViewsOfTheSlidingPlane(2, 3.0), options,
-                         &summary);
+  rays = TrackVertexRays(plane.vertices, plane.triangles, ThreeViewsOfTheSlidingPlane(2, 3.0),
+                         options, &summary);
   EXPECT_EQ(summary.inconsistent, 0);
   EXPECT_GT(rays_from(rays, 0.1), right + 100);
 }

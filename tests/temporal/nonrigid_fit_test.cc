@@ -56,7 +56,8 @@ SurfaceSamples DenseTarget(const std::function<Eigen::Vector3d(const Eigen::Vect
   const double step = kGridSpacing_m / 4;
   const double half = 0.5 * (side - 1) * step;
   for (int r = 0; r < side; ++r) {
-    for (int c = 0; c < side; ++c) dense.vertices.push_back(motion(Surface(c * step - half, r * step - half)));
+    for (int c = 0; c < side; ++c)
+      dense.vertices.push_back(motion(Surface(c * step - half, r * step - half)));
   }
   for (int r = 0; r + 1 < side; ++r) {
     for (int c = 0; c + 1 < side; ++c) {
@@ -148,8 +149,10 @@ TEST(FitNonRigid, ViewingRaysFixTheSlideTheDepthCannotSee) {
     rays.push_back({static_cast<int>(v), Eigen::Vector3d::Zero(), truth[v].normalized()});
   }
   const NonRigidFitOptions options;
-  const NonRigidFitResult depth_only = FitNonRigid(patch.vertices, patch.triangles, target, options);
-  const NonRigidFitResult with_rays = FitNonRigid(patch.vertices, patch.triangles, target, options, rays);
+  const NonRigidFitResult depth_only =
+      FitNonRigid(patch.vertices, patch.triangles, target, options);
+  const NonRigidFitResult with_rays =
+      FitNonRigid(patch.vertices, patch.triangles, target, options, rays);
   EXPECT_GT(MedianInnerError(depth_only.vertices, truth), 2.5e-3);
   EXPECT_LT(MedianInnerError(with_rays.vertices, truth), 0.3e-3)
       << "depth only " << MedianInnerError(depth_only.vertices, truth);
@@ -157,7 +160,8 @@ TEST(FitNonRigid, ViewingRaysFixTheSlideTheDepthCannotSee) {
 
   NonRigidFitOptions off = options;
   off.ray_weight = 0;
-  EXPECT_EQ(FitNonRigid(patch.vertices, patch.triangles, target, off, rays).vertices, depth_only.vertices);
+  EXPECT_EQ(FitNonRigid(patch.vertices, patch.triangles, target, off, rays).vertices,
+            depth_only.vertices);
 }
 
 TEST(FitGraph, ContinuesFromGivenParametersOnTheSameGraph) {
@@ -167,7 +171,8 @@ TEST(FitGraph, ContinuesFromGivenParametersOnTheSameGraph) {
   const Patch patch = MakePatch();
   auto bend = [](double amount) {
     return [amount](const Eigen::Vector3d& p) -> Eigen::Vector3d {
-      return {p.x(), p.y() + 0.001 * amount, p.z() + 0.003 * amount * (p.x() / 0.04) * (p.x() / 0.04)};
+      return {p.x(), p.y() + 0.001 * amount,
+              p.z() + 0.003 * amount * (p.x() / 0.04) * (p.x() / 0.04)};
     };
   };
   const NonRigidFitOptions options;
@@ -191,10 +196,10 @@ TEST(RigidAlign, RecoversATranslationBeyondTheFitRadius) {
   constexpr double kMaxError_m = 1e-3;
   const Patch patch = MakePatch();
   const Eigen::Vector3d shift(0.004, 0.002, 0.015);
-  const Eigen::Isometry3d motion =
-      RigidAlign(patch.vertices,
-                 DenseTarget([&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return p + shift; }),
-                 RigidAlignOptions{});
+  const Eigen::Isometry3d motion = RigidAlign(
+      patch.vertices,
+      DenseTarget([&](const Eigen::Vector3d& p) -> Eigen::Vector3d { return p + shift; }),
+      RigidAlignOptions{});
   // Translation error plus the rotation error's effect 4 cm from the centre.
   EXPECT_LT((motion.translation() - shift).norm() +
                 (motion.linear() - Eigen::Matrix3d::Identity()).norm() * 0.04,

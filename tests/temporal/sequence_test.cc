@@ -30,7 +30,8 @@ Surface MovedSheet(const Eigen::Isometry3d& motion) {
   Surface s;
   const double half = 0.5 * (kSide - 1) * kStep_m;
   for (int r = 0; r < kSide; ++r) {
-    for (int c = 0; c < kSide; ++c) s.vertices.push_back(motion * Sheet(c * kStep_m - half, r * kStep_m - half));
+    for (int c = 0; c < kSide; ++c)
+      s.vertices.push_back(motion * Sheet(c * kStep_m - half, r * kStep_m - half));
   }
   for (int r = 0; r + 1 < kSide; ++r) {
     for (int c = 0; c + 1 < kSide; ++c) {
@@ -151,10 +152,12 @@ TEST(SequenceTracker, UnmatchedBoundRisesAboveWhatTheLastKeyFrameReached) {
   EXPECT_GT(frames[0].fit.unmatched_share, 0.35);
   EXPECT_LT(frames[0].fit.unmatched_share, 0.45);
   for (int i : {1, 2}) {
-    EXPECT_FALSE(frames[i].key_frame) << "frame " << frames[i].frame << ": " << frames[i].key_frame_reason;
+    EXPECT_FALSE(frames[i].key_frame)
+        << "frame " << frames[i].frame << ": " << frames[i].key_frame_reason;
   }
   EXPECT_TRUE(frames[3].key_frame) << "unmatched " << frames[3].fit.unmatched_share;
-  EXPECT_NE(frames[3].key_frame_reason.find("unmatched"), std::string::npos) << frames[3].key_frame_reason;
+  EXPECT_NE(frames[3].key_frame_reason.find("unmatched"), std::string::npos)
+      << frames[3].key_frame_reason;
 }
 
 // The static sheet with a 1.5 mm bump 4 mm wide (finer than the graph's 1 cm
@@ -164,7 +167,8 @@ Surface NoisyBumpySheet(std::mt19937* rng) {
   Surface s = MovedSheet(Eigen::Isometry3d::Identity());
   std::normal_distribution<double> noise(0.0, 0.4e-3);
   for (auto& p : s.samples.points) {
-    p.z() -= 1.5e-3 * std::exp(-(p.x() * p.x() + p.y() * p.y()) / (2 * 0.002 * 0.002)) + noise(*rng);
+    p.z() -=
+        1.5e-3 * std::exp(-(p.x() * p.x() + p.y() * p.y()) / (2 * 0.002 * 0.002)) + noise(*rng);
   }
   return s;
 }
@@ -330,7 +334,8 @@ TEST(TrajectoryFilter, ReducesJitterOfANoisyPath) {
   std::vector<Eigen::Vector3d> truth;
   for (int f = 0; f < 60; ++f) {
     truth.emplace_back(0.002 * f, 0.01 * std::sin(f * 0.1), 0.8);
-    input.push_back(PointFrame(f, truth.back() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng))));
+    input.push_back(
+        PointFrame(f, truth.back() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng))));
   }
   const auto out = RunFilter(input);
   double raw = 0, filtered = 0;

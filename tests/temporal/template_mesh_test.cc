@@ -45,7 +45,8 @@ TEST(BuildTemplate, RemeshesADenseSheetToAboutTheTargetEdge) {
   for (const auto& v : mesh.vertices) {
     EXPECT_NEAR(v.z(), 0.8 + 0.01 * std::sin(v.x() * 40) * std::cos(v.y() * 30), 2e-4);
   }
-  for (size_t i = 0; i < mesh.vertex_ids.size(); ++i) EXPECT_EQ(mesh.vertex_ids[i], static_cast<int>(i));
+  for (size_t i = 0; i < mesh.vertex_ids.size(); ++i)
+    EXPECT_EQ(mesh.vertex_ids[i], static_cast<int>(i));
   for (const auto& t : mesh.triangles) {
     EXPECT_NE(t[0], t[1]);
     EXPECT_NE(t[1], t[2]);

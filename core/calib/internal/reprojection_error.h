@@ -26,8 +26,7 @@ struct BoardCornerReprojectionError {
   template <typename T>
   bool operator()(const T* intrinsics, const T* distortion, const T* cam_from_world,
                   const T* world_from_board, T* residuals) const {
-    const T corner[3] = {T(corner_in_board_.x()), T(corner_in_board_.y()),
-                         T(corner_in_board_.z())};
+    const T corner[3] = {T(corner_in_board_.x()), T(corner_in_board_.y()), T(corner_in_board_.z())};
     T in_world[3];
     ceres::AngleAxisRotatePoint(world_from_board, corner, in_world);
     for (int i = 0; i < 3; ++i) in_world[i] += world_from_board[3 + i];

@@ -49,7 +49,8 @@ struct SweepView {
 };
 
 // Mean of the `keep` lowest costs weighted by their weights: Σ w c / Σ w over
-// the kept views (unweighted when their weights are all zero). Reorders the arrays (n is small: the adjacent views).
+// the kept views (unweighted when their weights are all zero). Reorders the arrays (n is small: the
+// adjacent views).
 inline float BestViewsMean(float* cost, float* weight, int n, int keep) {
   for (int i = 1; i < n; ++i) {  // insertion sort by cost
     const float c = cost[i], w = weight[i];

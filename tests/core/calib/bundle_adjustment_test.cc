@@ -190,7 +190,8 @@ TEST(BoardCornerReprojectionError, AutodiffJacobiansMatchNumericDifferentiation)
   std::unique_ptr<ceres::CostFunction> cost(internal::BoardCornerReprojectionError::Create(
       Eigen::Vector2d(300.0, 200.0), Eigen::Vector3d(0.075, 0.05, 0.0)));
   ceres::NumericDiffOptions numeric_options;
-  ceres::GradientChecker checker(cost.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr),
+  ceres::GradientChecker checker(cost.get(),
+                                 static_cast<const std::vector<const ceres::Manifold*>*>(nullptr),
                                  numeric_options);
   const double* parameters[] = {p.intrinsics, p.distortion, p.cam_from_world, p.world_from_board};
   ceres::GradientChecker::ProbeResults results;
@@ -263,9 +264,9 @@ TEST(BundleAdjustment, ReferenceCameraOutOfRangeIsAnOptionsError) {
   SyntheticProblem p = MakeProblem(2);
   BundleAdjustmentOptions options;
   options.reference_camera = 4;
-  EXPECT_THROW(AdjustBundle(options, p.board.CornersInBoard(), p.observations, &p.truth,
-                            &p.true_boards),
-               OptionsError);
+  EXPECT_THROW(
+      AdjustBundle(options, p.board.CornersInBoard(), p.observations, &p.truth, &p.true_boards),
+      OptionsError);
 }
 
 }  // namespace

@@ -34,9 +34,9 @@ TEST(CalibrateCommand, RecoversTheSynthCheckerboardRig) {
                                 " --out " + capture.string());
   ASSERT_EQ(synth.exit_code, 0) << synth.output;
   const fs::path out = tmp / "calib" / "rig.json";
-  const auto calibrate =
-      RunCommand(Hair4dBinary() + " calibrate --quiet --distortion none --frame-rate 50 --streams " +
-                 capture.string() + " --cameras cam0,cam1,cam2,cam3 --out " + out.string());
+  const auto calibrate = RunCommand(
+      Hair4dBinary() + " calibrate --quiet --distortion none --frame-rate 50 --streams " +
+      capture.string() + " --cameras cam0,cam1,cam2,cam3 --out " + out.string());
   ASSERT_EQ(calibrate.exit_code, 0) << calibrate.output;
   EXPECT_NE(calibrate.output.find("cam1 - cam2"), std::string::npos) << calibrate.output;
 

@@ -284,9 +284,9 @@ TEST(DetectBoardInStream, StepAndMaxFramesPickEvenlySpacedFrames) {
   }
   const std::vector<CameraStream> streams = FindCameraStreams(tmp.path(), {"cam0"});
   std::vector<int> seen;
-  const CameraDetections d = DetectBoardInStream(streams[0], CalibrationBoard(),
-                                                 CornerDetectionOptions(), 3, 2,
-                                                 [&](int done) { seen.push_back(done); });
+  const CameraDetections d =
+      DetectBoardInStream(streams[0], CalibrationBoard(), CornerDetectionOptions(), 3, 2,
+                          [&](int done) { seen.push_back(done); });
   EXPECT_EQ(d.frames_read, 2);  // frames 0 and 3
   EXPECT_EQ(seen, (std::vector<int>{1, 2}));
   EXPECT_TRUE(d.corners_px.empty());

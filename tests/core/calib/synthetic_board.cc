@@ -19,8 +19,7 @@ std::vector<Camera> MakeTestRig() {
       LookAtCamera("cam0", kImageWidth, kImageHeight, kFocal_px, {0.28, 0.0, -0.80}, target, up),
       LookAtCamera("cam1", kImageWidth, kImageHeight, kFocal_px, {-0.30, 0.02, -0.82}, target, up),
       LookAtCamera("cam2", kImageWidth, kImageHeight, kFocal_px, {0.02, 0.42, -0.70}, target, up),
-      LookAtCamera("cam3", kImageWidth, kImageHeight, kFocal_px, {0.20, -0.25, -0.90}, target,
-                   up),
+      LookAtCamera("cam3", kImageWidth, kImageHeight, kFocal_px, {0.20, -0.25, -0.90}, target, up),
   };
 }
 
@@ -33,13 +32,13 @@ std::vector<Eigen::Isometry3d> MakeBoardPoses(const CalibrationBoard& board, int
   for (int i = 0; i < count; ++i) {
     // Board x = world -x, y = world -y (image right and down for the cameras),
     // z = world +z (away from the cameras), then tilted.
-    const Eigen::Matrix3d facing = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    const Eigen::Matrix3d tilted =
-        (Eigen::AngleAxisd(tilt * unit(rng), Eigen::Vector3d::UnitX()) *
-         Eigen::AngleAxisd(tilt * unit(rng), Eigen::Vector3d::UnitY()) *
-         Eigen::AngleAxisd(0.3 * unit(rng), Eigen::Vector3d::UnitZ()))
-            .toRotationMatrix() *
-        facing;
+    const Eigen::Matrix3d facing =
+        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Matrix3d tilted = (Eigen::AngleAxisd(tilt * unit(rng), Eigen::Vector3d::UnitX()) *
+                                    Eigen::AngleAxisd(tilt * unit(rng), Eigen::Vector3d::UnitY()) *
+                                    Eigen::AngleAxisd(0.3 * unit(rng), Eigen::Vector3d::UnitZ()))
+                                       .toRotationMatrix() *
+                                   facing;
     const Eigen::Vector3d centre(0.09 * unit(rng), 0.06 * unit(rng), 0.08 * unit(rng));
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = tilted;
@@ -65,8 +64,8 @@ cv::Mat RenderBoard(const Camera& camera, const CalibrationBoard& board,
   // Texture pixel centre (u, v) -> board (x, y).
   const double s = board.square_m / kTexturePxPerSquare;
   Eigen::Matrix3d board_from_texture;
-  board_from_texture << s, 0, -2 * board.square_m + 0.5 * s, 0, s, -2 * board.square_m + 0.5 * s,
-      0, 0, 1;
+  board_from_texture << s, 0, -2 * board.square_m + 0.5 * s, 0, s, -2 * board.square_m + 0.5 * s, 0,
+      0, 1;
   // Board plane (x, y, 1) -> image: K [r1 r2 t] of cam_from_board.
   const Eigen::Matrix3d r = camera.R * world_from_board.linear();
   const Eigen::Vector3d t = camera.R * world_from_board.translation() + camera.t;

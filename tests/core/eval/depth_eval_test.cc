@@ -35,8 +35,8 @@ struct PlaneScene {
 
 TEST(ScoreDepthMap, TrueDepthScoresNearZeroAndComplete) {
   const PlaneScene scene;
-  const DepthScores s =
-      ScoreDepthMap(scene.camera, scene.true_depth, scene.true_depth, scene.true_hair, scene.Index());
+  const DepthScores s = ScoreDepthMap(scene.camera, scene.true_depth, scene.true_depth,
+                                      scene.true_hair, scene.Index());
   EXPECT_EQ(s.valid_pixels, 80 * 60);
   EXPECT_LT(s.accuracy_median_mm, 0.2);
   EXPECT_LT(s.accuracy_p90_mm, 0.2);

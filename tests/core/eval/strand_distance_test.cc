@@ -13,7 +13,8 @@ struct Strands {
   std::vector<std::vector<int>> lines = {{0, 1, 2}, {3, 4, 5}};
   explicit Strands(const Eigen::Vector3d& shift) {
     for (int s = 0; s < 2; ++s) {
-      for (int j = 0; j < 3; ++j) points.push_back(Eigen::Vector3d(0.01 * j, 0.005 * s, 0.8) + shift);
+      for (int j = 0; j < 3; ++j)
+        points.push_back(Eigen::Vector3d(0.01 * j, 0.005 * s, 0.8) + shift);
     }
   }
 };
@@ -29,7 +30,8 @@ TEST(SampleStrands, SpacingBoundAndMaterialPointsFoundAgainInAnotherFrame) {
   }
   const auto moved = LocateSamples(s.samples, b.points, b.lines);
   for (size_t i = 0; i < moved.size(); ++i) {
-    EXPECT_NEAR((moved[i] - s.points[i] - Eigen::Vector3f(0.001f, -0.002f, 0.003f)).norm(), 0.0, 1e-6);
+    EXPECT_NEAR((moved[i] - s.points[i] - Eigen::Vector3f(0.001f, -0.002f, 0.003f)).norm(), 0.0,
+                1e-6);
   }
 }
 
@@ -38,9 +40,9 @@ TEST(StrandDistance, IsTheExactDistanceToThePolylineNotToTheSamples) {
   // Coarse samples (4 mm) on purpose: the answer must still be exact.
   const StrandDistance distance(a.points, a.lines, 4e-3);
   const std::vector<Eigen::Vector3f> queries = {
-      {0.0051f, 0.0f, 0.8003f},     // 0.3 mm above strand 0 between samples
-      {0.0151f, 0.0049f, 0.8f},     // 0.1 mm off strand 1
-      {0.025f, 0.0f, 0.8f}};        // 5 mm beyond the end of strand 0
+      {0.0051f, 0.0f, 0.8003f},  // 0.3 mm above strand 0 between samples
+      {0.0151f, 0.0049f, 0.8f},  // 0.1 mm off strand 1
+      {0.025f, 0.0f, 0.8f}};     // 5 mm beyond the end of strand 0
   const auto d = distance.Distance(queries);
   EXPECT_NEAR(d[0], 0.3e-3, 1e-7);
   EXPECT_NEAR(d[1], 0.1e-3, 1e-7);
@@ -64,7 +66,8 @@ TEST(StrandDistance, MatchesBruteForceOnRandomCurves) {
   }
   const StrandDistance distance(points, lines, 0.5e-3);
   std::vector<Eigen::Vector3f> queries;
-  for (int q = 0; q < 200; ++q) queries.push_back(Eigen::Vector3f(where(rng), where(rng), 0.8 + where(rng)));
+  for (int q = 0; q < 200; ++q)
+    queries.push_back(Eigen::Vector3f(where(rng), where(rng), 0.8 + where(rng)));
   const auto d = distance.Distance(queries);
   for (size_t q = 0; q < queries.size(); ++q) {
     double best = 1e9;

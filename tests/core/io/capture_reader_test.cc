@@ -56,9 +56,7 @@ cv::Mat TestMask(int frame) {
 
 class Capture {
  public:
-  explicit Capture(int cameras) : rig_(MakeRig(cameras)) {
-    WriteRigJson(rig_, dir_ / "rig.json");
-  }
+  explicit Capture(int cameras) : rig_(MakeRig(cameras)) { WriteRigJson(rig_, dir_ / "rig.json"); }
   void SetTimeOffsets(const std::vector<double>& offsets_s) {
     for (size_t c = 0; c < offsets_s.size(); ++c) rig_.cameras[c].time_offset_s = offsets_s[c];
     WriteRigJson(rig_, dir_ / "rig.json");
@@ -81,8 +79,8 @@ class Capture {
     const fs::path folder = dir_ / rig_.cameras[camera].name;
     fs::create_directories(folder);
     for (int k = 0; k < frames; ++k) {
-      ASSERT_TRUE(cv::imwrite((folder / FrameFileName(k, extension)).string(),
-                              TestImage(camera, k)));
+      ASSERT_TRUE(
+          cv::imwrite((folder / FrameFileName(k, extension)).string(), TestImage(camera, k)));
     }
   }
   void WriteMasks(int camera, int frames) {
@@ -254,9 +252,9 @@ TEST(CaptureReader, StreamAndMaskErrorsReachOpenUnchanged) {
             (capture / "masks" / "cam1").string() +
                 ": no masks for camera 'cam1' (masks/ exists, so every camera needs masks)");
   capture.WriteMasks(1, 2);
-  EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
-            (capture / "masks" / "cam1").string() +
-                ": 2 mask frames, but camera 'cam1' has 3 frames");
+  EXPECT_EQ(
+      Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
+      (capture / "masks" / "cam1").string() + ": 2 mask frames, but camera 'cam1' has 3 frames");
 }
 
 TEST(CaptureReader, FrameOutOfRangeIsOptionsError) {
@@ -264,8 +262,7 @@ TEST(CaptureReader, FrameOutOfRangeIsOptionsError) {
   capture.WriteFolder(0, 2);
   CaptureReader reader = CaptureReader::Open(capture.path());
   EXPECT_EQ(Thrown<OptionsError>([&] { reader.Read(2); }),
-            capture.path().string() +
-                ": frame 2 is out of range (the capture has 2 frames, 0..1)");
+            capture.path().string() + ": frame 2 is out of range (the capture has 2 frames, 0..1)");
   EXPECT_THROW(reader.Read(-1), OptionsError);
 }
 
@@ -320,8 +317,9 @@ TEST(CaptureReader, TruncatedVideoNamesCameraAndFrame) {
   // Cut so deep that the container cannot be opened: still names file and camera.
   WriteFileAtomically(video, bytes.substr(0, 300));
   EXPECT_EQ(Thrown<FormatError>([&] { CaptureReader::Open(capture.path()); }),
-            video.string() + ": cannot open video of camera 'cam0' (not a video FFmpeg can "
-                             "decode, or truncated)");
+            video.string() +
+                ": cannot open video of camera 'cam0' (not a video FFmpeg can "
+                "decode, or truncated)");
 }
 
 TEST(CaptureReader, VideoOfWrongSizeNamesVideo) {
@@ -375,8 +373,9 @@ TEST(CaptureReader, MalformedTimestampsFileIsRefusedOnOpen) {
   // One line per frame file.
   capture.WriteTimestamps(1, Uniform(2));
   EXPECT_EQ(Thrown<MismatchError>([&] { CaptureReader::Open(capture.path()); }),
-            file.string() + ": 2 frame times for 3 frames in cam1/ (000000.png..000002.png); "
-                            "give one line per frame file");
+            file.string() +
+                ": 2 frame times for 3 frames in cam1/ (000000.png..000002.png); "
+                "give one line per frame file");
 }
 
 TEST(CaptureReader, DroppedFrameIsSkippedInAllViewsAndReported) {
@@ -571,11 +570,9 @@ TEST(CaptureReader, VideoPresentationTimesShowADroppedFrame) {
   // (the re-timed video cannot be sought by frame number).
   for (const int f : {5, 1, 7, 3, 0}) {
     const FrameSet set = reader.Read(f);
-    EXPECT_LT(MeanAbsDifference(set.images[0], TestImage(0, set.source_frames[0])),
-              kMaxVideoError)
+    EXPECT_LT(MeanAbsDifference(set.images[0], TestImage(0, set.source_frames[0])), kMaxVideoError)
         << f;
-    EXPECT_LT(MeanAbsDifference(set.images[1], TestImage(1, set.source_frames[1])),
-              kMaxVideoError)
+    EXPECT_LT(MeanAbsDifference(set.images[1], TestImage(1, set.source_frames[1])), kMaxVideoError)
         << f;
   }
 }

@@ -256,9 +256,9 @@ TEST(ExrMap, NewerFormatVersionIsRejected) {
   bytes[at + key.size() + 4] = static_cast<char>(kExrFormatVersion + 1);
   WriteFileAtomically(dir / "b.exr", bytes);
   const std::string message = ThrownMessage([&] { ReadExr(dir / "b.exr"); });
-  EXPECT_NE(message.find("format version " + std::to_string(kExrFormatVersion + 1) +
-                         " is not supported"),
-            std::string::npos)
+  EXPECT_NE(
+      message.find("format version " + std::to_string(kExrFormatVersion + 1) + " is not supported"),
+      std::string::npos)
       << message;
 }
 

@@ -32,8 +32,8 @@ Rig SampleRig() {
     cam.cx = 319.5 + 0.1;
     cam.cy = 239.5 - 1.0 / 3.0;
     cam.distortion = {-0.1 * i, 0.01, 1e-4, -2e-4, 0.001 / 3.0};
-    cam.R = Eigen::AngleAxisd(0.3 + i, Eigen::Vector3d(0.2, 1.0, -0.1).normalized())
-                .toRotationMatrix();
+    cam.R =
+        Eigen::AngleAxisd(0.3 + i, Eigen::Vector3d(0.2, 1.0, -0.1).normalized()).toRotationMatrix();
     cam.t = Eigen::Vector3d(0.1 * i, -0.05, 0.8 + 1.0 / 7.0);
     cam.time_offset_s = 1e-4 * i;
     rig.cameras.push_back(cam);
@@ -181,7 +181,8 @@ TEST(RigJson, NegativeOrZeroFocalLength) {
   EXPECT_EQ(ParseJsonError(j),
             Cam0("field 'K': focal lengths must be positive (got fx=-500, fy=600.3)"));
   j["cameras"][0]["K"][0] = 0;
-  EXPECT_EQ(ParseJsonError(j), Cam0("field 'K': focal lengths must be positive (got fx=0, fy=600.3)"));
+  EXPECT_EQ(ParseJsonError(j),
+            Cam0("field 'K': focal lengths must be positive (got fx=0, fy=600.3)"));
 }
 
 TEST(RigJson, ZeroOrNegativeOrFractionalImageSize) {

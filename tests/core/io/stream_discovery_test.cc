@@ -79,8 +79,7 @@ TEST(StreamDiscovery, IgnoresFilesThatAreNotFrames) {
 TEST(StreamDiscovery, MissingCameraStreamNamesFolderAndCamera) {
   TempDir capture;
   WriteFrames(capture / "cam0", 3);
-  const std::string message =
-      Thrown<IoError>([&] { FindCameraStream(capture.path(), "cam1"); });
+  const std::string message = Thrown<IoError>([&] { FindCameraStream(capture.path(), "cam1"); });
   EXPECT_EQ(message.rfind((capture / "cam1").string() + ": no stream for camera 'cam1'", 0), 0u)
       << message;
   EXPECT_NE(message.find("cam1.{mp4,avi,mkv,mov}"), std::string::npos) << message;
@@ -104,8 +103,9 @@ TEST(StreamDiscovery, MissingFirstFrameNamesTheFile) {
   TempDir capture;
   WriteFrames(capture / "cam0", 3);
   fs::remove(capture / "cam0" / "000000.png");
-  EXPECT_EQ(Thrown<IoError>([&] { FindCameraStream(capture.path(), "cam0"); })
-                .rfind((capture / "cam0" / "000000.png").string() + ": frame 0 is missing", 0),
+  EXPECT_EQ(Thrown<IoError>([&] {
+              FindCameraStream(capture.path(), "cam0");
+            }).rfind((capture / "cam0" / "000000.png").string() + ": frame 0 is missing", 0),
             0u);
 }
 
@@ -121,9 +121,9 @@ TEST(StreamDiscovery, BadlyNumberedFrameFileIsAnError) {
   TempDir capture;
   WriteFrames(capture / "cam0", 2);
   WriteFile(capture / "cam0" / "02.png");
-  EXPECT_EQ(Thrown<FormatError>([&] { FindCameraStream(capture.path(), "cam0"); }),
-            (capture / "cam0" / "02.png").string() +
-                ": frame file names must be %06d.png (000002.png)");
+  EXPECT_EQ(
+      Thrown<FormatError>([&] { FindCameraStream(capture.path(), "cam0"); }),
+      (capture / "cam0" / "02.png").string() + ": frame file names must be %06d.png (000002.png)");
 }
 
 TEST(StreamDiscovery, FrameNumberOfMoreThanNineDigitsIsAnError) {
@@ -138,9 +138,9 @@ TEST(StreamDiscovery, MixedPngAndJpgIsAnError) {
   TempDir capture;
   WriteFrames(capture / "cam0", 2);
   WriteFile(capture / "cam0" / "000002.jpg");
-  EXPECT_EQ(Thrown<FormatError>([&] { FindCameraStream(capture.path(), "cam0"); }),
-            (capture / "cam0").string() +
-                ": mixes .jpg and .png frames; use one format per camera");
+  EXPECT_EQ(
+      Thrown<FormatError>([&] { FindCameraStream(capture.path(), "cam0"); }),
+      (capture / "cam0").string() + ": mixes .jpg and .png frames; use one format per camera");
 }
 
 TEST(StreamDiscovery, FolderAndVideoForOneCameraIsAmbiguous) {
@@ -192,9 +192,9 @@ TEST(StreamDiscovery, MasksMustCoverEveryCameraAndFrame) {
             (capture / "masks" / "cam1").string() +
                 ": no masks for camera 'cam1' (masks/ exists, so every camera needs masks)");
   WriteFrames(capture / "masks" / "cam1", 2);
-  EXPECT_EQ(Thrown<MismatchError>([&] { FindCameraMasks(capture.path(), "cam1", 3); }),
-            (capture / "masks" / "cam1").string() +
-                ": 2 mask frames, but camera 'cam1' has 3 frames");
+  EXPECT_EQ(
+      Thrown<MismatchError>([&] { FindCameraMasks(capture.path(), "cam1", 3); }),
+      (capture / "masks" / "cam1").string() + ": 2 mask frames, but camera 'cam1' has 3 frames");
   // Masks are PNG only.
   WriteFrames(capture / "masks" / "cam2", 2, ".jpg");
   EXPECT_EQ(Thrown<IoError>([&] { FindCameraMasks(capture.path(), "cam2", 2); }),

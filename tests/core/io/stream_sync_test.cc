@@ -28,8 +28,13 @@ constexpr double kTimeTolerance_s = 1e-12;
 // Camera `camera`'s stream with timestamps `times_s` from "<camera>.csv".
 StreamTimes Timed(const std::string& camera, const std::vector<double>& times_s,
                   double offset_s = 0.0) {
-  return {camera,      camera + "/", TimeSource::kTimestampsFile, camera + ".csv",
-          static_cast<int>(times_s.size()), times_s, offset_s};
+  return {camera,
+          camera + "/",
+          TimeSource::kTimestampsFile,
+          camera + ".csv",
+          static_cast<int>(times_s.size()),
+          times_s,
+          offset_s};
 }
 
 // Camera `camera`'s stream of `frames` frames without timestamps.
@@ -52,12 +57,14 @@ std::vector<int> SourceFramesOf(const CaptureTiming& timing, int camera) {
 
 TEST(SynchronizeStreams, JitterWithinHalfAPeriodKeepsEveryFrameAndNearestWins) {
   const double rate_hz = 100.0;
-  StreamTimes a{"a", "a/", TimeSource::kTimestampsFile, "a.csv", 5,
-                {0.0, 0.0103, 0.0198, 0.0304, 0.0399}, 0.0};
+  StreamTimes a{"a",     "a/", TimeSource::kTimestampsFile,
+                "a.csv", 5,    {0.0, 0.0103, 0.0198, 0.0304, 0.0399},
+                0.0};
   // b's frames 1 and 2 are both nearest to 0.01 s (2 is nearer), so b has no
   // frame at 0.02 s; its frame 3 jitters but stays within half a period of 0.03 s.
-  StreamTimes b{"b", "b/", TimeSource::kTimestampsFile, "b.csv", 5,
-                {0.0, 0.0055, 0.0110, 0.0320, 0.0401}, 0.0};
+  StreamTimes b{"b",     "b/", TimeSource::kTimestampsFile,
+                "b.csv", 5,    {0.0, 0.0055, 0.0110, 0.0320, 0.0401},
+                0.0};
   const CaptureTiming t = SynchronizeStreams({a, b}, rate_hz, "capture");
   ASSERT_EQ(t.frame_count(), 4);
   const std::vector<int> expected_a = {0, 1, 3, 4}, expected_b = {0, 2, 3, 4};
@@ -144,8 +151,7 @@ TEST(SynchronizeStreams, OffsetsMoveStreamsOntoTheRigClockAndCutThemToTheCommonS
   const double rate_hz = 100.0;
   // b's clock starts 2 periods later on the rig clock: a 0.00..0.05 s, b 0.02..0.07 s.
   const CaptureTiming t = SynchronizeStreams(
-      {Timed("a", Uniform(6, rate_hz)), Timed("b", Uniform(6, rate_hz), 0.02)}, rate_hz,
-      "capture");
+      {Timed("a", Uniform(6, rate_hz)), Timed("b", Uniform(6, rate_hz), 0.02)}, rate_hz, "capture");
   EXPECT_EQ(SourceFramesOf(t, 0), (std::vector<int>{2, 3, 4, 5}));
   EXPECT_EQ(SourceFramesOf(t, 1), (std::vector<int>{0, 1, 2, 3}));
   EXPECT_NEAR(t.start_s, 0.02, kTimeTolerance_s);
@@ -171,8 +177,9 @@ TEST(SynchronizeStreams, StreamsThatTouchWithinHalfAPeriodShareOneFrame) {
 }
 
 TEST(SynchronizeStreams, ByIndexRequiresEqualFrameCounts) {
-  EXPECT_EQ(Thrown<MismatchError>(
-                [] { SynchronizeStreams({Untimed("a", 3), Untimed("b", 2)}, 10.0, "capture"); }),
+  EXPECT_EQ(Thrown<MismatchError>([] {
+              SynchronizeStreams({Untimed("a", 3), Untimed("b", 2)}, 10.0, "capture");
+            }),
             "capture: unsynchronized streams: frame counts differ (b: 2, a: 3)");
 }
 
@@ -187,8 +194,8 @@ TEST(SynchronizeStreams, ByIndexRefusesDroppedOrDuplicatedFramesOfTimedStreams) 
             "camera timestamps: <camera>/timestamps.csv or a video, see docs/FORMATS.md)");
   EXPECT_EQ(Thrown<MismatchError>([&] {
               SynchronizeStreams(
-                  {Timed("a", {0.0, 0.01, 0.01, 0.02}), Untimed("b", 4), Untimed("c", 4)},
-                  rate_hz, "capture");
+                  {Timed("a", {0.0, 0.01, 0.01, 0.02}), Untimed("b", 4), Untimed("c", 4)}, rate_hz,
+                  "capture");
             }),
             "a/: camera 'a': its times (a.csv) show a duplicated frame 2 (at 0.010 s); frames "
             "cannot be matched by time because cameras 'b' and 'c' have no timestamps (give "
@@ -242,25 +249,25 @@ TEST(SynchronizeStreams, StreamsWithoutACommonTimeAreRefused) {
   const double rate_hz = 100.0;
   EXPECT_EQ(Thrown<MismatchError>([&] {
               SynchronizeStreams(
-                  {Timed("a", Uniform(3, rate_hz)), Timed("b", Uniform(3, rate_hz), 1.0)},
-                  rate_hz, "capture");
+                  {Timed("a", Uniform(3, rate_hz)), Timed("b", Uniform(3, rate_hz), 1.0)}, rate_hz,
+                  "capture");
             }),
             "capture: unsynchronized streams: no common time span (a 0.000..0.020 s, b "
             "1.000..1.020 s; times from the timestamps plus rig.json time_offset_s)");
   // A common span, but a and b never have a frame at the same time.
-  EXPECT_EQ(Thrown<MismatchError>([&] {
-              SynchronizeStreams({Timed("a", {0.0, 0.02}), Timed("b", {0.01, 0.03})}, rate_hz,
-                                 "capture");
-            }),
-            "capture: unsynchronized streams: in the common time span 0.010..0.020 s there is "
-            "no time at which every camera has a frame");
+  EXPECT_EQ(
+      Thrown<MismatchError>([&] {
+        SynchronizeStreams({Timed("a", {0.0, 0.02}), Timed("b", {0.01, 0.03})}, rate_hz, "capture");
+      }),
+      "capture: unsynchronized streams: in the common time span 0.010..0.020 s there is "
+      "no time at which every camera has a frame");
   // More periods than integer slot numbers can count exactly.
-  EXPECT_EQ(Thrown<MismatchError>([] {
-              SynchronizeStreams({Timed("a", {0.0, 1.5e9}), Timed("b", {0.0, 1.5e9})}, 1e6,
-                                 "capture");
-            }),
-            "capture: unsynchronized streams: the common time span 0.0000000..1500000000.0000000 s "
-            "is too long");
+  EXPECT_EQ(
+      Thrown<MismatchError>([] {
+        SynchronizeStreams({Timed("a", {0.0, 1.5e9}), Timed("b", {0.0, 1.5e9})}, 1e6, "capture");
+      }),
+      "capture: unsynchronized streams: the common time span 0.0000000..1500000000.0000000 s "
+      "is too long");
 }
 
 TEST(StreamTiming, DroppedCountSumsAndSaturates) {

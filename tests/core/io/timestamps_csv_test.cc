@@ -36,8 +36,9 @@ TEST(TimestampsCsv, MalformedLinesNameTheFileAndLine) {
   const auto error = [](const std::string& text) {
     return Thrown<FormatError>([&] { ParseTimestampsCsv(text, "cam0/timestamps.csv"); });
   };
-  EXPECT_EQ(error(""), "cam0/timestamps.csv: file is empty (expected the header 'frame,time_s', "
-                       "then one line '<frame>,<time_s>' per frame)");
+  EXPECT_EQ(error(""),
+            "cam0/timestamps.csv: file is empty (expected the header 'frame,time_s', "
+            "then one line '<frame>,<time_s>' per frame)");
   EXPECT_EQ(error("frame,time_s\n\n"),
             "cam0/timestamps.csv: no frames after the header 'frame,time_s'");
   EXPECT_EQ(error("frame,time\n0,0\n"),

@@ -42,9 +42,9 @@ std::string ThrownMessage(const std::function<void()>& f) {
 // Two triangles and two strands with point data and field data.
 PolyData SampleData() {
   PolyData data;
-  data.points = {{0, 0, 0.5},     {0.1, 0, 0.5},   {0.1, 0.1, 0.5}, {0, 0.1, 0.5},
-                 {0.2, 0.2, 0.6}, {0.25, 0.3, 0.6}, {0.3, 0.4, 0.61}, {-0.1, 0.2, 0.7},
-                 {-0.12, 0.3, 0.71}};
+  data.points = {{0, 0, 0.5},      {0.1, 0, 0.5},    {0.1, 0.1, 0.5},
+                 {0, 0.1, 0.5},    {0.2, 0.2, 0.6},  {0.25, 0.3, 0.6},
+                 {0.3, 0.4, 0.61}, {-0.1, 0.2, 0.7}, {-0.12, 0.3, 0.71}};
   data.triangles = {{0, 1, 2}, {0, 2, 3}};
   data.lines = {{4, 5, 6}, {7, 8}};
   PointArray ids{"vertex_id", 1, PointArray::Type::kInt32, {}};
@@ -244,8 +244,7 @@ TEST(VtkPolyData, WriteRejectsInconsistentDataWithMessages) {
 
   data = SampleData();
   data.field_values.push_back({"frame", 3});
-  EXPECT_EQ(ThrownMessage([&] { WritePolyData(path, data); }),
-            p + "duplicate field value 'frame'");
+  EXPECT_EQ(ThrownMessage([&] { WritePolyData(path, data); }), p + "duplicate field value 'frame'");
   EXPECT_FALSE(fs::exists(path));
 }
 

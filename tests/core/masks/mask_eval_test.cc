@@ -73,8 +73,8 @@ TEST(EvaluateMask, KnownFalsePositivesAndNegatives) {
   MaskEvalOptions options;
   options.band_px = 0;
   cv::Mat estimate = Square();
-  estimate(cv::Rect(10, 10, 20, 5)).setTo(0);     // 100 hair pixels missed
-  estimate(cv::Rect(0, 0, 5, 10)).setTo(255);      // 50 background pixels marked
+  estimate(cv::Rect(10, 10, 20, 5)).setTo(0);  // 100 hair pixels missed
+  estimate(cv::Rect(0, 0, 5, 10)).setTo(255);  // 50 background pixels marked
   const MaskScores s = EvaluateMask(estimate, Square(), options);
   EXPECT_EQ(s.true_positive, 300);
   EXPECT_EQ(s.false_negative, 100);
@@ -94,7 +94,8 @@ TEST(EvaluateMask, SizeMismatchIsAnError) {
     EvaluateMask(cv::Mat(10, 10, CV_8U, cv::Scalar(0)), Square(), MaskEvalOptions{});
     FAIL() << "expected MismatchError";
   } catch (const MismatchError& e) {
-    EXPECT_NE(std::string(e.what()).find("estimate is 10x10, ground truth is 40x40"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("estimate is 10x10, ground truth is 40x40"),
+              std::string::npos)
         << e.what();
   }
 }

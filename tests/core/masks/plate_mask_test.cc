@@ -22,7 +22,8 @@ cv::Mat Plate() {
   cv::Mat plate(kSize, kSize, CV_8UC3);
   for (int y = 0; y < kSize; ++y)
     for (int x = 0; x < kSize; ++x)
-      plate.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(90 + y / 4), static_cast<uchar>(70 + x / 8), 50);
+      plate.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(90 + y / 4), static_cast<uchar>(70 + x / 8), 50);
   return plate;
 }
 
@@ -39,8 +40,9 @@ cv::Mat Scene() {
   for (int y = kSkin.y; y < kSkin.y + kSkin.height; ++y) {
     for (int x = kSkin.x; x < kSkin.x + kSkin.width; ++x) {
       const double shade = 0.85 + 0.15 * std::sin(0.05 * x + 0.03 * y);
-      image.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(139 * shade), static_cast<uchar>(162 * shade),
-                                            static_cast<uchar>(205 * shade));
+      image.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(139 * shade), static_cast<uchar>(162 * shade),
+                    static_cast<uchar>(205 * shade));
     }
   }
   return image;
@@ -90,9 +92,9 @@ TEST(PlateMask, SkinKeyKeepsTexturedPatchesOfSkinColour) {
 
 TEST(PlateMask, MorphologyDropsSpecksAndFillsHoles) {
   cv::Mat image = Plate();
-  image(cv::Rect(10, 10, 40, 40)).setTo(cv::Vec3b(20, 40, 60));  // dark hair region
+  image(cv::Rect(10, 10, 40, 40)).setTo(cv::Vec3b(20, 40, 60));           // dark hair region
   Plate()(cv::Rect(25, 25, 6, 6)).copyTo(image(cv::Rect(25, 25, 6, 6)));  // a small hole in it
-  image(cv::Rect(70, 70, 3, 3)).setTo(cv::Vec3b(20, 40, 60));  // a speck
+  image(cv::Rect(70, 70, 3, 3)).setTo(cv::Vec3b(20, 40, 60));             // a speck
   const PlateMaskResult r = EstimateHairMaskFromPlate(image, Plate(), PlateMaskOptions{});
   EXPECT_EQ(r.mask.at<uchar>(27, 27), 255);  // hole filled
   EXPECT_EQ(r.mask.at<uchar>(71, 71), 0);    // speck dropped
@@ -117,10 +119,12 @@ TEST(PlateMask, ThresholdSetsWhatCountsAsForeground) {
 
 TEST(PlateMask, PlateOfAnotherSizeIsAnError) {
   try {
-    EstimateHairMaskFromPlate(Scene(), cv::Mat(10, 20, CV_8UC3, cv::Scalar(0, 0, 0)), PlateMaskOptions{});
+    EstimateHairMaskFromPlate(Scene(), cv::Mat(10, 20, CV_8UC3, cv::Scalar(0, 0, 0)),
+                              PlateMaskOptions{});
     FAIL() << "expected MismatchError";
   } catch (const MismatchError& e) {
-    EXPECT_NE(std::string(e.what()).find("plate is 20x10, image is 96x96"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("plate is 20x10, image is 96x96"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -166,14 +166,14 @@ TEST(DepthMesh, OptionsValidationNamesFieldValueAndRule) {
             std::string::npos);
   o = DepthMeshOptions();
   o.min_component_triangles = 0;
-  EXPECT_NE(Message([&] { o.Validate(); })
-                .find("DepthMeshOptions.min_component_triangles: 0 must be >= 1"),
+  EXPECT_NE(Message([&] {
+              o.Validate();
+            }).find("DepthMeshOptions.min_component_triangles: 0 must be >= 1"),
             std::string::npos);
   DepthMap d = ConstantDepth(1.0f);
   d.camera.width = 21;
-  EXPECT_NE(
-      Message([&] { DepthMapToMesh(DepthMeshOptions(), d); }).find("camera ref: size 21x15"),
-      std::string::npos);
+  EXPECT_NE(Message([&] { DepthMapToMesh(DepthMeshOptions(), d); }).find("camera ref: size 21x15"),
+            std::string::npos);
 }
 
 }  // namespace

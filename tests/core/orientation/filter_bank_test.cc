@@ -13,12 +13,12 @@ namespace {
 
 constexpr double kMaxFilterDifference = 1e-4;  // FFT vs direct, absolute, unit-norm kernels
 constexpr double kMaxKernelMean = 1e-6;
-constexpr int kMaxDefaultBasisKernels = 40;       // vs 180 kernels
+constexpr int kMaxDefaultBasisKernels = 40;         // vs 180 kernels
 constexpr double kMaxSteeredMagnitudeError = 1e-2;  // relative to the exact maximum
 // Image in [0, 1], unit-norm kernels: |response| up to about 5; the basis keeps
 // 1 - 1e-5 of the kernel energy.
 constexpr double kMaxSteeredAbsoluteError = 5e-3;
-constexpr double kMinSteeredArgmaxShare = 0.99;     // pixels whose steered argmax is near-optimal
+constexpr double kMinSteeredArgmaxShare = 0.99;  // pixels whose steered argmax is near-optimal
 
 cv::Mat RandomImage(int width, int height, uint64_t seed) {
   cv::Mat image(height, width, CV_32F);
@@ -71,7 +71,8 @@ TEST_P(FilterBankKernelTest, MaxResponseMatchesExhaustiveSearch) {
     const FilterBank bank(options);
     const cv::Mat image = RandomImage(23, 19, 11);
     std::vector<cv::Mat> magnitudes;
-    for (int n = 0; n < bank.num_orientations(); ++n) magnitudes.push_back(cv::abs(bank.Apply(image, n)));
+    for (int n = 0; n < bank.num_orientations(); ++n)
+      magnitudes.push_back(cv::abs(bank.Apply(image, n)));
     const BankMaxResponse max = bank.MaxResponse(image);
     const int num = bank.num_orientations();
     for (int y = 0; y < image.rows; ++y) {
@@ -87,8 +88,8 @@ TEST_P(FilterBankKernelTest, MaxResponseMatchesExhaustiveSearch) {
         ASSERT_NEAR(magnitudes[chosen].at<float>(y, x), magnitudes[best].at<float>(y, x), 1e-6)
             << "threads " << threads;
         EXPECT_NEAR(max.best.at<float>(y, x), magnitudes[best].at<float>(y, x), 1e-6);
-        EXPECT_NEAR(max.left.at<float>(y, x),
-                    magnitudes[(chosen + num - 1) % num].at<float>(y, x), 1e-6);
+        EXPECT_NEAR(max.left.at<float>(y, x), magnitudes[(chosen + num - 1) % num].at<float>(y, x),
+                    1e-6);
         EXPECT_NEAR(max.right.at<float>(y, x), magnitudes[(chosen + 1) % num].at<float>(y, x),
                     1e-6);
       }
@@ -130,7 +131,7 @@ TEST(FilterBank, MaskedMaxResponseSteersOnlyEachRowsStretchOfTheMask) {
   const cv::Mat image = RandomImage(57, 40, 21);
   cv::Mat mask = cv::Mat::zeros(image.size(), CV_8U);
   cv::circle(mask, cv::Point(30, 18), 9, cv::Scalar(255), cv::FILLED);
-  mask.at<uchar>(35, 3) = 1;  // a lone pixel: its row's stretch is that pixel
+  mask.at<uchar>(35, 3) = 1;   // a lone pixel: its row's stretch is that pixel
   mask.at<uchar>(35, 50) = 1;  // ... and now the stretch between the two
   const BankMaxResponse whole = bank.MaxResponse(image);
   const BankMaxResponse masked = bank.MaxResponse(image, mask);

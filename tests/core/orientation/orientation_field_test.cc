@@ -41,7 +41,8 @@ cv::Mat Stripes(int width, int height, double theta_rad, double period_px) {
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const double across = -(x - width / 2.0) * s + (y - height / 2.0) * c;
-      image.at<float>(y, x) = static_cast<float>(0.5 + 0.5 * std::cos(2 * M_PI * across / period_px));
+      image.at<float>(y, x) =
+          static_cast<float>(0.5 + 0.5 * std::cos(2 * M_PI * across / period_px));
     }
   }
   return image;
@@ -116,7 +117,8 @@ INSTANTIATE_TEST_SUITE_P(BothKernels, StripeOrientationTest,
 TEST(OrientationField, ComplexFieldMatchesThetaAndConfidence) {
   const FilterBank bank(FilterBankOptions{});
   ExpectComplexFieldOfThetaAndConfidence(
-      ComputeOrientationField(Stripes(40, 30, 0.7, 4.0), cv::Mat(), bank, OrientationFieldOptions{}),
+      ComputeOrientationField(Stripes(40, 30, 0.7, 4.0), cv::Mat(), bank,
+                              OrientationFieldOptions{}),
       1e-6);
 }
 
@@ -201,12 +203,11 @@ TEST(SmoothOrientationField, AveragesOnlyOverTheMaskAndCopiesTheRest) {
   cv::Mat mask = cv::Mat::zeros(height, width, CV_8U);
   mask(cv::Rect(0, 0, edge + 1, height)).setTo(255);
   const FilterBank bank(FilterBankOptions{});
-  const OrientationField raw =
-      ComputeOrientationField(Stripes(width, height, 1.2, 4.0), mask, bank, OrientationFieldOptions{});
+  const OrientationField raw = ComputeOrientationField(Stripes(width, height, 1.2, 4.0), mask, bank,
+                                                       OrientationFieldOptions{});
   const OrientationField smoothed = SmoothOrientationField(raw, 3.0);
   const cv::Rect rows(0, 10, 1, height - 20);
-  const double interior =
-      cv::mean(smoothed.confidence(cv::Rect(8, rows.y, 8, rows.height)))[0];
+  const double interior = cv::mean(smoothed.confidence(cv::Rect(8, rows.y, 8, rows.height)))[0];
   const double at_edge = cv::mean(smoothed.confidence(cv::Rect(edge, rows.y, 1, rows.height)))[0];
   EXPECT_GT(at_edge, kMinEdgeToInteriorConfidence * interior)
       << "edge " << at_edge << ", interior " << interior;

@@ -40,7 +40,8 @@ Inputs RandomInputs(uint64_t seed, double mask_share) {
   in.cost = CostVolume(kWidth, kHeight, kLabels);
   for (int k = 0; k < kLabels; ++k) {
     for (int y = 0; y < kHeight; ++y) {
-      for (int x = 0; x < kWidth; ++x) in.cost.at(k, y, x) = static_cast<float>(rng.uniform(0.0, 1.0));
+      for (int x = 0; x < kWidth; ++x)
+        in.cost.at(k, y, x) = static_cast<float>(rng.uniform(0.0, 1.0));
     }
   }
   return in;

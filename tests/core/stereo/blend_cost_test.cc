@@ -35,7 +35,8 @@ TEST(BlendCosts, IsTheWeightedSumEntryByEntry) {
   for (int k = 0; k < 4; ++k) {
     for (int y = 0; y < 2; ++y) {
       for (int x = 0; x < 3; ++x) {
-        EXPECT_FLOAT_EQ(orientation.at(k, y, x), 0.75f * before.at(k, y, x) + 0.25f * ncc.at(k, y, x));
+        EXPECT_FLOAT_EQ(orientation.at(k, y, x),
+                        0.75f * before.at(k, y, x) + 0.25f * ncc.at(k, y, x));
       }
     }
   }

@@ -55,7 +55,7 @@ TEST(FreeSpace, DropsPointsInFrontOfAnotherViewsSurfaceAndKeepsPointsBehindIt) {
   const cv::Rect in_front(40, 40, 40, 70), behind(120, 40, 40, 70);
   depth.depth_m(in_front).setTo(kDepth_m - 0.1);  // would hide the plane from both views
   depth.depth_m(behind).setTo(kDepth_m + 0.1);    // hidden by the plane: not a contradiction
-  FreeSpaceOptions options;  // 40 mm, one view
+  FreeSpaceOptions options;                       // 40 mm, one view
   FreeSpaceSummary summary = CheckFreeSpace(options, {&left, &right}, &depth);
   EXPECT_EQ(summary.checked_pixels, kWidth * kHeight);
   EXPECT_EQ(KeptShare(depth, in_front), 0.0);
@@ -118,7 +118,8 @@ TEST(Occlusion, DropsPointsBehindOtherViewsSurfacesAndKeepsPointsInFrontOfThem) 
   EXPECT_EQ(CheckOcclusion(options, {&left, &right}, &depth).dropped_pixels, 0);
 
   EXPECT_THROW(CheckOcclusion({}, {&depth}, &depth), MismatchError);
-  EXPECT_THROW(CountOccludingViews({}, cameras[0], cv::Mat(10, 10, CV_32F), {&left}), MismatchError);
+  EXPECT_THROW(CountOccludingViews({}, cameras[0], cv::Mat(10, 10, CV_32F), {&left}),
+               MismatchError);
 }
 
 TEST(Occlusion, SplatRadiusCoversTheReferencePixelsOfACoarserMap) {
@@ -131,9 +132,11 @@ TEST(Occlusion, SplatRadiusCoversTheReferencePixelsOfACoarserMap) {
   OcclusionOptions options;
   options.min_views = 1;
   options.splat_radius_px = 0;
-  const int sparse = cv::countNonZero(CountOccludingViews(options, cameras[0], behind, {&coarse})(inner));
+  const int sparse =
+      cv::countNonZero(CountOccludingViews(options, cameras[0], behind, {&coarse})(inner));
   options.splat_radius_px = 1;
-  const int dense = cv::countNonZero(CountOccludingViews(options, cameras[0], behind, {&coarse})(inner));
+  const int dense =
+      cv::countNonZero(CountOccludingViews(options, cameras[0], behind, {&coarse})(inner));
   EXPECT_LT(sparse, inner.area() / 2);
   EXPECT_EQ(dense, inner.area());
 }
@@ -174,7 +177,8 @@ TEST(FreeSpaceOptions, ValidateNamesFieldValueAndRule) {
     o.Validate();
     FAIL() << "expected OptionsError";
   } catch (const OptionsError& e) {
-    EXPECT_NE(std::string(e.what()).find("FreeSpaceOptions.min_gap_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("FreeSpaceOptions.min_gap_m"), std::string::npos)
+        << e.what();
   }
   o = {};
   o.min_violated_views = 0;
@@ -194,7 +198,8 @@ TEST(OcclusionOptions, ValidateNamesFieldValueAndRule) {
       o.Validate();
       FAIL() << "expected OptionsError for " << field;
     } catch (const OptionsError& e) {
-      EXPECT_NE(std::string(e.what()).find("OcclusionOptions." + field), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("OcclusionOptions." + field), std::string::npos)
+          << e.what();
       EXPECT_NE(std::string(e.what()).find(value), std::string::npos) << e.what();
     }
   };

@@ -7,8 +7,8 @@
 #include <limits>
 #include <vector>
 
-#include "core/stereo/frame_stereo.h"
 #include "core/stereo/depth_ordering.h"
+#include "core/stereo/frame_stereo.h"
 #include "core/stereo/view_support.h"
 #include "tests/core/stereo/plane_scene.h"
 
@@ -103,7 +103,8 @@ TEST(FrameStereoPropagation, BandAroundTheTruthGivesTheFullSolvesDepths) {
   for (int y = 0; y < kHeight; ++y) {
     for (int x = 0; x < kWidth; ++x) {
       const float z = full.depth_m.at<float>(y, x);
-      if (!std::isfinite(z) || std::abs(labels.Label(z) - labels.Label(kDepth_m)) > kInBandLabels) continue;
+      if (!std::isfinite(z) || std::abs(labels.Label(z) - labels.Label(kDepth_m)) > kInBandLabels)
+        continue;
       ++inside;
       if (std::abs(banded.depth_m.at<float>(y, x) - z) < 1e-6f) ++same;
     }
@@ -123,7 +124,8 @@ TEST(FrameStereoPropagation, FallsBackToTheFullRangeWhereThePredictionIsInvalid)
   const DepthMap fallback = stereo.Reconstruct(0, &none_summary, &none);
   EXPECT_EQ(none_summary.predicted_pixels, 0);
   EXPECT_DOUBLE_EQ(none_summary.label_work_share, 1.0);
-  EXPECT_EQ(cv::countNonZero((full.depth_m != fallback.depth_m) & (full.depth_m == full.depth_m)), 0);
+  EXPECT_EQ(cv::countNonZero((full.depth_m != fallback.depth_m) & (full.depth_m == full.depth_m)),
+            0);
   // A hole over the left half: those pixels search the full range and still find the plane.
   DepthPrediction half = Constant(static_cast<float>(kDepth_m));
   half.depth_m(cv::Rect(0, 0, kWidth / 2, kHeight)).setTo(std::numeric_limits<float>::quiet_NaN());
@@ -178,8 +180,9 @@ TEST(FrameStereoPropagation, AnOccludedPredictionsWidenedBandFindsThePlane) {
   }
   std::vector<const DepthMap*> pointers;
   for (const DepthMap& map : others) pointers.push_back(&map);
-  EXPECT_EQ(WidenOccludedPrediction(OcclusionOptions{}, scene.rig.cameras[0], pointers, &prediction),
-            patch.area());
+  EXPECT_EQ(
+      WidenOccludedPrediction(OcclusionOptions{}, scene.rig.cameras[0], pointers, &prediction),
+      patch.area());
   const DepthMap widened = stereo.Reconstruct(0, &summary, &prediction);
   EXPECT_NEAR(labels.Label(MedianDepth(widened.depth_m(patch))), labels.Label(kDepth_m),
               kLabelFraction);

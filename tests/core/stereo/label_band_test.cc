@@ -73,7 +73,8 @@ TEST(PredictLabels, PixelsWithoutAPredictionGetTheFullRange) {
   prediction.near_m.at<float>(0, 1) = 3.0f;
   prediction.far_m.at<float>(0, 1) = 3.0f;
   mask.at<uchar>(1, 2) = 0;  // not in the stereo
-  const PredictedLabels p = PredictLabels(prediction, labels, mask, 100.0, LabelPropagationOptions{});
+  const PredictedLabels p =
+      PredictLabels(prediction, labels, mask, 100.0, LabelPropagationOptions{});
   EXPECT_EQ(p.predicted_pixels, 3);
   for (int x : {0, 1}) {
     EXPECT_EQ(p.band.lo.at<int>(0, x), 0);
@@ -95,7 +96,8 @@ TEST(PredictLabels, RejectsMismatchedMapsAndBadOptions) {
     bad.Validate();
     FAIL() << "no error";
   } catch (const OptionsError& e) {
-    EXPECT_NE(std::string(e.what()).find("LabelPropagationOptions.max_speed_m_per_s"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("LabelPropagationOptions.max_speed_m_per_s"),
+              std::string::npos)
         << e.what();
   }
   bad = LabelPropagationOptions{};
@@ -155,7 +157,8 @@ TEST(BandedAggregation, EqualsTheWholeSliceFilterInsideTheBand) {
         for (int x = 0; x < kW; ++x) {
           if (!mask.at<uchar>(y, x)) continue;
           if (InBand(band, k, y, x)) {
-            ASSERT_NEAR(banded.at(k, y, x), full.at(k, y, x), kSameCost) << k << " " << x << " " << y;
+            ASSERT_NEAR(banded.at(k, y, x), full.at(k, y, x), kSameCost)
+                << k << " " << x << " " << y;
             ++compared;
           } else if (banded.at(k, y, x) == cost.at(k, y, x)) {
             ++untouched;
@@ -225,7 +228,8 @@ TEST(BandedMrf, MovesVisitOnlyTheBandAndMatchTheFullSolveWhenTheBandHoldsTheOpti
   const MrfResult banded = SolveMrf(options, cost, terms);
   EXPECT_EQ(cv::countNonZero(full.labels != banded.labels), 0);
   EXPECT_LT(banded.summary.moves_solved, full.summary.moves_solved);
-  EXPECT_NEAR(banded.summary.final_energy, full.summary.final_energy, 1e-6 * full.summary.final_energy);
+  EXPECT_NEAR(banded.summary.final_energy, full.summary.final_energy,
+              1e-6 * full.summary.final_energy);
 }
 
 }  // namespace

@@ -53,8 +53,7 @@ TEST(LabelCount, FollowsFocalBaselineAndInverseDepthSpan) {
   const DepthRange range{0.5, 0.8};
   // Widest baseline: camera 2 at (0.15, 0, 0.02).
   const double baseline = std::hypot(kBaseline_m, 0.02);
-  const int expected =
-      static_cast<int>(std::ceil(kFocal_px * baseline * (1 / 0.5 - 1 / 0.8))) + 1;
+  const int expected = static_cast<int>(std::ceil(kFocal_px * baseline * (1 / 0.5 - 1 / 0.8))) + 1;
   EXPECT_EQ(LabelCount(rig, 0, range, options), expected);
   options.max_labels = 10;
   EXPECT_EQ(LabelCount(rig, 0, range, options), 10);

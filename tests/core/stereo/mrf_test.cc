@@ -165,8 +165,8 @@ TEST(Mrf, EnergyMatchesIndependentSum) {
   options.lambda = 0.25;
   options.truncation_labels = 2;
   const std::vector<int> l(labels.begin<int>(), labels.end<int>());
-  EXPECT_NEAR(MrfEnergy(options, cost, terms, labels),
-              BruteEnergy(cost, terms.weights, 0.25, 2, l), kEnergyTolerance);
+  EXPECT_NEAR(MrfEnergy(options, cost, terms, labels), BruteEnergy(cost, terms.weights, 0.25, 2, l),
+              kEnergyTolerance);
 }
 
 TEST(Mrf, NeverAboveWinnerTakeAllAndMonotonePerSweep) {
@@ -324,18 +324,21 @@ TEST(Mrf, MismatchedInputsAreRejected) {
             std::string::npos);
   terms = MrfTerms();
   terms.initial_labels = cv::Mat(6, 8, CV_32S, cv::Scalar(4));
-  EXPECT_NE(Message([&] { SolveMrf(MrfOptions(), cost, terms); })
-                .find("initial_labels: label 4 at pixel (0, 0) is outside [0, 4)"),
+  EXPECT_NE(Message([&] {
+              SolveMrf(MrfOptions(), cost, terms);
+            }).find("initial_labels: label 4 at pixel (0, 0) is outside [0, 4)"),
             std::string::npos);
   terms = MrfTerms();
   terms.band.lo = cv::Mat(6, 8, CV_32S, cv::Scalar(2));
   terms.band.hi = cv::Mat(6, 8, CV_32S, cv::Scalar(1));
-  EXPECT_NE(Message([&] { SolveMrf(MrfOptions(), cost, terms); })
-                .find("band: empty label range at pixel (0, 0)"),
+  EXPECT_NE(Message([&] {
+              SolveMrf(MrfOptions(), cost, terms);
+            }).find("band: empty label range at pixel (0, 0)"),
             std::string::npos);
-  EXPECT_NE(Message([&] { OrientationEdgeWeights(cv::Mat::zeros(2, 2, CV_32F),
-                                                  cv::Mat::zeros(2, 2, CV_32F), 0.0); })
-                .find("sigma_w: 0"),
+  EXPECT_NE(Message([&] {
+              OrientationEdgeWeights(cv::Mat::zeros(2, 2, CV_32F), cv::Mat::zeros(2, 2, CV_32F),
+                                     0.0);
+            }).find("sigma_w: 0"),
             std::string::npos);
 }
 

@@ -108,7 +108,8 @@ constexpr float kSameCost = 1e-5f;
 TEST(NccCost, MaskedReferenceMatchesTheWholeImagesCostInsideTheMask) {
   const Scene scene = MakeScene();
   const MatchingCost whole = ComputeNccCost(scene.cameras, scene.images, {}, 0, scene.labels, {});
-  std::vector<cv::Mat> masks(scene.cameras.size(), cv::Mat(kHeight, kWidth, CV_8U, cv::Scalar(255)));
+  std::vector<cv::Mat> masks(scene.cameras.size(),
+                             cv::Mat(kHeight, kWidth, CV_8U, cv::Scalar(255)));
   masks[0] = cv::Mat(kHeight, kWidth, CV_8U, cv::Scalar(0));
   masks[0](cv::Rect(70, 40, 50, 60)).setTo(255);
   const MatchingCost part = ComputeNccCost(scene.cameras, scene.images, masks, 0, scene.labels, {});

@@ -60,9 +60,8 @@ Scene MakeScene(double roll_of_camera_1_rad = 0) {
   }
   static const cv::Mat texture = StrandTexture(21);
   for (const Camera& camera : scene.cameras) {
-    scene.pyramids.push_back(ComputeOrientationPyramid(RenderPlane(camera, texture, scene.depth_m),
-                                                       cv::Mat(), Bank(),
-                                                       OrientationFieldOptions{}));
+    scene.pyramids.push_back(ComputeOrientationPyramid(
+        RenderPlane(camera, texture, scene.depth_m), cv::Mat(), Bank(), OrientationFieldOptions{}));
   }
   return scene;
 }
@@ -109,23 +108,23 @@ TEST(OrientationCost, RollCompensationKeepsMinimumWhenCameraTurnsAboutItsAxis) {
   options.adjacent_views = {1, 2};  // the rolled view must count
   options.views_kept = 2;
   options.plane_jacobian = false;  // one roll per pair
-  const MatchingCost a = ComputeOrientationCost(upright.cameras, upright.pyramids, 0,
-                                                upright.labels, options);
-  const MatchingCost b = ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0,
-                                                rolled.labels, options);
+  const MatchingCost a =
+      ComputeOrientationCost(upright.cameras, upright.pyramids, 0, upright.labels, options);
+  const MatchingCost b =
+      ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0, rolled.labels, options);
   const double share_upright = ShareAtLabel(a.volume, a.valid, kTrueLabel, kLabelTolerance);
   const double share_rolled = ShareAtLabel(b.volume, b.valid, kTrueLabel, kLabelTolerance);
   EXPECT_GT(share_rolled, kMinShareRaw);
   EXPECT_NEAR(share_rolled, share_upright, 0.1);
   // Without compensation the rolled pair no longer matches.
   options.roll_compensation = false;
-  const MatchingCost c = ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0,
-                                                rolled.labels, options);
+  const MatchingCost c =
+      ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0, rolled.labels, options);
   EXPECT_LT(ShareAtLabel(c.volume, c.valid, kTrueLabel, kLabelTolerance), share_rolled - 0.2);
   // The per-(p, k) plane Jacobian compensates the roll as well.
   options.plane_jacobian = true;
-  const MatchingCost d = ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0,
-                                                rolled.labels, options);
+  const MatchingCost d =
+      ComputeOrientationCost(rolled.cameras, rolled.pyramids, 0, rolled.labels, options);
   EXPECT_NEAR(ShareAtLabel(d.volume, d.valid, kTrueLabel, kLabelTolerance), share_rolled, 0.1);
 }
 
@@ -146,8 +145,8 @@ OrientationPyramid AnalyticPlanePyramid(const Camera& camera, double depth_m) {
       const Eigen::Vector3d point = centre + ray * ((depth_m - centre.z()) / ray.z());
       const double phi = 0.3 + 3.0 * point.x();
       const Eigen::Vector3d tangent(std::cos(phi), std::sin(phi), 0);
-      const Eigen::Vector2d d = *camera.Project(point + 1e-5 * tangent) -
-                                *camera.Project(point - 1e-5 * tangent);
+      const Eigen::Vector2d d =
+          *camera.Project(point + 1e-5 * tangent) - *camera.Project(point - 1e-5 * tangent);
       double theta = std::atan2(d.y(), d.x());
       if (theta < 0) theta += M_PI;
       f.theta.at<float>(y, x) = static_cast<float>(theta);
@@ -191,7 +190,8 @@ TEST(OrientationCost, PlaneJacobianMatchesStrandsUnderStrongPerspective) {
     int count = 0;
     for (int y = 0; y < kHeight; ++y) {
       for (int x = 0; x < kWidth; ++x) {
-        const auto in_side = cameras[1].Project(cameras[0].BackProject(Eigen::Vector2d(x, y), kDepth_m));
+        const auto in_side =
+            cameras[1].Project(cameras[0].BackProject(Eigen::Vector2d(x, y), kDepth_m));
         if (!in_side || in_side->x() < 1 || in_side->y() < 1 || in_side->x() > kWidth - 2 ||
             in_side->y() > kHeight - 2) {
           continue;
@@ -279,8 +279,9 @@ TEST(OrientationCost, PixelsOutsideTheReferenceMaskAreInvalidWithZeroCost) {
   cv::Mat mask = cv::Mat::zeros(kHeight, kWidth, CV_8U);
   mask(cv::Rect(50, 40, 100, 70)).setTo(255);
   const cv::Mat texture = StrandTexture(21);
-  scene.pyramids[0] = ComputeOrientationPyramid(RenderPlane(scene.cameras[0], texture, scene.depth_m),
-                                                mask, Bank(), OrientationFieldOptions{});
+  scene.pyramids[0] =
+      ComputeOrientationPyramid(RenderPlane(scene.cameras[0], texture, scene.depth_m), mask, Bank(),
+                                OrientationFieldOptions{});
   const MatchingCost cost =
       ComputeOrientationCost(scene.cameras, scene.pyramids, 0, scene.labels, {});
   EXPECT_EQ(cv::countNonZero(cost.valid), 100 * 70);

@@ -99,14 +99,14 @@ inline std::vector<Camera> PlaneRig(int width, int height, double focal_px, doub
                                     double baseline_m) {
   const Eigen::Vector3d target(0, 0, depth_m);
   const Eigen::Vector3d up(0, -1, 0);
-  return {LookAtCamera("ref", width, height, focal_px, Eigen::Vector3d::Zero(),
-                       Eigen::Vector3d(0, 0, 1), up),
-          LookAtCamera("left", width, height, focal_px, Eigen::Vector3d(-baseline_m, 0, 0), target,
-                       up),
-          LookAtCamera("right", width, height, focal_px, Eigen::Vector3d(baseline_m, 0, 0.02),
-                       target, up),
-          LookAtCamera("top", width, height, focal_px,
-                       Eigen::Vector3d(0.2 * baseline_m, -0.8 * baseline_m, 0), target, up)};
+  return {
+      LookAtCamera("ref", width, height, focal_px, Eigen::Vector3d::Zero(),
+                   Eigen::Vector3d(0, 0, 1), up),
+      LookAtCamera("left", width, height, focal_px, Eigen::Vector3d(-baseline_m, 0, 0), target, up),
+      LookAtCamera("right", width, height, focal_px, Eigen::Vector3d(baseline_m, 0, 0.02), target,
+                   up),
+      LookAtCamera("top", width, height, focal_px,
+                   Eigen::Vector3d(0.2 * baseline_m, -0.8 * baseline_m, 0), target, up)};
 }
 
 // One frame of the plane rig as FrameStereo takes it: the strand texture rendered

@@ -127,8 +127,8 @@ RefinedLabels Uniform(int width, int height, float label) {
 }
 
 Camera TestCamera(int width, int height) {
-  return LookAtCamera("ref", width, height, 50.0, Eigen::Vector3d::Zero(),
-                      Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0, -1, 0));
+  return LookAtCamera("ref", width, height, 50.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 1),
+                      Eigen::Vector3d(0, -1, 0));
 }
 
 TEST(Refinement, TinyComponentsRemoved) {
@@ -141,8 +141,8 @@ TEST(Refinement, TinyComponentsRemoved) {
   CleanupOptions options;
   options.min_component_pixels = 20;
   CleanupSummary summary;
-  const DepthMap d = MakeDepthMap(options, r, DepthLabels{0.5, 1.5, 48}, TestCamera(40, 30),
-                                  &summary);
+  const DepthMap d =
+      MakeDepthMap(options, r, DepthLabels{0.5, 1.5, 48}, TestCamera(40, 30), &summary);
   EXPECT_EQ(summary.dropped_component, 9 + 16);
   EXPECT_TRUE(std::isnan(d.depth_m.at<float>(5, 33)));
   EXPECT_TRUE(std::isnan(d.depth_m.at<float>(16, 11)));
@@ -203,8 +203,9 @@ TEST(Refinement, MarginIsRunnerUpCostBeyondExclusionAndDropsAmbiguousPixels) {
 TEST(Refinement, OptionsValidationNamesFieldValueAndRule) {
   RefinementOptions r;
   r.smoothing_iterations = -1;
-  EXPECT_NE(Message([&] { r.Validate(); })
-                .find("RefinementOptions.smoothing_iterations: -1 must be >= 0"),
+  EXPECT_NE(Message([&] {
+              r.Validate();
+            }).find("RefinementOptions.smoothing_iterations: -1 must be >= 0"),
             std::string::npos);
   r = RefinementOptions();
   r.smoothing_weight = -0.5;
@@ -216,8 +217,9 @@ TEST(Refinement, OptionsValidationNamesFieldValueAndRule) {
             std::string::npos);
   r = RefinementOptions();
   r.margin_exclusion_labels = 0;
-  EXPECT_NE(Message([&] { r.Validate(); })
-                .find("RefinementOptions.margin_exclusion_labels: 0 must be >= 1"),
+  EXPECT_NE(Message([&] {
+              r.Validate();
+            }).find("RefinementOptions.margin_exclusion_labels: 0 must be >= 1"),
             std::string::npos);
   CleanupOptions c;
   c.max_cost = 0.0;
@@ -236,8 +238,9 @@ TEST(Refinement, OptionsValidationNamesFieldValueAndRule) {
             std::string::npos);
   c = CleanupOptions();
   c.min_component_pixels = 0;
-  EXPECT_NE(Message([&] { c.Validate(); }).find("CleanupOptions.min_component_pixels: 0 must be >= 1"),
-            std::string::npos);
+  EXPECT_NE(
+      Message([&] { c.Validate(); }).find("CleanupOptions.min_component_pixels: 0 must be >= 1"),
+      std::string::npos);
   c = CleanupOptions();
   c.component_max_label_jump = 0.0;
   EXPECT_NE(Message([&] { c.Validate(); }).find("CleanupOptions.component_max_label_jump: 0"),
@@ -257,8 +260,7 @@ TEST(Refinement, MismatchedInputsAreRejected) {
             }).find("labels: label 9 at pixel (0, 0) is outside [0, 4)"),
             std::string::npos);
   EXPECT_NE(Message([&] {
-              MakeDepthMap(CleanupOptions(), Uniform(8, 6, 1.0f), DepthLabels(),
-                           TestCamera(9, 6));
+              MakeDepthMap(CleanupOptions(), Uniform(8, 6, 1.0f), DepthLabels(), TestCamera(9, 6));
             }).find("camera ref: size 9x6"),
             std::string::npos);
 }

@@ -1,6 +1,8 @@
 // Support views of the free-space check with one reference view (support_maps.h):
 // the downsampled cameras, the options at the lower resolution, the support maps of a
 // textured plane, and the check they feed.
+#include "core/stereo/support_maps.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 #include <string>
 #include <vector>
 
-#include "core/stereo/support_maps.h"
 #include "core/stereo/depth_ordering.h"
 #include "core/stereo/view_support.h"
 #include "core/util/error.h"
@@ -54,8 +55,8 @@ TEST(DownsampledCamera, ProjectsAtTheFullResolutionPixelOverTwoToTheLevel) {
     EXPECT_EQ(small.width, (161 + step - 1) / step);
     EXPECT_EQ(small.height, (121 + step - 1) / step);
     EXPECT_TRUE(small.R.isApprox(full.R));
-    for (const Eigen::Vector3d& point : {Eigen::Vector3d(0.01, -0.02, kDepth_m),
-                                        Eigen::Vector3d(-0.05, 0.03, kDepth_m + 0.1)}) {
+    for (const Eigen::Vector3d& point :
+         {Eigen::Vector3d(0.01, -0.02, kDepth_m), Eigen::Vector3d(-0.05, 0.03, kDepth_m + 0.1)}) {
       const Eigen::Vector2d a = *full.Project(point), b = *small.Project(point);
       EXPECT_NEAR(b.x(), a.x() / step, 1e-9);
       EXPECT_NEAR(b.y(), a.y() / step, 1e-9);
@@ -81,8 +82,10 @@ TEST(DownsampledCamera, MatchesTheImageThatPyrDownMakes) {
   shifted.cx += 0.5;
   shifted.cy += 0.5;
   const cv::Rect inner(4, 4, small.width - 8, small.height - 8);
-  const double right = cv::norm(reduced(inner), testing::RenderPlane(small, texture, kDepth_m)(inner), cv::NORM_L1);
-  const double wrong = cv::norm(reduced(inner), testing::RenderPlane(shifted, texture, kDepth_m)(inner), cv::NORM_L1);
+  const double right =
+      cv::norm(reduced(inner), testing::RenderPlane(small, texture, kDepth_m)(inner), cv::NORM_L1);
+  const double wrong = cv::norm(
+      reduced(inner), testing::RenderPlane(shifted, texture, kDepth_m)(inner), cv::NORM_L1);
   EXPECT_LT(right, 0.6 * wrong) << right << " vs " << wrong;
 }
 
@@ -214,7 +217,8 @@ TEST(SupportMaps, PropagateFromAPredictionInABandOfLabels) {
       for (int x = 0; x < maps[i].width(); ++x) {
         if (!maps[i].Valid(x, y)) continue;
         ++valid;
-        if (std::abs(maps[i].depth_m.at<float>(y, x) - PlaneDepth(maps[i].camera, x, y)) < 0.01) ++close;
+        if (std::abs(maps[i].depth_m.at<float>(y, x) - PlaneDepth(maps[i].camera, x, y)) < 0.01)
+          ++close;
       }
     }
     EXPECT_GT(close, 0.9 * valid) << i;
@@ -223,7 +227,8 @@ TEST(SupportMaps, PropagateFromAPredictionInABandOfLabels) {
   EXPECT_DOUBLE_EQ(summaries[2].label_work_share, 1.0);
   std::vector<DepthPrediction> wrong_size = predictions;
   wrong_size[1].depth_m = cv::Mat(5, 5, CV_32F, cv::Scalar(kDepth_m));
-  EXPECT_THROW(support.Reconstruct(scene.images, FullPyramids(scene), 0, wrong_size), MismatchError);
+  EXPECT_THROW(support.Reconstruct(scene.images, FullPyramids(scene), 0, wrong_size),
+               MismatchError);
   std::vector<DepthPrediction> two(2);
   EXPECT_THROW(support.Reconstruct(scene.images, FullPyramids(scene), 0, two), MismatchError);
 }
@@ -250,9 +255,9 @@ TEST(SupportMaps, CarryPredictedMapsForwardBetweenSolves) {
       for (int y = 0; y < map.height(); ++y) {
         for (int x = 0; x < map.width(); ++x) {
           if (!map.Valid(x, y) || !has_prediction) continue;
-          max_gap = std::max(max_gap, static_cast<double>(std::abs(
-                                          map.depth_m.at<float>(y, x) -
-                                          predictions[v].depth_m.at<float>(y, x))));
+          max_gap = std::max(max_gap,
+                             static_cast<double>(std::abs(map.depth_m.at<float>(y, x) -
+                                                          predictions[v].depth_m.at<float>(y, x))));
         }
       }
       if (solved) {
@@ -275,7 +280,8 @@ TEST(SupportMaps, CarryPredictedMapsForwardBetweenSolves) {
     field.mask = field.mask.clone();
     field.mask.rowRange(0, field.mask.rows / 2).setTo(0);
   }
-  const std::vector<DepthMap> maps = support.Reconstruct(scene.images, cropped, 0, predictions, nullptr, 0);
+  const std::vector<DepthMap> maps =
+      support.Reconstruct(scene.images, cropped, 0, predictions, nullptr, 0);
   ASSERT_FALSE(support.Solves(0, 2, true));
   EXPECT_FALSE(maps[1].Valid(10, 5));
   EXPECT_TRUE(maps[1].Valid(10, maps[1].height() - 5));

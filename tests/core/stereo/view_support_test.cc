@@ -59,10 +59,12 @@ void HideFromView(const cv::Rect& region, int j, Scene* scene) {
   for (int y = 0; y < view.height; ++y) {
     for (int x = 0; x < view.width; ++x) {
       const Eigen::Vector3d ray = view.BackProject(Eigen::Vector2d(x, y), 1.0) - view.Center();
-      const Eigen::Vector3d point = view.Center() + ray * ((kDepth_m - view.Center().z()) / ray.z());
+      const Eigen::Vector3d point =
+          view.Center() + ray * ((kDepth_m - view.Center().z()) / ray.z());
       const auto in_ref = ref.Project(point);
       if (!in_ref) continue;
-      const cv::Point p(static_cast<int>(std::lround(in_ref->x())), static_cast<int>(std::lround(in_ref->y())));
+      const cv::Point p(static_cast<int>(std::lround(in_ref->x())),
+                        static_cast<int>(std::lround(in_ref->y())));
       const cv::Rect grown(region.x - 2, region.y - 2, region.width + 4, region.height + 4);
       if (grown.contains(p)) mask.at<uchar>(y, x) = 0;
     }
@@ -108,8 +110,9 @@ TEST(ViewSupport, DropsPixelsOnlyTheReferenceSeesAndKeepsPixelsAnotherViewConfir
   const ViewSupportSummary summary =
       CheckViewSupport(options, OrientationCostOptions{}, scene.cameras, scene.pyramids, 0, &depth);
   EXPECT_EQ(summary.checked_pixels, kWidth * kHeight);
-  std::cout << "kept at the true depth: seen by one other view " << KeptShare(depth, kSeenByOneOther)
-            << ", by all " << KeptShare(depth, kSeenByAll) << "\n";
+  std::cout << "kept at the true depth: seen by one other view "
+            << KeptShare(depth, kSeenByOneOther) << ", by all " << KeptShare(depth, kSeenByAll)
+            << "\n";
   EXPECT_EQ(KeptShare(depth, kSeenByNoOther), 0.0);
   EXPECT_GE(KeptShare(depth, kSeenByOneOther), kMinKeptAtTruth);
   EXPECT_GE(KeptShare(depth, kSeenByAll), kMinKeptAtTruth);

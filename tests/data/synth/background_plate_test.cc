@@ -37,7 +37,8 @@ TEST(BackgroundPlate, EqualsTheHairViewWhereNoSubjectIsSeen) {
         bool free = true;
         for (int dy = -1; dy <= 1 && free; ++dy)
           for (int dx = -1; dx <= 1 && free; ++dx) {
-            const int yy = std::clamp(y + dy, 0, plate.rows - 1), xx = std::clamp(x + dx, 0, plate.cols - 1);
+            const int yy = std::clamp(y + dy, 0, plate.rows - 1),
+                      xx = std::clamp(x + dx, 0, plate.cols - 1);
             free = std::isnan(view.depth_m.at<float>(yy, xx)) && view.mask.at<uchar>(yy, xx) == 0;
           }
         if (!free) continue;
@@ -62,11 +63,13 @@ TEST(BackgroundPlate, CaptureWritesPlatesAndKeepsMasksInGroundTruth) {
   options.masks_in_groundtruth = true;
   WriteSynthCapture(options);
   for (const char* cam : {"cam0", "cam1", "cam2", "cam3"}) {
-    const cv::Mat plate = cv::imread((options.out_dir / "plates" / (std::string(cam) + ".png")).string());
+    const cv::Mat plate =
+        cv::imread((options.out_dir / "plates" / (std::string(cam) + ".png")).string());
     ASSERT_FALSE(plate.empty()) << cam;
     EXPECT_EQ(plate.cols, 64);
     EXPECT_EQ(plate.rows, 48);
-    EXPECT_TRUE(fs::is_regular_file(options.out_dir / "groundtruth" / "masks" / cam / "000000.png")) << cam;
+    EXPECT_TRUE(fs::is_regular_file(options.out_dir / "groundtruth" / "masks" / cam / "000000.png"))
+        << cam;
   }
   EXPECT_FALSE(fs::exists(options.out_dir / "masks"));
   // The options are part of scene.json, so a capture made without them is not resumed as this one.

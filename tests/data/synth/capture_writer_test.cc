@@ -47,7 +47,8 @@ TEST(SynthCapture, WritesTheCaptureLayout) {
       EXPECT_EQ(color.cols, 96);
       const cv::Mat mask = ReadGrayImage(out / "masks" / cam.name / FrameFileName(f, ".png"));
       EXPECT_EQ(mask.rows, 72);
-      const ExrImage depth = ReadExr(out / "groundtruth" / "depth" / cam.name / FrameFileName(f, ".exr"));
+      const ExrImage depth =
+          ReadExr(out / "groundtruth" / "depth" / cam.name / FrameFileName(f, ".exr"));
       EXPECT_EQ(depth.header.kind, "groundtruth_depth");
       EXPECT_EQ(depth.header.camera, cam.name);
       EXPECT_EQ(depth.header.frame, f);
@@ -72,7 +73,8 @@ TEST(SynthCapture, WritesTheCaptureLayout) {
       EXPECT_TRUE(orient.HasChannel("orientation.im"));
       EXPECT_TRUE(orient.HasChannel("confidence"));
     }
-    const PolyData strands = ReadPolyData(out / "groundtruth" / "strands" / FrameFileName(f, ".vtp"));
+    const PolyData strands =
+        ReadPolyData(out / "groundtruth" / "strands" / FrameFileName(f, ".vtp"));
     EXPECT_EQ(strands.lines.size(), 400u);
     ASSERT_NE(strands.FindArray("strand_id"), nullptr);
     ASSERT_NE(strands.FindArray("point_index"), nullptr);

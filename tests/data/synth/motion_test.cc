@@ -15,7 +15,7 @@ constexpr double kMaxRelativeLengthChange = 1e-6;
 constexpr double kMaxStepDisplacement_m = 0.01;   // per 10 ms frame: 1 m/s
 constexpr double kMaxSecondDifference_m = 0.004;  // per frame^2 (40 m/s^2): smooth paths
 constexpr double kRootTolerance_m = 1e-9;
-constexpr double kRateTolerance = 1e-4;           // relative, finite differences
+constexpr double kRateTolerance = 1e-4;  // relative, finite differences
 
 HairModel SmallModel() {
   HairOptions o;
@@ -85,7 +85,8 @@ TEST_F(StrandMotion, RootsRigidTipsLagRelativeToHead) {
     const Eigen::Isometry3d head_from_world = f.world_from_head.inverse();
     for (int i = 0; i < m.StrandCount(); ++i) {
       const int b = m.offsets[i], n = m.StrandSize(i);
-      root_motion = std::max(root_motion, (head_from_world * f.points[b] - m.rest_points[b]).norm());
+      root_motion =
+          std::max(root_motion, (head_from_world * f.points[b] - m.rest_points[b]).norm());
       mid_motion += (head_from_world * f.points[b + n / 2] - m.rest_points[b + n / 2]).norm();
       tip_motion += (head_from_world * f.points[b + n - 1] - m.rest_points[b + n - 1]).norm();
     }
@@ -108,8 +109,8 @@ TEST_F(StrandMotion, PointsStayOutsideHead) {
 TEST_F(StrandMotion, DeterministicAndIndependentOfQueries) {
   StrandSimulator sim(*model_, HeadMotionOptions(), DynamicsOptions(), 100.0);
   const HairFrame direct = sim.Frame(kFrames - 1);  // no intermediate queries
-  EXPECT_TRUE(std::equal(direct.points.begin(), direct.points.end(),
-                         frames_->back().points.begin()));
+  EXPECT_TRUE(
+      std::equal(direct.points.begin(), direct.points.end(), frames_->back().points.begin()));
 }
 
 TEST(HeadMotion, AmplitudeAndRatesMatchTheSinusoids) {
@@ -147,7 +148,8 @@ TEST(MotionOptions, ValidateNamesTheField) {
     m.Validate();
     FAIL() << "no error";
   } catch (const OptionsError& e) {
-    EXPECT_EQ(std::string(e.what()), "HeadMotionOptions.yaw_amplitude_rad: 1 is outside [0, 30 deg]");
+    EXPECT_EQ(std::string(e.what()),
+              "HeadMotionOptions.yaw_amplitude_rad: 1 is outside [0, 30 deg]");
   }
   DynamicsOptions d;
   d.tip_frequency_hz = 100;

@@ -18,8 +18,8 @@ constexpr int kHeight = 120;
 constexpr int kStrands = 1500;
 constexpr double kOcclusionTolerance_m = 0.005;
 constexpr double kMinReprojectedShareOnMask = 0.95;
-constexpr double kMinVisiblePointShareOnMask = 0.85;     // exact pixel (thin tips miss)
-constexpr double kMinVisiblePointShareNearMask = 0.98;   // within one pixel
+constexpr double kMinVisiblePointShareOnMask = 0.85;    // exact pixel (thin tips miss)
+constexpr double kMinVisiblePointShareNearMask = 0.98;  // within one pixel
 // The pixel-centre surface lies on its strand: within the drawn half width
 // (at most ~0.45 px, measured in the image plane) plus a little depth slack.
 constexpr double kMaxCentreToStrand_px = 0.5;
@@ -115,14 +115,17 @@ TEST_F(BackScene, DepthReprojectedIntoAnotherViewLandsOnItsHairMask) {
     for (int y = 0; y < kHeight; ++y) {
       for (int x = 0; x < kWidth; ++x) {
         if (va.hair.at<float>(y, x) != 1.0f) continue;
-        const Eigen::Vector3d p = ca.BackProject({double(x), double(y)}, va.depth_m.at<float>(y, x));
+        const Eigen::Vector3d p =
+            ca.BackProject({double(x), double(y)}, va.depth_m.at<float>(y, x));
         const Eigen::Vector3d pb = cb.CamFromWorld(p);
         const Eigen::Vector2d q = cb.ProjectCam(pb);
         if (!cb.InImage(q)) continue;
-        const int u = static_cast<int>(std::lround(q.x())), v = static_cast<int>(std::lround(q.y()));
+        const int u = static_cast<int>(std::lround(q.x())),
+                  v = static_cast<int>(std::lround(q.y()));
         const float zb = vb.depth_m.at<float>(v, u);
         // Hidden behind the head in view b: not expected on b's hair mask.
-        if (std::isfinite(zb) && zb < pb.z() - kOcclusionTolerance_m && vb.strand_id.at<int>(v, u) == 0)
+        if (std::isfinite(zb) && zb < pb.z() - kOcclusionTolerance_m &&
+            vb.strand_id.at<int>(v, u) == 0)
           continue;
         ++counted;
         if (vb.mask.at<uchar>(v, u) == 255) ++on_mask;
@@ -155,7 +158,8 @@ TEST_F(BackScene, VisibleStrandPointsLandOnTheMask) {
       if (near) ++near_mask;
     }
     ASSERT_GT(visible, 1000);
-    EXPECT_GE(static_cast<double>(on_mask) / visible, kMinVisiblePointShareOnMask) << "camera " << c;
+    EXPECT_GE(static_cast<double>(on_mask) / visible, kMinVisiblePointShareOnMask)
+        << "camera " << c;
     EXPECT_GE(static_cast<double>(near_mask) / visible, kMinVisiblePointShareNearMask)
         << "camera " << c;
   }
@@ -176,7 +180,8 @@ TEST_F(BackScene, DepthIdAndOrientationDescribeTheSameStrandPoint) {
         const int id = v.strand_id.at<int>(y, x);
         if (id == 0) continue;
         ++hair;
-        const Eigen::Vector3d p = cam.BackProject({double(x), double(y)}, v.depth_m.at<float>(y, x));
+        const Eigen::Vector3d p =
+            cam.BackProject({double(x), double(y)}, v.depth_m.at<float>(y, x));
         const int strand = id - 1;
         double best = 1e9;
         int best_k = -1;
@@ -194,8 +199,8 @@ TEST_F(BackScene, DepthIdAndOrientationDescribeTheSameStrandPoint) {
         const Eigen::Vector2d a = *cam.Project(pts[best_k]);
         const Eigen::Vector2d b = *cam.Project(pts[best_k + 1]);
         const double theta = std::atan2(b.y() - a.y(), b.x() - a.x());
-        const double truth = 0.5 * std::atan2(v.orientation_im.at<float>(y, x),
-                                              v.orientation_re.at<float>(y, x));
+        const double truth =
+            0.5 * std::atan2(v.orientation_im.at<float>(y, x), v.orientation_re.at<float>(y, x));
         double diff = std::fabs(std::remainder(theta - truth, M_PI));
         if (diff < kMaxOrientationError_rad) ++oriented;
       }
@@ -292,7 +297,8 @@ TEST(Renderer, MotionBlurChangesColourNotGroundTruth) {
   std::vector<PreparedFrame> frames;
   for (int step = 18; step <= 22; ++step)
     frames.push_back(PrepareFrame(model, sim.FrameAtStep(step), RenderOptions()));
-  const RenderedView sharp = RenderHairView(rig.cameras[0], model, {&frames[2]}, RenderOptions(), 1);
+  const RenderedView sharp =
+      RenderHairView(rig.cameras[0], model, {&frames[2]}, RenderOptions(), 1);
   const RenderedView blurred = RenderHairView(
       rig.cameras[0], model, {&frames[0], &frames[1], &frames[2], &frames[3], &frames[4]},
       RenderOptions(), 1);
@@ -316,9 +322,10 @@ TEST(Renderer, CheckerboardCornersSitBetweenAlternatingSquares) {
       const Eigen::Vector3d corner = corners[r * board.inner_cols + c];
       const double d = board.square_m / 3;
       auto sample = [&](double sx, double sy) {
-        const Eigen::Vector2d p = *rig.cameras[1].Project(pose * (corner + Eigen::Vector3d(sx * d, sy * d, 0)));
+        const Eigen::Vector2d p =
+            *rig.cameras[1].Project(pose * (corner + Eigen::Vector3d(sx * d, sy * d, 0)));
         return static_cast<int>(grey.at<uchar>(static_cast<int>(std::lround(p.y())),
-                                                static_cast<int>(std::lround(p.x()))));
+                                               static_cast<int>(std::lround(p.x()))));
       };
       // Square (c, r) (lower right of the corner) is black when c + r is even.
       const bool lower_right_black = (c + r) % 2 == 0;
@@ -349,7 +356,8 @@ TEST(Renderer, CheckerboardCornersMatchOpenCvDetection) {
       cv::Mat grey;
       cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
       std::vector<cv::Point2f> found;
-      ASSERT_TRUE(cv::findChessboardCorners(grey, cv::Size(board.inner_cols, board.inner_rows), found))
+      ASSERT_TRUE(
+          cv::findChessboardCorners(grey, cv::Size(board.inner_cols, board.inner_rows), found))
           << "t " << t << " camera " << c;
       cv::cornerSubPix(grey, found, cv::Size(5, 5), cv::Size(-1, -1),
                        cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-3));

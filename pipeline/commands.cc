@@ -66,6 +66,16 @@ void WriteSequence(const OutputFolder& folder, const SequencePipeline& sequence,
   folder.WriteSequenceState(sequence.SaveState());
 }
 
+// After the frame loop: the frames the filter still holds, unless the run was stopped (then
+// they stay in the state, to resume as a killed run does), and the report's sequence part.
+void FinishSequence(const OutputFolder& folder, SequencePipeline* sequence,
+                    const RunJournal& journal, RunReport* report) {
+  if (!report->loop.stopped) WriteSequence(folder, *sequence, sequence->Finish());
+  report->key_frames = sequence->key_frames();
+  report->journal = journal.path();
+  report->pvd = folder.PvdPath();
+}
+
 // Tracks frame `f`, writes what it releases; returns the step's figures with its seconds.
 json TrackFrame(int f, const std::vector<DepthMap>& depths, const PolyData& mesh,
                 const FrameSet* frames, const OutputFolder& folder, SequencePipeline* sequence) {
@@ -168,11 +178,7 @@ RunReport Track(const fs::path& recon, const std::string& frames, const Pipeline
     return figures;
   };
   report.loop = RunFrameLoop(range, loop, &journal, callbacks);
-  // A stopped run keeps the filter's frames in its state, to resume as a killed one does.
-  if (!report.loop.stopped) WriteSequence(folder, *sequence, sequence->Finish());
-  report.key_frames = sequence->key_frames();
-  report.journal = journal.path();
-  report.pvd = folder.PvdPath();
+  FinishSequence(folder, sequence.get(), journal, &report);
   return report;
 }
 
@@ -226,11 +232,7 @@ RunReport Run(const fs::path& capture_dir, const fs::path& out, const std::strin
     return figures;
   };
   report.loop = RunFrameLoop(range, loop, &journal, callbacks);
-  // A stopped run keeps the filter's frames in its state, to resume as a killed one does.
-  if (!report.loop.stopped) WriteSequence(folder, *sequence, sequence->Finish());
-  report.key_frames = sequence->key_frames();
-  report.journal = journal.path();
-  report.pvd = folder.PvdPath();
+  FinishSequence(folder, sequence.get(), journal, &report);
   return report;
 }
 

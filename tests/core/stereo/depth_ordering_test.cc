@@ -18,34 +18,15 @@
 namespace hair4d {
 namespace {
 
+using testing::KeptShare;
 using testing::PlaneDepth;
 using testing::PlaneRig;
-using testing::RenderPlane;
-using testing::StrandTexture;
 
 constexpr int kWidth = 200;
 constexpr int kHeight = 150;
 constexpr double kFocal_px = 320;
 constexpr double kBaseline_m = 0.15;
 constexpr double kDepth_m = 0.6;
-// Reference pixels at the true depth with a supporting view (per-view cost <= 0.5);
-// measured 1.0 on this scene.
-constexpr double kMinKeptAtTruth = 0.95;
-
-// Share of the pixels of `region` that keep a depth; confidence 0 where dropped.
-double KeptShare(const DepthMap& map, const cv::Rect& region) {
-  int kept = 0;
-  for (int y = region.y; y < region.br().y; ++y) {
-    for (int x = region.x; x < region.br().x; ++x) {
-      if (map.Valid(x, y)) {
-        ++kept;
-      } else {
-        EXPECT_EQ(map.confidence.at<float>(y, x), 0.0f);
-      }
-    }
-  }
-  return static_cast<double>(kept) / region.area();
-}
 
 TEST(FreeSpace, DropsPointsInFrontOfAnotherViewsSurfaceAndKeepsPointsBehindIt) {
   const std::vector<Camera> cameras = PlaneRig(kWidth, kHeight, kFocal_px, kDepth_m, kBaseline_m);
@@ -55,7 +36,7 @@ TEST(FreeSpace, DropsPointsInFrontOfAnotherViewsSurfaceAndKeepsPointsBehindIt) {
   const cv::Rect in_front(40, 40, 40, 70), behind(120, 40, 40, 70);
   depth.depth_m(in_front).setTo(kDepth_m - 0.1);  // would hide the plane from both views
   depth.depth_m(behind).setTo(kDepth_m + 0.1);    // hidden by the plane: not a contradiction
-  FreeSpaceOptions options;                       // 40 mm, one view
+  FreeSpaceOptions options;                       // 60 mm, one view
   FreeSpaceSummary summary = CheckFreeSpace(options, {&left, &right}, &depth);
   EXPECT_EQ(summary.checked_pixels, kWidth * kHeight);
   EXPECT_EQ(KeptShare(depth, in_front), 0.0);

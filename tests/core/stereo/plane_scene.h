@@ -6,6 +6,8 @@
 // [-half_extent_m, half_extent_m]² of the plane. Deterministic (fixed seeds).
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -179,6 +181,22 @@ inline DepthMap PlaneDepth(const Camera& camera, double depth_m) {
     }
   }
   return map;
+}
+
+// Share of the pixels of `region` of `map` that keep a depth; expects confidence 0 where
+// dropped.
+inline double KeptShare(const DepthMap& map, const cv::Rect& region) {
+  int kept = 0;
+  for (int y = region.y; y < region.br().y; ++y) {
+    for (int x = region.x; x < region.br().x; ++x) {
+      if (map.Valid(x, y)) {
+        ++kept;
+      } else {
+        EXPECT_EQ(map.confidence.at<float>(y, x), 0.0f);
+      }
+    }
+  }
+  return static_cast<double>(kept) / region.area();
 }
 
 }  // namespace hair4d::testing

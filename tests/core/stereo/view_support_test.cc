@@ -17,6 +17,7 @@
 namespace hair4d {
 namespace {
 
+using testing::KeptShare;
 using testing::PlaneDepth;
 using testing::PlaneRig;
 using testing::RenderPlane;
@@ -77,21 +78,6 @@ DepthMap ConstantDepth(const Camera& camera, double depth_m) {
   map.depth_m = cv::Mat(camera.height, camera.width, CV_32F, cv::Scalar(depth_m));
   map.confidence = cv::Mat(camera.height, camera.width, CV_32F, cv::Scalar(1));
   return map;
-}
-
-// Share of the pixels of `region` that keep a depth; confidence 0 where dropped.
-double KeptShare(const DepthMap& map, const cv::Rect& region) {
-  int kept = 0;
-  for (int y = region.y; y < region.br().y; ++y) {
-    for (int x = region.x; x < region.br().x; ++x) {
-      if (map.Valid(x, y)) {
-        ++kept;
-      } else {
-        EXPECT_EQ(map.confidence.at<float>(y, x), 0.0f);
-      }
-    }
-  }
-  return static_cast<double>(kept) / region.area();
 }
 
 // The regions keep a margin from the image border, where views 1–3 leave the frame.

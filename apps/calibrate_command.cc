@@ -99,16 +99,16 @@ void AddCalibrateCommand(CLI::App& root, CommandRun* run) {
       ->capture_default_str();
   app->add_option_function<std::string>(
       "--distortion",
-      [&o](const std::string& name) {
+      [o = &o](const std::string& name) {
         const auto model = calib::ParseDistortionModel(name);
         if (!model)
           throw OptionsError("--distortion", "'" + name + "'; must be none, radial or full");
-        o.distortion = *model;
+        o->distortion = *model;
       },
       "Distortion estimated: none, radial (k1, k2; the default) or full (k1 k2 p1 p2 k3)");
   app->add_option_function<std::string>(
       "--robust-loss",
-      [&o](const std::string& name) { o.bundle_adjustment.loss = ParseLoss(name); },
+      [o = &o](const std::string& name) { o->bundle_adjustment.loss = ParseLoss(name); },
       "Bundle adjustment loss: huber (the default), cauchy, none");
   app->add_option("--robust-loss-px", o.bundle_adjustment.loss_scale_px,
                   "Residual where the robust loss bends, pixels")

@@ -166,16 +166,16 @@ void AddReconstructOptions(PipelineOptions* options, OptionTable* t) {
   levels.help = "Orientation pyramid levels, each weighted equally in the cost, [1, 8]";
   levels.field = "OrientationFieldOptions.num_levels";
   levels.value_name = "N";
-  levels.set = [&s](const std::string& text) {
+  levels.set = [stereo = &s](const std::string& text) {
     char* end = nullptr;
     const long n = std::strtol(text.c_str(), &end, 10);
     if (text.empty() || end != text.c_str() + text.size() || n < 0 || n > 64) {
       ThrowBadValue("--orientation-levels", text, "an integer in [1, 8]");
     }
-    s.orientation.num_levels = static_cast<int>(n);
-    s.orientation_cost.level_weights.assign(static_cast<size_t>(n), 1.0);
+    stereo->orientation.num_levels = static_cast<int>(n);
+    stereo->orientation_cost.level_weights.assign(static_cast<size_t>(n), 1.0);
   };
-  levels.get = [&s] { return nlohmann::json(s.orientation.num_levels); };
+  levels.get = [stereo = &s] { return nlohmann::json(stereo->orientation.num_levels); };
   t->Custom(levels);
   t->Int("num_orientations", &s.filter_bank.num_orientations, "FilterBankOptions.num_orientations",
          "Filter orientations, [4, 1024]");
@@ -301,16 +301,16 @@ void AddDeprecatedReconstructOptions(PipelineOptions* options, OptionTable* t) {
     return mm;
   };
   t->AddDeprecated({"--free-space-check", "--free-space-min-gap-m M, or --no-free-space-check",
-                    [&r, millimetres](const std::string& text) {
+                    [r = &r, millimetres](const std::string& text) {
                       const double mm = millimetres("--free-space-check", text);
-                      r.free_space_check = mm > 0;
-                      if (mm > 0) r.free_space.min_gap_m = 1e-3 * mm;
+                      r->free_space_check = mm > 0;
+                      if (mm > 0) r->free_space.min_gap_m = 1e-3 * mm;
                     }});
   t->AddDeprecated({"--occlusion-research", "--occlusion-min-gap-m M, or --no-occlusion-widening",
-                    [&r, millimetres](const std::string& text) {
+                    [r = &r, millimetres](const std::string& text) {
                       const double mm = millimetres("--occlusion-research", text);
-                      r.occlusion_widening = mm > 0;
-                      if (mm > 0) r.occlusion.min_gap_m = 1e-3 * mm;
+                      r->occlusion_widening = mm > 0;
+                      if (mm > 0) r->occlusion.min_gap_m = 1e-3 * mm;
                     }});
 }
 

@@ -13,20 +13,12 @@ namespace hair4d::apps {
 namespace {
 
 struct SynthArgs {
-  std::string out;
   std::string preset = "demo";
   std::string rig = "front";
-  int frames = 50;
-  std::optional<int> strands;
-  unsigned seed = 1;
-  int width = 640;
-  int height = 480;
-  double noise = 0.0;
-  bool motion_blur = false;
+  std::optional<int> strands;  // default: the preset's
   std::string video;
-  bool plates = false;
-  bool no_masks = false;
   bool quiet = false;
+  synth::SynthCaptureOptions options;  // the other flags bind to its fields
 };
 
 synth::RigPreset ParseRig(const std::string& name) {
@@ -44,23 +36,15 @@ synth::VideoFormat ParseVideo(const std::string& name) {
 }
 
 int RunSynth(const SynthArgs& args) {
-  synth::SynthCaptureOptions options = synth::SynthPresetOptions(args.preset);
-  options.out_dir = args.out;
+  synth::SynthCaptureOptions options = args.options;
+  synth::ApplyHairPreset(args.preset, &options);
   options.rig = ParseRig(args.rig);
-  options.frames = args.frames;
   if (args.strands) {
     if (*args.strands < 100 || *args.strands > 30000)
       throw OptionsError("--strands", std::to_string(*args.strands) + " is outside [100, 30000]");
     options.hair.strand_count = *args.strands;
   }
-  options.hair.seed = args.seed;
-  options.width = args.width;
-  options.height = args.height;
-  options.render.noise_sigma = args.noise;
-  options.motion_blur = args.motion_blur;
   options.video = ParseVideo(args.video);
-  options.background_plates = args.plates;
-  options.masks_in_groundtruth = args.no_masks;
   options.Validate();
 
   Progress progress("synth", options.frames, args.quiet);
@@ -82,7 +66,7 @@ void AddSynthCommand(CLI::App& root, CommandRun* run) {
   auto args = std::make_shared<SynthArgs>();
   CLI::App* app = root.add_subcommand(
       "synth", "Render a synthetic hair capture: 4 cameras at 100 fps, masks and ground truth");
-  app->add_option("--out", args->out,
+  app->add_option("--out", args->options.out_dir,
                   "Output capture folder (created; must be empty or a capture "
                   "from the same options, which is then resumed)")
       ->required();
@@ -95,31 +79,32 @@ void AddSynthCommand(CLI::App& root, CommandRun* run) {
                   "most hair), checkerboard (front rig filming a moving 9x6 board, 25 mm squares)")
       ->check(CLI::IsMember({"front", "back", "checkerboard"}))
       ->capture_default_str();
-  app->add_option("--frames", args->frames, "Number of frames at 100 fps, 1-100000")
+  app->add_option("--frames", args->options.frames, "Number of frames at 100 fps, 1-100000")
       ->capture_default_str();
   app->add_option("--strands", args->strands, "Number of strands, 100-30000 (default 10000)");
-  app->add_option("--seed", args->seed,
+  app->add_option("--seed", args->options.hair.seed,
                   "Random seed of the hairstyle and noise (same seed, same "
                   "capture, byte for byte)")
       ->capture_default_str();
-  app->add_option("--width", args->width,
+  app->add_option("--width", args->options.width,
                   "Image width in pixels, 16-8192 (focal length scales with it)")
       ->capture_default_str();
-  app->add_option("--height", args->height, "Image height in pixels, 16-8192")
+  app->add_option("--height", args->options.height, "Image height in pixels, 16-8192")
       ->capture_default_str();
-  app->add_option("--noise", args->noise, "Gaussian sensor noise sigma in grey levels, 0-50")
+  app->add_option("--noise", args->options.render.noise_sigma,
+                  "Gaussian sensor noise sigma in grey levels, 0-50")
       ->capture_default_str();
-  app->add_flag("--motion-blur", args->motion_blur,
+  app->add_flag("--motion-blur", args->options.motion_blur,
                 "Average 5 sub-frame renders over 40% of the frame interval (ground truth stays "
                 "at the frame time)");
   app->add_option("--video", args->video,
                   "Write colour as OUT/<cam>.mp4 (mp4v) or .avi (MJPG) instead of PNG folders; "
                   "masks and ground truth stay files")
       ->check(CLI::IsMember({"mp4", "avi"}));
-  app->add_flag("--plates", args->plates,
+  app->add_flag("--plates", args->options.background_plates,
                 "Also write OUT/plates/<cam>.png: the empty scene without head and hair (a clean "
                 "background plate, for `hair4d masks`)");
-  app->add_flag("--no-masks", args->no_masks,
+  app->add_flag("--no-masks", args->options.masks_in_groundtruth,
                 "Write the true hair masks to OUT/groundtruth/masks/ instead of OUT/masks/, so the "
                 "capture has no masks, like a lab's");
   app->add_flag("--quiet", args->quiet, "No progress output on stderr");

@@ -259,19 +259,23 @@ void SynthCaptureOptions::Validate() const {
   render.Validate();
 }
 
-SynthCaptureOptions SynthPresetOptions(const std::string& preset) {
-  SynthCaptureOptions o;
-  o.preset_name = preset;
+void ApplyHairPreset(const std::string& preset, SynthCaptureOptions* o) {
   if (preset == "demo" || preset == "wavy") {
-    o.hair.preset = HairPreset::kWavy;
+    o->hair.preset = HairPreset::kWavy;
   } else if (preset == "straight") {
-    o.hair.preset = HairPreset::kStraight;
+    o->hair.preset = HairPreset::kStraight;
   } else if (preset == "curly") {
-    o.hair.preset = HairPreset::kCurly;
+    o->hair.preset = HairPreset::kCurly;
   } else {
     throw OptionsError("--preset", "'" + preset + "' is not one of demo, straight, wavy, curly");
   }
-  o.hair.strand_count = 10000;
+  o->preset_name = preset;
+  o->hair.strand_count = 10000;
+}
+
+SynthCaptureOptions SynthPresetOptions(const std::string& preset) {
+  SynthCaptureOptions o;
+  ApplyHairPreset(preset, &o);
   return o;
 }
 

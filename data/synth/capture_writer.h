@@ -75,6 +75,9 @@ struct SynthCaptureOptions {
 // Options of a named preset: "demo" (wavy, 10,000 strands), "straight", "wavy",
 // "curly". Throws OptionsError for other names.
 SynthCaptureOptions SynthPresetOptions(const std::string& preset);
+// Sets the fields a preset chooses (preset_name, hair.preset, hair.strand_count) and
+// leaves the others as they are. Throws OptionsError for other names.
+void ApplyHairPreset(const std::string& preset, SynthCaptureOptions* options);
 
 // The text of groundtruth/scene.json for `options`.
 std::string SceneJson(const SynthCaptureOptions& options);

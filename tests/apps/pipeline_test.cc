@@ -479,18 +479,23 @@ TEST_F(Pipeline, FullDiskFailsCleanlyAndKeepsFinishedFrames) {
 
 // Starts `command` in the background, waits until `ready` exists, kills it
 // with SIGKILL. Returns false if it finished before that.
-bool KillWhenExists(const std::string& command, const fs::path& ready) {
+// Starts `command` in the background, waits until `ready` exists, sends it `signal_number`
+// and waits for it to end. Returns false if it finished before that; `status` (when given)
+// gets its wait status.
+bool SignalWhenExists(const std::string& command, const fs::path& ready, int signal_number,
+                      int* status = nullptr) {
   const pid_t pid = fork();
   if (pid == 0) {
     execl("/bin/sh", "sh", "-c", ("exec " + command + " >/dev/null 2>&1").c_str(), nullptr);
     _exit(127);
   }
+  int local = 0;
+  if (status == nullptr) status = &local;
   for (int i = 0; i < 6000; ++i) {
-    int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return false;
+    if (waitpid(pid, status, WNOHANG) == pid) return false;
     if (fs::exists(ready)) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
+      kill(pid, signal_number);
+      waitpid(pid, status, 0);
       return true;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -498,6 +503,38 @@ bool KillWhenExists(const std::string& command, const fs::path& ready) {
   kill(pid, SIGKILL);
   waitpid(pid, nullptr, 0);
   return false;
+}
+
+bool KillWhenExists(const std::string& command, const fs::path& ready) {
+  return SignalWhenExists(command, ready, SIGKILL);
+}
+
+// Ctrl-C: the run finishes the frame in progress, records it, exits with 130 and resumes to
+// the same sequence as an uninterrupted run.
+TEST_F(Pipeline, InterruptedRunStopsAfterTheFrameInProgressAndResumes) {
+  const fs::path whole = local_.path() / "whole", stopped = local_.path() / "stopped";
+  ASSERT_EQ(
+      RunCommand(Hair4d("run --quiet --capture " + capture_.string() + " --out " + whole.string()))
+          .exit_code,
+      0);
+  const std::string command =
+      Hair4d("run --quiet --capture " + capture_.string() + " --out " + stopped.string());
+  int status = 0;
+  ASSERT_TRUE(SignalWhenExists(command, stopped / "meshes" / "000000.vtp", SIGINT, &status))
+      << "the run finished before it could be interrupted";
+  ASSERT_TRUE(WIFEXITED(status)) << "Ctrl-C killed the run instead of stopping it";
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const nlohmann::json partial = nlohmann::json::parse(ReadFile(stopped / "run.json"));
+  EXPECT_GE(partial["frames"].size(), 1u) << "the frame in progress was not recorded";
+  EXPECT_LT(partial["frames"].size(), static_cast<size_t>(kFrames));
+  const CommandResult r = RunCommand(command);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (int f = 0; f < kFrames; ++f) {
+    const std::string name = "hair_" + FrameFileName(f, ".vtp");
+    EXPECT_EQ(ReadPolyData(whole / "sequence" / name).points,
+              ReadPolyData(stopped / "sequence" / name).points)
+        << name;
+  }
 }
 
 TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRun) {

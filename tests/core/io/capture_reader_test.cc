@@ -12,6 +12,7 @@
 #include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/thrown.h"
 
 namespace hair4d {
 namespace {
@@ -106,17 +107,7 @@ class Capture {
   Rig rig_;
 };
 
-template <typename E>
-std::string Thrown(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("(other exception) ") + e.what();
-  }
-  return "(no exception)";
-}
+using testing::Thrown;
 
 double MeanAbsDifference(const cv::Mat& a, const cv::Mat& b) {
   cv::Mat difference;

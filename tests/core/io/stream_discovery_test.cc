@@ -7,6 +7,7 @@
 #include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/thrown.h"
 
 namespace hair4d {
 namespace {
@@ -14,17 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::TempDir;
 
-template <typename E>
-std::string Thrown(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("(other exception) ") + e.what();
-  }
-  return "(no exception)";
-}
+using testing::Thrown;
 
 // Discovery reads file names only, so the frame files hold placeholder bytes.
 void WriteFile(const fs::path& file) {

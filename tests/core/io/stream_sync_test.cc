@@ -6,21 +6,12 @@
 #include <limits>
 
 #include "core/util/error.h"
+#include "tests/support/thrown.h"
 
 namespace hair4d {
 namespace {
 
-template <typename E>
-std::string Thrown(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("(other exception) ") + e.what();
-  }
-  return "(no exception)";
-}
+using testing::Thrown;
 
 // Times that are exact to well below a nanosecond.
 constexpr double kTimeTolerance_s = 1e-12;

@@ -7,23 +7,14 @@
 #include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/thrown.h"
 
 namespace hair4d {
 namespace {
 
 using testing::TempDir;
 
-template <typename E>
-std::string Thrown(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    return std::string("(other exception) ") + e.what();
-  }
-  return "(no exception)";
-}
+using testing::Thrown;
 
 TEST(TimestampsCsv, ParsesHeaderLinesSpacesCrlfAndBlankLines) {
   EXPECT_EQ(ParseTimestampsCsv("frame,time_s\n0,0\n1,0.01\n2,0.02\n", "t.csv"),

@@ -37,37 +37,126 @@ std::vector<Eigen::Vector3f> BackProjectDepth(const Camera& camera, const cv::Ma
   return points;
 }
 
-DepthScores ScoreDepthMap(const Camera& camera, const cv::Mat& depth_m, const cv::Mat& true_depth_m,
-                          const cv::Mat& true_hair, const StrandDistance& true_strands) {
-  DepthScores scores;
-  // Accuracy: reconstructed points to the nearest true strand.
-  const std::vector<Eigen::Vector3f> recon = BackProjectDepth(camera, depth_m);
-  scores.valid_pixels = static_cast<int>(recon.size());
-  std::vector<double> accuracy_mm;
-  for (double d : true_strands.Distance(recon)) {
-    if (std::isfinite(d)) accuracy_mm.push_back(d * 1e3);
+cv::Mat DepthErrorMapMm(const cv::Mat& depth_m, const cv::Mat& true_depth_m,
+                        const cv::Mat& true_hair) {
+  cv::Mat out(depth_m.size(), CV_32F, cv::Scalar(kNaN));
+  for (int y = 0; y < depth_m.rows; ++y) {
+    for (int x = 0; x < depth_m.cols; ++x) {
+      const float z = depth_m.at<float>(y, x);
+      const float t = true_depth_m.at<float>(y, x);
+      if (true_hair.at<uchar>(y, x) == 0 || !ValidDepth(z) || !ValidDepth(t)) continue;
+      out.at<float>(y, x) = std::abs(z - t) * 1e3f;
+    }
   }
-  scores.accuracy_within_2mm = ShareBelow(accuracy_mm, 2.0);
+  return out;
+}
+
+double FScore(double precision, double recall) {
+  if (std::isnan(precision) || std::isnan(recall)) return kNaN;
+  return precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0.0;
+}
+
+std::vector<double> DirectionErrorsDeg(const std::vector<Eigen::Vector3f>& directions,
+                                       const std::vector<StrandHit>& hits) {
+  std::vector<double> out(directions.size(), kNaN);
+  for (size_t i = 0; i < directions.size(); ++i) {
+    const Eigen::Vector3d d = directions[i].cast<double>();
+    const Eigen::Vector3d t = hits[i].tangent.cast<double>();
+    const double norms = d.norm() * t.norm();
+    if (!std::isfinite(norms) || norms == 0) continue;
+    const double cosine = std::min(1.0, std::abs(d.dot(t)) / norms);
+    out[i] = std::acos(cosine) * 180.0 / M_PI;
+  }
+  return out;
+}
+
+DirectionScores SummarizeDirectionErrors(const std::vector<double>& errors_deg) {
+  std::vector<double> finite;
+  for (double e : errors_deg) {
+    if (std::isfinite(e)) finite.push_back(e);
+  }
+  DirectionScores scores;
+  scores.points = static_cast<int>(finite.size());
+  scores.p90_error_deg = Quantile(finite, 0.9);
+  scores.median_error_deg = Quantile(finite, 0.5);
+  return scores;
+}
+
+cv::Mat DirectionErrorMapDeg(const Camera& camera, const cv::Mat& depth_m, const cv::Mat& direction,
+                             const StrandDistance& true_strands) {
+  std::vector<Eigen::Vector3f> points, directions;
+  std::vector<cv::Point> pixels;
+  for (int y = 0; y < depth_m.rows; ++y) {
+    for (int x = 0; x < depth_m.cols; ++x) {
+      const float z = depth_m.at<float>(y, x);
+      const cv::Vec3f d = direction.at<cv::Vec3f>(y, x);
+      if (!ValidDepth(z) || !std::isfinite(d[0] + d[1] + d[2])) continue;
+      points.push_back(camera.BackProject(Eigen::Vector2d(x, y), z).cast<float>());
+      directions.emplace_back(d[0], d[1], d[2]);
+      pixels.emplace_back(x, y);
+    }
+  }
+  const std::vector<double> errors = DirectionErrorsDeg(directions, true_strands.Nearest(points));
+  cv::Mat out(depth_m.size(), CV_32F, cv::Scalar(kNaN));
+  for (size_t i = 0; i < pixels.size(); ++i) out.at<float>(pixels[i]) = errors[i];
+  return out;
+}
+
+CloudScores ScorePointCloud(const std::vector<Eigen::Vector3f>& points,
+                            const std::vector<Eigen::Vector3f>& directions,
+                            const std::vector<Eigen::Vector3f>& truth,
+                            const StrandDistance& true_strands) {
+  CloudScores scores;
+  // Accuracy: reconstructed points to the nearest true strand.
+  scores.points = static_cast<int>(points.size());
+  const std::vector<StrandHit> hits = true_strands.Nearest(points);
+  std::vector<double> accuracy_mm;
+  for (const StrandHit& hit : hits) {
+    if (std::isfinite(hit.distance_m)) accuracy_mm.push_back(hit.distance_m * 1e3);
+  }
+  scores.precision_2mm = ShareBelow(accuracy_mm, 2.0);
   scores.accuracy_p90_mm = Quantile(accuracy_mm, 0.9);
   scores.accuracy_median_mm = Quantile(accuracy_mm, 0.5);
+  if (!directions.empty()) {
+    scores.direction = SummarizeDirectionErrors(DirectionErrorsDeg(directions, hits));
+  } else {
+    scores.direction.median_error_deg = scores.direction.p90_error_deg = kNaN;
+  }
 
-  // Completeness: true pixel-centre points to the nearest reconstructed point.
-  const std::vector<Eigen::Vector3f> truth = BackProjectDepth(camera, true_depth_m, true_hair);
-  scores.truth_pixels = static_cast<int>(truth.size());
+  // Completeness: true points to the nearest reconstructed point.
+  scores.truth_points = static_cast<int>(truth.size());
+  scores.f_score_2mm = kNaN;
   if (!truth.empty()) {
     std::vector<double> completeness_mm;
-    if (recon.empty()) {
+    if (points.empty()) {
       completeness_mm.assign(truth.size(), std::numeric_limits<double>::infinity());
     } else {
-      const NearestNeighbors3d recon_index(recon);
-      for (const auto& n : recon_index.Nearest(truth))
-        completeness_mm.push_back(n.distance_m * 1e3);
+      const NearestNeighbors3d index(points);
+      for (const auto& n : index.Nearest(truth)) completeness_mm.push_back(n.distance_m * 1e3);
     }
     scores.completeness_2mm = ShareBelow(completeness_mm, 2.0);
     scores.completeness_5mm = ShareBelow(completeness_mm, 5.0);
+    scores.f_score_2mm = FScore(scores.precision_2mm, scores.completeness_2mm);
   }
+  return scores;
+}
 
-  // Per-pixel depth error on hair pixels, for reference.
+DepthScores ScoreDepthMap(const Camera& camera, const cv::Mat& depth_m, const cv::Mat& true_depth_m,
+                          const cv::Mat& true_hair, const StrandDistance& true_strands) {
+  const CloudScores cloud =
+      ScorePointCloud(BackProjectDepth(camera, depth_m), {},
+                      BackProjectDepth(camera, true_depth_m, true_hair), true_strands);
+  DepthScores scores;
+  scores.valid_pixels = cloud.points;
+  scores.accuracy_median_mm = cloud.accuracy_median_mm;
+  scores.accuracy_p90_mm = cloud.accuracy_p90_mm;
+  scores.accuracy_within_2mm = scores.precision_2mm = cloud.precision_2mm;
+  scores.truth_pixels = cloud.truth_points;
+  scores.completeness_2mm = cloud.completeness_2mm;
+  scores.completeness_5mm = cloud.completeness_5mm;
+  scores.f_score_2mm = cloud.f_score_2mm;
+
+  // Per-pixel depth error on hair pixels, for reference (in double, unlike the map).
   std::vector<double> depth_error_mm;
   for (int y = 0; y < depth_m.rows; ++y) {
     for (int x = 0; x < depth_m.cols; ++x) {

@@ -8,8 +8,14 @@
 //   completeness  for every ground-truth hair pixel, the 3D point its pixel
 //                 centre hits (back-projected true depth), and the distance to
 //                 the nearest reconstructed point;
-//   depth error   per-pixel |z - z_true| on hair pixels, for reference only.
-// Distances are returned in millimetres. Compute only; no file I/O.
+//   depth error   per-pixel |z - z_true| on hair pixels, for reference only;
+//   precision     the share of reconstructed points within 2 mm of a strand, and
+//   F-score       2PR/(P+R) of precision P and completeness R at 2 mm;
+//   direction     for oriented points, the unsigned angle between a point's
+//                 direction and the tangent of the nearest true strand segment.
+// The same figures score a fused point cloud (ScorePointCloud) against the true
+// hair points of several views. Distances are returned in millimetres, angles in
+// degrees. Compute only; no file I/O.
 #pragma once
 
 #include <Eigen/Core>
@@ -31,9 +37,11 @@ struct DepthScores {
   double accuracy_median_mm = 0;  // NaN when valid_pixels == 0
   double accuracy_p90_mm = 0;
   double accuracy_within_2mm = 0;  // share in [0,1]
+  double precision_2mm = 0;        // the same share, under its name beside the F-score
   int truth_pixels = 0;            // ground-truth hair pixels of the view
   double completeness_2mm = 0;     // share of truth points within 2 mm
   double completeness_5mm = 0;
+  double f_score_2mm = 0;  // FScore(precision_2mm, completeness_2mm); NaN when truth_pixels == 0
   int depth_error_pixels = 0;  // hair pixels valid in both maps
   double depth_error_median_mm = 0;
   double depth_error_p90_mm = 0;
@@ -48,6 +56,56 @@ std::vector<Eigen::Vector3f> BackProjectDepth(const Camera& camera, const cv::Ma
 // (CV_32F) and hair mask (CV_8U, non-zero = the pixel centre hits hair).
 DepthScores ScoreDepthMap(const Camera& camera, const cv::Mat& depth_m, const cv::Mat& true_depth_m,
                           const cv::Mat& true_hair, const StrandDistance& true_strands);
+
+// Per-pixel |z - z_true| (mm, CV_32F) at hair pixels valid in both maps; NaN elsewhere.
+cv::Mat DepthErrorMapMm(const cv::Mat& depth_m, const cv::Mat& true_depth_m,
+                        const cv::Mat& true_hair);
+
+// The F-score of a precision and a recall (shares in [0, 1]): 2PR / (P + R), 0 when both
+// are 0, NaN when either is NaN.
+double FScore(double precision, double recall);
+
+struct DirectionScores {
+  int points = 0;               // oriented points scored
+  double median_error_deg = 0;  // NaN when points == 0
+  double p90_error_deg = 0;
+};
+
+// Unsigned angle in degrees, [0, 90], between each direction (any length, sign
+// arbitrary) and the tangent of its hit (StrandDistance::Nearest of its point); NaN where
+// the direction is zero or not finite, or the hit has no tangent.
+std::vector<double> DirectionErrorsDeg(const std::vector<Eigen::Vector3f>& directions,
+                                       const std::vector<StrandHit>& hits);
+
+// Count, median and p90 of the finite values of `errors_deg`.
+DirectionScores SummarizeDirectionErrors(const std::vector<double>& errors_deg);
+
+// Per pixel of a direction map (CV_32FC3: the world-frame unit tangent at the pixel's
+// point, NaN invalid; the size of `depth_m`): the direction error of the pixel's
+// back-projected point (degrees, CV_32F); NaN where the depth or the direction is invalid.
+cv::Mat DirectionErrorMapDeg(const Camera& camera, const cv::Mat& depth_m, const cv::Mat& direction,
+                             const StrandDistance& true_strands);
+
+// A point set against the truth: accuracy and precision of `points`, completeness
+// of `truth`, F-score, and the direction error of the points that have a direction.
+struct CloudScores {
+  int points = 0;
+  double accuracy_median_mm = 0;  // NaN when points == 0
+  double accuracy_p90_mm = 0;
+  double precision_2mm = 0;  // share of points within 2 mm of a true strand
+  int truth_points = 0;
+  double completeness_2mm = 0;  // share of truth points within 2 mm of a point
+  double completeness_5mm = 0;
+  double f_score_2mm = 0;     // NaN when truth_points == 0
+  DirectionScores direction;  // points == 0 without directions
+};
+
+// `directions`: empty, or one per point (zero or NaN = none). `truth`: true hair points
+// (BackProjectDepth of the true depth at hair pixels, of one view or several).
+CloudScores ScorePointCloud(const std::vector<Eigen::Vector3f>& points,
+                            const std::vector<Eigen::Vector3f>& directions,
+                            const std::vector<Eigen::Vector3f>& truth,
+                            const StrandDistance& true_strands);
 
 // The smoothed-truth reference: at each hair pixel, the median of the true
 // depth over the hair pixels of a window×window neighbourhood; NaN elsewhere.

@@ -60,13 +60,21 @@ StrandDistance::StrandDistance(const std::vector<Eigen::Vector3d>& points,
       index_(samples_.points) {}
 
 std::vector<double> StrandDistance::Distance(const std::vector<Eigen::Vector3f>& queries) const {
-  std::vector<double> out(queries.size(), std::numeric_limits<double>::infinity());
+  std::vector<double> out;
+  out.reserve(queries.size());
+  for (const StrandHit& hit : Nearest(queries)) out.push_back(hit.distance_m);
+  return out;
+}
+
+std::vector<StrandHit> StrandDistance::Nearest(const std::vector<Eigen::Vector3f>& queries) const {
+  std::vector<StrandHit> out(queries.size(),
+                             {std::numeric_limits<double>::infinity(), Eigen::Vector3f::Zero()});
   if (samples_.points.empty() || queries.empty()) return out;
   const int k = std::min<int>(kCandidates, static_cast<int>(samples_.points.size()));
   const auto nearest = index_.KNearest(queries, k);
   for (size_t q = 0; q < queries.size(); ++q) {
     const Eigen::Vector3d p = queries[q].cast<double>();
-    double best = std::numeric_limits<double>::infinity();
+    StrandHit& best = out[q];
     for (int i = 0; i < k; ++i) {
       const int index = nearest[q * k + i].index;
       if (index < 0) continue;
@@ -75,10 +83,16 @@ std::vector<double> StrandDistance::Distance(const std::vector<Eigen::Vector3f>&
       const int first = std::max(0, s.segment - 1);
       const int last = std::min(static_cast<int>(line.size()) - 2, s.segment + 1);
       for (int seg = first; seg <= last; ++seg) {
-        best = std::min(best, SegmentDistance(p, points_[line[seg]], points_[line[seg + 1]]));
+        const Eigen::Vector3d& a = points_[line[seg]];
+        const Eigen::Vector3d& b = points_[line[seg + 1]];
+        const double d = SegmentDistance(p, a, b);
+        // A zero-length segment has no tangent: it loses ties to its neighbours.
+        if (d < best.distance_m || (d == best.distance_m && best.tangent.isZero())) {
+          best.distance_m = d;
+          best.tangent = (b - a).normalized().cast<float>();
+        }
       }
     }
-    out[q] = best;
   }
   return out;
 }

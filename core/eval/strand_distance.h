@@ -6,7 +6,8 @@
 // segments and the segments beside them, so the result is the distance to the
 // polyline itself, not to the nearest sample (exact unless none of the k
 // nearest samples lies on the nearest segment; then it is off by at most
-// spacing_m / 2). Metres; compute only.
+// spacing_m / 2). Nearest() also returns that segment's unit tangent, the true
+// strand direction for the 3D direction error (ALGORITHM.md §9). Metres; compute only.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,6 +39,12 @@ std::vector<Eigen::Vector3f> LocateSamples(const std::vector<StrandSample>& samp
                                            const std::vector<Eigen::Vector3d>& points,
                                            const std::vector<std::vector<int>>& lines);
 
+// The nearest point of the strands to a query.
+struct StrandHit {
+  double distance_m = 0;    // +inf without strands
+  Eigen::Vector3f tangent;  // unit tangent of the nearest segment; zero without strands
+};
+
 class StrandDistance {
  public:
   StrandDistance(const std::vector<Eigen::Vector3d>& points,
@@ -45,6 +52,8 @@ class StrandDistance {
 
   // Distance (metres) from each query to the nearest strand; +inf without strands.
   std::vector<double> Distance(const std::vector<Eigen::Vector3f>& queries) const;
+  // Distance and tangent of the nearest segment for each query (the same search).
+  std::vector<StrandHit> Nearest(const std::vector<Eigen::Vector3f>& queries) const;
 
   const StrandSamples& samples() const { return samples_; }
   const NearestNeighbors3d& index() const { return index_; }

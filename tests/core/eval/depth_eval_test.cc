@@ -78,6 +78,135 @@ TEST(ScoreDepthMap, EmptyMapScoresZeroCompleteness) {
   EXPECT_DOUBLE_EQ(s.completeness_5mm, 0.0);
 }
 
+TEST(ScoreDepthMap, PrecisionIsTheShareWithin2mmAndTheFScoreCombinesItWithCompleteness) {
+  const PlaneScene scene;
+  const DepthScores exact = ScoreDepthMap(scene.camera, scene.true_depth, scene.true_depth,
+                                          scene.true_hair, scene.Index());
+  EXPECT_DOUBLE_EQ(exact.precision_2mm, 1.0);
+  EXPECT_DOUBLE_EQ(exact.f_score_2mm, 1.0);
+  // The left half 5 mm off: precision 1/2; completeness 1/2 plus the 5 columns of the
+  // offset half within 2 mm of the right half's edge (as in HalfEmptyMapIsHalfComplete).
+  cv::Mat half = scene.true_depth.clone();
+  half(cv::Rect(0, 0, 40, 60)) += 5e-3;
+  const DepthScores s =
+      ScoreDepthMap(scene.camera, half, scene.true_depth, scene.true_hair, scene.Index());
+  EXPECT_DOUBLE_EQ(s.precision_2mm, 0.5);
+  EXPECT_DOUBLE_EQ(s.precision_2mm, s.accuracy_within_2mm);
+  EXPECT_NEAR(s.completeness_2mm, 45.0 / 80.0, 0.01);
+  EXPECT_DOUBLE_EQ(s.f_score_2mm, FScore(s.precision_2mm, s.completeness_2mm));
+  // Without true hair pixels the F-score is undefined.
+  const cv::Mat no_hair = cv::Mat::zeros(60, 80, CV_8U);
+  EXPECT_TRUE(std::isnan(
+      ScoreDepthMap(scene.camera, half, scene.true_depth, no_hair, scene.Index()).f_score_2mm));
+}
+
+TEST(DepthErrorMapMm, IsTheDepthDifferenceOnHairPixelsValidInBoth) {
+  const PlaneScene scene;
+  cv::Mat depth = scene.true_depth + 5e-3;
+  depth.at<float>(3, 4) = std::numeric_limits<float>::quiet_NaN();
+  cv::Mat hair = scene.true_hair.clone();
+  hair.at<uchar>(5, 6) = 0;
+  const cv::Mat error = DepthErrorMapMm(depth, scene.true_depth, hair);
+  ASSERT_EQ(error.type(), CV_32F);
+  EXPECT_NEAR(error.at<float>(10, 10), 5.0f, 1e-3);
+  EXPECT_TRUE(std::isnan(error.at<float>(3, 4)));
+  EXPECT_TRUE(std::isnan(error.at<float>(5, 6)));
+}
+
+TEST(FScore, IsTheHarmonicMeanOfPrecisionAndRecall) {
+  EXPECT_DOUBLE_EQ(FScore(0.75, 0.5), 0.6);
+  EXPECT_DOUBLE_EQ(FScore(1.0, 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(FScore(0.0, 1.0), 0.0);
+  EXPECT_DOUBLE_EQ(FScore(0.0, 0.0), 0.0);
+  EXPECT_TRUE(std::isnan(FScore(std::nan(""), 0.5)));
+  EXPECT_TRUE(std::isnan(FScore(0.5, std::nan(""))));
+}
+
+TEST(DirectionErrorsDeg, IsTheUnsignedAngleToTheTangent) {
+  constexpr double kMaxAngleError_deg = 1e-4;
+  const float c30 = std::cos(M_PI / 6), s30 = std::sin(M_PI / 6);
+  const std::vector<Eigen::Vector3f> directions = {
+      {1, 0, 0},                                        // 0°
+      {c30, s30, 0},                                    // 30°
+      {-c30, 0, -s30},                                  // the opposite sign: 30°
+      {0, 2, 0},                                        // not unit: 90°
+      {0, 0, 0},                                        // none
+      {std::numeric_limits<float>::quiet_NaN(), 0, 0},  // none
+      {1, 0, 0}};                                       // hit without a tangent
+  std::vector<StrandHit> hits(directions.size(), {1e-3, Eigen::Vector3f::UnitX()});
+  hits.back().tangent.setZero();
+  const std::vector<double> e = DirectionErrorsDeg(directions, hits);
+  EXPECT_NEAR(e[0], 0.0, 0.05);  // acos near 1 is ill-conditioned in float
+  EXPECT_NEAR(e[1], 30.0, kMaxAngleError_deg);
+  EXPECT_NEAR(e[2], 30.0, kMaxAngleError_deg);
+  EXPECT_NEAR(e[3], 90.0, kMaxAngleError_deg);
+  EXPECT_TRUE(std::isnan(e[4]));
+  EXPECT_TRUE(std::isnan(e[5]));
+  EXPECT_TRUE(std::isnan(e[6]));
+  const DirectionScores s = SummarizeDirectionErrors(e);
+  EXPECT_EQ(s.points, 4);
+  EXPECT_NEAR(s.median_error_deg, 30.0, kMaxAngleError_deg);
+  EXPECT_NEAR(s.p90_error_deg, 90.0, kMaxAngleError_deg);
+}
+
+TEST(DirectionErrorMapDeg, ScoresEachPixelsPointAgainstTheStrandThere) {
+  const PlaneScene scene;  // strands along world x
+  const float c30 = std::cos(M_PI / 6), s30 = std::sin(M_PI / 6);
+  cv::Mat direction(60, 80, CV_32FC3, cv::Scalar(c30, 0, s30));
+  direction.at<cv::Vec3f>(7, 8) = cv::Vec3f(std::numeric_limits<float>::quiet_NaN(), 0, 0);
+  cv::Mat depth = scene.true_depth.clone();
+  depth.at<float>(3, 4) = std::numeric_limits<float>::quiet_NaN();
+  const cv::Mat error = DirectionErrorMapDeg(scene.camera, depth, direction, scene.Index());
+  ASSERT_EQ(error.type(), CV_32F);
+  EXPECT_NEAR(error.at<float>(30, 40), 30.0f, 1e-3);
+  EXPECT_TRUE(std::isnan(error.at<float>(7, 8)));
+  EXPECT_TRUE(std::isnan(error.at<float>(3, 4)));
+  EXPECT_EQ(cv::countNonZero(error == error), 80 * 60 - 2);  // NaN != NaN
+}
+
+// Two straight strands along x, 1 cm apart, at z = 0.8 m.
+StrandDistance TwoStrands() {
+  return StrandDistance({{0, 0, 0.8}, {0.02, 0, 0.8}, {0, 0.01, 0.8}, {0.04, 0.01, 0.8}},
+                        {{0, 1}, {2, 3}}, kStrandSpacing_m);
+}
+
+TEST(ScorePointCloud, KnownOffsetsDirectionsAndAFarTruthPoint) {
+  constexpr double kTolerance_mm = 1e-4;
+  constexpr double kMaxAngleError_deg = 1e-3;
+  const float c30 = std::cos(M_PI / 6), s30 = std::sin(M_PI / 6);
+  // 0.5, 1, 1.5 mm above strand 0 and 3 mm above strand 1.
+  const std::vector<Eigen::Vector3f> points = {
+      {0.002f, 0, 0.8005f}, {0.006f, 0, 0.801f}, {0.010f, 0, 0.8015f}, {0.014f, 0.01f, 0.803f}};
+  // 0°, 30°, 60° (opposite sign) and 90° from the strands.
+  const std::vector<Eigen::Vector3f> directions = {
+      {1, 0, 0}, {c30, s30, 0}, {-s30, 0, -c30}, {0, 0, 1}};
+  // 0.5 mm, 1.5 mm, 3 mm and 26 mm from the nearest point.
+  const std::vector<Eigen::Vector3f> truth = {
+      {0.002f, 0, 0.8f}, {0.010f, 0, 0.8f}, {0.014f, 0.01f, 0.8f}, {0.04f, 0.01f, 0.8f}};
+  const CloudScores s = ScorePointCloud(points, directions, truth, TwoStrands());
+  EXPECT_EQ(s.points, 4);
+  EXPECT_NEAR(s.accuracy_median_mm, 1.5, kTolerance_mm);  // the upper middle value
+  EXPECT_NEAR(s.accuracy_p90_mm, 3.0, kTolerance_mm);
+  EXPECT_DOUBLE_EQ(s.precision_2mm, 0.75);
+  EXPECT_EQ(s.truth_points, 4);
+  EXPECT_DOUBLE_EQ(s.completeness_2mm, 0.5);
+  EXPECT_DOUBLE_EQ(s.completeness_5mm, 0.75);
+  EXPECT_NEAR(s.f_score_2mm, 0.6, 1e-12);
+  EXPECT_EQ(s.direction.points, 4);
+  EXPECT_NEAR(s.direction.median_error_deg, 60.0, kMaxAngleError_deg);
+  EXPECT_NEAR(s.direction.p90_error_deg, 90.0, kMaxAngleError_deg);
+
+  // Without directions, no direction figure; without points, nothing is complete.
+  const CloudScores unoriented = ScorePointCloud(points, {}, truth, TwoStrands());
+  EXPECT_EQ(unoriented.direction.points, 0);
+  EXPECT_TRUE(std::isnan(unoriented.direction.median_error_deg));
+  const CloudScores empty = ScorePointCloud({}, {}, truth, TwoStrands());
+  EXPECT_TRUE(std::isnan(empty.accuracy_median_mm));
+  EXPECT_DOUBLE_EQ(empty.completeness_5mm, 0.0);
+  EXPECT_DOUBLE_EQ(empty.f_score_2mm, 0.0);
+  EXPECT_TRUE(std::isnan(ScorePointCloud(points, {}, {}, TwoStrands()).f_score_2mm));
+}
+
 TEST(MedianSmoothedTruth, RemovesIsolatedOutliersAndKeepsBackgroundInvalid) {
   cv::Mat depth(20, 20, CV_32F, cv::Scalar(1.0));
   cv::Mat hair(20, 20, CV_8U, cv::Scalar(255));

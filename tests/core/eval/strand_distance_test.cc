@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 namespace hair4d {
@@ -47,6 +48,35 @@ TEST(StrandDistance, IsTheExactDistanceToThePolylineNotToTheSamples) {
   EXPECT_NEAR(d[0], 0.3e-3, 1e-7);
   EXPECT_NEAR(d[1], 0.1e-3, 1e-7);
   EXPECT_NEAR(d[2], 5e-3, 1e-7);
+}
+
+TEST(StrandDistance, NearestGivesTheDistanceAndTheNearestSegmentsTangent) {
+  // An L: 1 cm along +x, then 1 cm along +y; and one straight strand along +z far away.
+  const std::vector<Eigen::Vector3d> points = {
+      {0, 0, 0.8}, {0.01, 0, 0.8}, {0.01, 0.01, 0.8}, {0.1, 0, 0.8}, {0.1, 0, 0.81}};
+  const StrandDistance distance(points, {{0, 1, 2}, {3, 4}}, 4e-3);
+  const std::vector<Eigen::Vector3f> queries = {
+      {0.004f, 0.0003f, 0.8f},   // 0.3 mm beside the x leg
+      {0.0102f, 0.006f, 0.8f},   // 0.2 mm beside the y leg
+      {0.1001f, 0.0f, 0.805f}};  // 0.1 mm beside the z strand
+  const std::vector<StrandHit> hits = distance.Nearest(queries);
+  const std::vector<double> d = distance.Distance(queries);
+  ASSERT_EQ(hits.size(), 3u);
+  EXPECT_NEAR(hits[0].distance_m, 0.3e-3, 1e-7);
+  EXPECT_NEAR(hits[1].distance_m, 0.2e-3, 1e-7);
+  EXPECT_NEAR(hits[2].distance_m, 0.1e-3, 1e-7);
+  EXPECT_NEAR((hits[0].tangent - Eigen::Vector3f::UnitX()).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((hits[1].tangent - Eigen::Vector3f::UnitY()).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((hits[2].tangent - Eigen::Vector3f::UnitZ()).norm(), 0.0, 1e-6);
+  for (size_t q = 0; q < queries.size(); ++q) EXPECT_EQ(d[q], hits[q].distance_m);
+}
+
+TEST(StrandDistance, NearestWithoutStrandsIsInfiniteWithoutTangent) {
+  const StrandDistance distance({}, {}, 0.5e-3);
+  const std::vector<StrandHit> hits = distance.Nearest({{0.0f, 0.0f, 0.8f}});
+  ASSERT_EQ(hits.size(), 1u);
+  EXPECT_TRUE(std::isinf(hits[0].distance_m));
+  EXPECT_TRUE(hits[0].tangent.isZero());
 }
 
 TEST(StrandDistance, MatchesBruteForceOnRandomCurves) {

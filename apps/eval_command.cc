@@ -28,21 +28,31 @@ double Get(const json& j, const std::string& key) {
 }
 
 void PrintRow(const std::string& name, const json& m) {
-  std::printf("%-22s %9.3f %9.3f %8.1f%% %8.1f%% %8.1f%% %9.3f %9.3f\n", name.c_str(),
+  std::printf("%-22s %9.3f %9.3f %8.1f%% %8.1f%% %8.1f%% %8.1f%% %9.3f %9.3f\n", name.c_str(),
               Get(m, "accuracy_median_mm"), Get(m, "accuracy_p90_mm"),
-              100 * Get(m, "accuracy_within_2mm"), 100 * Get(m, "completeness_2mm"),
-              100 * Get(m, "completeness_5mm"), Get(m, "depth_error_median_mm"),
-              Get(m, "depth_error_p90_mm"));
+              100 * Get(m, "precision_2mm"), 100 * Get(m, "completeness_2mm"),
+              100 * Get(m, "completeness_5mm"), 100 * Get(m, "f_score_2mm"),
+              Get(m, "depth_error_median_mm"), Get(m, "depth_error_p90_mm"));
+}
+
+void PrintHeader() {
+  std::printf("%-22s %9s %9s %9s %9s %9s %9s %9s %9s\n", "", "acc.med", "acc.p90", "prec<2mm",
+              "comp<2mm", "comp<5mm", "F@2mm", "dz.med", "dz.p90");
+  std::printf("%-22s %9s %9s %9s %9s %9s %9s %9s %9s\n", "", "mm", "mm", "", "", "", "", "mm",
+              "mm");
 }
 
 void PrintReference(const std::string& ref, const json& summary) {
   std::printf("\nreference %s, %d frames (mean over frames)\n", ref.c_str(),
               summary["frames"].get<int>());
-  std::printf("%-22s %9s %9s %9s %9s %9s %9s %9s\n", "", "acc.med", "acc.p90", "acc<2mm",
-              "comp<2mm", "comp<5mm", "dz.med", "dz.p90");
-  std::printf("%-22s %9s %9s %9s %9s %9s %9s %9s\n", "", "mm", "mm", "", "", "", "mm", "mm");
+  PrintHeader();
   PrintRow("reconstruction", summary["reconstruction"]);
   PrintRow("smoothed truth 5x5", summary["smoothed_truth_5x5"]);
+  if (summary.contains("direction")) {
+    std::printf("3D direction error: median %.2f deg, p90 %.2f deg\n",
+                Get(summary["direction"], "median_error_deg"),
+                Get(summary["direction"], "p90_error_deg"));
+  }
   if (summary.contains("orientation")) {
     std::printf("orientation error: median %.2f deg, above-median confidence %.2f deg\n",
                 Get(summary["orientation"], "median_error_deg"),
@@ -51,6 +61,15 @@ void PrintReference(const std::string& ref, const json& summary) {
                 Get(summary["orientation_smoothed_truth_5x5"], "median_error_deg"),
                 Get(summary["orientation_smoothed_truth_5x5"], "median_error_confident_deg"));
   }
+}
+
+void PrintFusedPoints(const json& summary) {
+  std::printf("\nfused points, %d frames (mean over frames): %.0f points, %.0f true points\n",
+              summary["frames"].get<int>(), Get(summary, "points"), Get(summary, "truth_points"));
+  PrintHeader();
+  PrintRow("fused points", summary);
+  std::printf("3D direction error: median %.2f deg, p90 %.2f deg\n",
+              Get(summary, "direction_error_median_deg"), Get(summary, "direction_error_p90_deg"));
 }
 
 void PrintSequence(const json& s) {
@@ -78,21 +97,27 @@ void PrintSequence(const json& s) {
 
 int RunEval(const EvalArgs& args) {
   std::map<std::string, std::unique_ptr<Progress>> bars;
-  const json report =
+  const EvalResult result =
       ScoreReconstruction(args.request, [&](const std::string& label, int done, int total) {
         std::unique_ptr<Progress>& bar = bars[label];
         if (!bar) bar = std::make_unique<Progress>(label, total, args.quiet);
         bar->Update(done, label);
       });
+  const json& report = result.report;
   for (auto& [label, bar] : bars) bar->Finish();
   for (const auto& w : report.value("warnings", json::array())) Warn(w.get<std::string>());
   for (const auto& [ref, scores] : report["references"].items())
     PrintReference(ref, scores["summary"]);
+  if (report.contains("fused_points")) PrintFusedPoints(report["fused_points"]["summary"]);
   if (report.contains("sequence")) PrintSequence(report["sequence"]);
   const fs::path json_path =
       args.json_path.empty() ? args.request.out / "eval.json" : fs::path(args.json_path);
+  // The error images go beside the report: <report's folder>/eval/<camera>/.
+  const fs::path image_dir = fs::absolute(json_path).parent_path() / "eval";
+  WriteEvalImages(image_dir, result.images);
   WriteFileAtomically(json_path, report.dump(2) + "\n");
-  std::printf("\neval: wrote %s\n", json_path.string().c_str());
+  std::printf("\neval: wrote %s and %zu error images in %s\n", json_path.string().c_str(),
+              result.images.size(), image_dir.string().c_str());
   return 0;
 }
 
@@ -114,13 +139,19 @@ void AddEvalCommand(CLI::App& root, CommandRun* run) {
   app->add_option("--accuracy-every", args->request.accuracy_every,
                   "Sequence mesh accuracy on every n-th tracked frame (and the last), 1-1000")
       ->check(CLI::Range(1, 1000));
+  app->add_flag("--error-images-every-frame", args->request.error_images_every_frame,
+                "Write error images of every scored frame (default: the first of each view)");
   app->add_flag("--quiet", args->quiet, "No progress output");
   app->footer(
       "Figures: accuracy = distance from each reconstructed point to the nearest true strand\n"
-      "(median, p90, share within 2 mm); completeness = share of true hair pixel-centre points\n"
-      "within 2 / 5 mm of the reconstruction; dz = per-pixel depth error on hair pixels (for\n"
-      "reference only). 'smoothed truth 5x5' scores the true depth through a 5x5 median, as a\n"
-      "yardstick. Orientation error is scored when OUT/orientation/ exists. When\n"
+      "(median, p90, share within 2 mm = precision); completeness = share of true hair\n"
+      "pixel-centre points within 2 / 5 mm of the reconstruction; F = 2PR/(P+R) at 2 mm; dz =\n"
+      "per-pixel depth error on hair pixels (for reference only). 'smoothed truth 5x5' scores the\n"
+      "true depth through a 5x5 median, as a yardstick. Orientation error is scored when\n"
+      "OUT/orientation/ exists, the 3D direction error (angle to the nearest true strand's\n"
+      "tangent) when OUT/direction/ exists; OUT/points/ (fused oriented points) is scored against\n"
+      "the true hair points of every camera. Error images (depth 0-10 mm, direction 0-90 deg) go\n"
+      "to eval/<camera>/ beside the report. When\n"
       "OUT/sequence/hair.pvd exists: constant topology, displacement error (each vertex matched\n"
       "to the nearest true strand point in the first frame), jitter (mean |second difference| of\n"
       "vertex paths, beside the truth's and the independent per-frame meshes'), mesh accuracy\n"

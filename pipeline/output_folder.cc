@@ -79,6 +79,16 @@ fs::path OutputFolder::OrientationPreviewPath(int camera, int frame) const {
   return out_ / "orientation" / rig_.cameras[camera].name / FrameFileName(frame, ".png");
 }
 
+fs::path OutputFolder::DirectionPath(int camera, int frame) const {
+  return CameraFrame("direction", camera, frame);
+}
+
+fs::path OutputFolder::PointsPath(int frame) const {
+  return out_ / "points" / FrameFileName(frame, ".vtp");
+}
+
+fs::path OutputFolder::PointsPvdPath() const { return out_ / "points" / "points.pvd"; }
+
 fs::path OutputFolder::MeshPath(int frame) const {
   return out_ / "meshes" / FrameFileName(frame, ".vtp");
 }

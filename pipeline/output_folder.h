@@ -5,9 +5,11 @@
 //                                 frame predicts from them); only when a test runs
 //   support/<cam>/NNNNNN.exr      support maps of the other cameras (one reference view)
 //   orientation/<cam>/NNNNNN.exr  (+ _l1, _l2 levels, .png preview) with --save-orientation
+//   direction/<cam>/NNNNNN.exr    strand-level stereo: world-frame strand tangent per pixel
+//   points/NNNNNN.vtp, points/points.pvd   strand-level stereo: fused oriented points
 //   meshes/NNNNNN.vtp             per-frame surface
 //   sequence/hair_NNNNNN.vtp, sequence/hair.pvd, sequence/tracker_state.bin
-//   run.json, track.json, eval.json
+//   run.json, track.json, eval.json, eval/<cam>/NNNNNN_*_error.png (hair4d eval)
 // Each file is written atomically (temporary name, then rename), so a killed run leaves
 // only complete files; a frame's previous state is read back once, when a run resumes.
 #pragma once
@@ -38,6 +40,9 @@ class OutputFolder {
   // Level 0: orientation/<cam>/NNNNNN.exr, level l > 0: NNNNNN_l<l>.exr.
   std::filesystem::path OrientationPath(int camera, int frame, int level = 0) const;
   std::filesystem::path OrientationPreviewPath(int camera, int frame) const;
+  std::filesystem::path DirectionPath(int camera, int frame) const;
+  std::filesystem::path PointsPath(int frame) const;
+  std::filesystem::path PointsPvdPath() const;
   std::filesystem::path MeshPath(int frame) const;
   std::filesystem::path SequenceFramePath(int frame) const;
   std::filesystem::path PvdPath() const;

@@ -5,8 +5,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/eval/depth_eval.h"
+#include "core/eval/error_image.h"
 #include "core/geometry/nearest_neighbors.h"
 #include "core/io/exr_map.h"
+#include "core/io/image_io.h"
 #include "core/io/rig_json.h"
 #include "core/io/vtk_polydata.h"
 #include "core/util/error.h"
@@ -22,6 +24,11 @@ using ProgressFn = std::function<void(const std::string&, int, int)>;
 
 namespace {
 
+constexpr double kDepthErrorFullScale_mm = 10.0;       // red in the depth error images
+constexpr double kDirectionErrorFullScale_deg = 90.0;  // red in the direction error images
+
+json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
 // A hair mask from a ground-truth channel stored as 0/1 float or integer.
 cv::Mat HairMask(const cv::Mat& channel) {
   cv::Mat as_float, mask;
@@ -31,23 +38,72 @@ cv::Mat HairMask(const cv::Mat& channel) {
 }
 
 json ScoresJson(const DepthScores& s) {
-  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   return {{"valid_pixels", s.valid_pixels},
-          {"accuracy_median_mm", num(s.accuracy_median_mm)},
-          {"accuracy_p90_mm", num(s.accuracy_p90_mm)},
-          {"accuracy_within_2mm", num(s.accuracy_within_2mm)},
+          {"accuracy_median_mm", Num(s.accuracy_median_mm)},
+          {"accuracy_p90_mm", Num(s.accuracy_p90_mm)},
+          {"accuracy_within_2mm", Num(s.accuracy_within_2mm)},
+          {"precision_2mm", Num(s.precision_2mm)},
           {"truth_pixels", s.truth_pixels},
-          {"completeness_2mm", num(s.completeness_2mm)},
-          {"completeness_5mm", num(s.completeness_5mm)},
-          {"depth_error_median_mm", num(s.depth_error_median_mm)},
-          {"depth_error_p90_mm", num(s.depth_error_p90_mm)}};
+          {"completeness_2mm", Num(s.completeness_2mm)},
+          {"completeness_5mm", Num(s.completeness_5mm)},
+          {"f_score_2mm", Num(s.f_score_2mm)},
+          {"depth_error_median_mm", Num(s.depth_error_median_mm)},
+          {"depth_error_p90_mm", Num(s.depth_error_p90_mm)}};
 }
 
 json OrientationJson(const OrientationScores& o) {
-  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
   return {{"pixels", o.pixels},
-          {"median_error_deg", num(o.median_error_deg)},
-          {"median_error_confident_deg", num(o.median_error_confident_deg)}};
+          {"median_error_deg", Num(o.median_error_deg)},
+          {"median_error_confident_deg", Num(o.median_error_confident_deg)}};
+}
+
+json DirectionJson(const DirectionScores& d) {
+  return {{"points", d.points},
+          {"median_error_deg", Num(d.median_error_deg)},
+          {"p90_error_deg", Num(d.p90_error_deg)}};
+}
+
+json CloudJson(const CloudScores& s) {
+  return {{"points", s.points},
+          {"accuracy_median_mm", Num(s.accuracy_median_mm)},
+          {"accuracy_p90_mm", Num(s.accuracy_p90_mm)},
+          {"precision_2mm", Num(s.precision_2mm)},
+          {"truth_points", s.truth_points},
+          {"completeness_2mm", Num(s.completeness_2mm)},
+          {"completeness_5mm", Num(s.completeness_5mm)},
+          {"f_score_2mm", Num(s.f_score_2mm)},
+          {"direction_points", s.direction.points},
+          {"direction_error_median_deg", Num(s.direction.median_error_deg)},
+          {"direction_error_p90_deg", Num(s.direction.p90_error_deg)}};
+}
+
+// OUT/direction/<cam>/<frame>.exr as CV_32FC3 (x, y, z), checked against the depth map.
+cv::Mat ReadDirectionMap(const fs::path& path, const cv::Size& depth_size) {
+  const ExrImage exr = ReadExr(path);
+  std::vector<cv::Mat> xyz;
+  for (const char* name : {"direction.x", "direction.y", "direction.z"}) {
+    xyz.push_back(exr.Channel(name, path.string()));
+    if (xyz.back().type() != CV_32F) {
+      throw FormatError(path.string(), std::string("channel '") + name + "' is not float32");
+    }
+  }
+  if (xyz[0].size() != depth_size) {
+    throw MismatchError(path.string(), "direction map is " + std::to_string(xyz[0].cols) + "x" +
+                                           std::to_string(xyz[0].rows) + ", its depth map " +
+                                           std::to_string(depth_size.width) + "x" +
+                                           std::to_string(depth_size.height));
+  }
+  cv::Mat direction;
+  cv::merge(xyz, direction);
+  return direction;
+}
+
+std::vector<double> FiniteValues(const cv::Mat& map) {
+  std::vector<double> values;
+  for (auto it = map.begin<float>(); it != map.end<float>(); ++it) {
+    if (std::isfinite(*it)) values.push_back(*it);
+  }
+  return values;
 }
 
 // Running mean of each figure over frames (frames with no valid value are skipped).
@@ -219,9 +275,67 @@ json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig
   return result;
 }
 
+// The true hair points of frame `f` seen at the pixel centres of any of the rig's cameras:
+// the union of each camera's back-projected true depth at its true hair pixels.
+std::vector<Eigen::Vector3f> TrueHairPoints(const fs::path& truth_dir, const Rig& rig, int f) {
+  std::vector<Eigen::Vector3f> points;
+  for (const Camera& camera : rig.cameras) {
+    const fs::path path = truth_dir / "depth" / camera.name / FrameFileName(f, ".exr");
+    const ExrImage truth = ReadExr(path);
+    const cv::Mat hair = HairMask(truth.Channel("hair", path.string()));
+    const std::vector<Eigen::Vector3f> seen =
+        BackProjectDepth(camera, truth.Channel("Z", path.string()), hair);
+    points.insert(points.end(), seen.begin(), seen.end());
+  }
+  return points;
+}
+
+// The fused oriented points OUT/points/<frame>.vtp of each frame of `range` that has them.
+json ScoreFusedPoints(const OutputFolder& out, const fs::path& truth_dir, const Rig& rig,
+                      const FrameRange& range, const ProgressFn& progress,
+                      std::vector<std::string>& warnings) {
+  MeanOf mean;
+  json frames = json::array();
+  int missing = 0;
+  for (int f = range.first; f < range.last; ++f) {
+    if (progress) progress("eval points", f - range.first, range.size());
+    const fs::path path = out.PointsPath(f);
+    if (!fs::exists(path)) {
+      ++missing;
+      continue;
+    }
+    const PolyData cloud = ReadPolyData(path);
+    std::vector<Eigen::Vector3f> directions;
+    if (const PointArray* d = cloud.FindArray("direction")) {
+      if (d->components != 3 || d->values.size() != 3 * cloud.points.size()) {
+        throw FormatError(path.string(), "point array 'direction' has " +
+                                             std::to_string(d->components) +
+                                             " components, expected 3");
+      }
+      for (size_t i = 0; i < cloud.points.size(); ++i) {
+        directions.emplace_back(d->values[3 * i], d->values[3 * i + 1], d->values[3 * i + 2]);
+      }
+    }
+    const PolyData strands = ReadPolyData(truth_dir / "strands" / FrameFileName(f, ".vtp"));
+    const StrandDistance strand_index(strands.points, strands.lines, kStrandSpacing_m);
+    const json figures = CloudJson(ScorePointCloud(
+        ToFloat(cloud.points), directions, TrueHairPoints(truth_dir, rig, f), strand_index));
+    mean.Add(figures);
+    json row = {{"frame", f}};
+    row.update(figures);
+    frames.push_back(row);
+  }
+  if (missing > 0) {
+    warnings.push_back("points: " + std::to_string(missing) + " frames have no fused points");
+  }
+  json summary = mean.Mean();
+  summary["frames"] = frames.size();
+  return {{"summary", summary}, {"frames", frames}};
+}
+
 }  // namespace
 
-json ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
+EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
   const fs::path capture(args.capture), out(args.out);
   const Rig rig = ReadRigJson(capture / "rig.json");
   const OutputFolder folder(out, rig);
@@ -251,7 +365,8 @@ json ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
   }
   const FrameRange range = ParseFrameRange(args.frames, frame_count);
 
-  json report;
+  EvalResult result;
+  json& report = result.report;
   report["capture"] = fs::absolute(capture).string();
   report["reconstruction"] = fs::absolute(out).string();
   report["strand_spacing_m"] = kStrandSpacing_m;
@@ -260,7 +375,7 @@ json ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
   for (const std::string& ref : references) {
     const int cam_index = *rig.FindCamera(ref);
     const Camera& camera = rig.cameras[cam_index];
-    MeanOf recon_mean, smooth_mean, orient_mean, orient_smooth_mean;
+    MeanOf recon_mean, smooth_mean, orient_mean, orient_smooth_mean, direction_mean;
     json frames = json::array();
     int missing = 0;
     for (int f = range.first; f < range.last; ++f) {
@@ -271,8 +386,8 @@ json ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
         continue;
       }
       const DepthMapFile recon = ReadDepthMap(depth_path);
-      const ExrImage truth = ReadExr(truth_dir / "depth" / ref / FrameFileName(f, ".exr"));
       const fs::path truth_path = truth_dir / "depth" / ref / FrameFileName(f, ".exr");
+      const ExrImage truth = ReadExr(truth_path);
       const cv::Mat& true_z = truth.Channel("Z", truth_path.string());
       const cv::Mat hair = HairMask(truth.Channel("hair", truth_path.string()));
       if (recon.depth_m.size() != true_z.size()) {
@@ -290,6 +405,26 @@ json ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
           ScoreDepthMap(camera, MedianSmoothedTruth(true_z, hair, 5), true_z, hair, strand_index));
       recon_mean.Add(row["reconstruction"]);
       smooth_mean.Add(row["smoothed_truth_5x5"]);
+      const bool images = frames.empty() || args.error_images_every_frame;
+      if (images) {
+        result.images.push_back({ref, f, "depth_error",
+                                 RenderErrorImage(DepthErrorMapMm(recon.depth_m, true_z, hair),
+                                                  kDepthErrorFullScale_mm, "mm")});
+      }
+
+      const fs::path direction_path = folder.DirectionPath(cam_index, f);
+      if (fs::exists(direction_path)) {
+        const cv::Mat error_deg = DirectionErrorMapDeg(
+            camera, recon.depth_m, ReadDirectionMap(direction_path, recon.depth_m.size()),
+            strand_index);
+        row["direction"] = DirectionJson(SummarizeDirectionErrors(FiniteValues(error_deg)));
+        direction_mean.Add(row["direction"]);
+        if (images) {
+          result.images.push_back(
+              {ref, f, "direction_error",
+               RenderErrorImage(error_deg, kDirectionErrorFullScale_deg, "deg")});
+        }
+      }
 
       const fs::path orient_path = folder.OrientationPath(cam_index, f);
       const fs::path true_orient_path = truth_dir / "orientation" / ref / FrameFileName(f, ".exr");
@@ -324,13 +459,27 @@ json ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
       summary["orientation"] = orient_mean.Mean();
       summary["orientation_smoothed_truth_5x5"] = orient_smooth_mean.Mean();
     }
+    if (!direction_mean.sums.empty()) summary["direction"] = direction_mean.Mean();
     report["references"][ref] = {{"summary", summary}, {"frames", frames}};
+  }
+  if (fs::is_directory(folder.PointsPvdPath().parent_path())) {
+    std::vector<std::string> warnings;
+    report["fused_points"] = ScoreFusedPoints(folder, truth_dir, rig, range, progress, warnings);
+    for (const std::string& w : warnings) report["warnings"].push_back(w);
   }
   if (fs::exists(folder.PvdPath())) {
     report["sequence"] =
         ScoreSequence(folder, truth_dir, rig, range, args.accuracy_every, progress);
   }
-  return report;
+  return result;
+}
+
+fs::path EvalImagePath(const fs::path& dir, const EvalImage& image) {
+  return dir / image.camera / (FrameFileName(image.frame, "") + "_" + image.name + ".png");
+}
+
+void WriteEvalImages(const fs::path& dir, const std::vector<EvalImage>& images) {
+  for (const EvalImage& image : images) WriteImage(EvalImagePath(dir, image), image.image);
 }
 
 }  // namespace hair4d

@@ -1,20 +1,27 @@
 // Scores a reconstruction folder against a synthetic capture's ground truth, in
 // millimetres (docs/FORMATS.md, "eval.json"):
 //   per reference view and frame: accuracy (distance from each reconstructed point to the
-//   nearest true strand: median, p90, share within 2 mm), completeness (share of true
-//   hair points within 2 / 5 mm of the reconstruction), per-pixel depth error, beside the
-//   same for a 5×5 median of the true depth; the orientation error when OUT/orientation/
-//   exists, beside the true field averaged over 5×5 pixels;
+//   nearest true strand: median, p90, share within 2 mm = precision), completeness (share
+//   of true hair points within 2 / 5 mm of the reconstruction), F-score at 2 mm, per-pixel
+//   depth error, beside the same for a 5×5 median of the true depth; the orientation error
+//   when OUT/orientation/ exists, beside the true field averaged over 5×5 pixels; the 3D
+//   direction error when OUT/direction/ exists;
+//   the fused oriented points (OUT/points/): accuracy, precision, completeness over the
+//   true hair points of every camera, F-score, direction error;
+//   error images of the reference views (depth error, direction error), to be written by
+//   WriteEvalImages;
 //   the tracked sequence (OUT/sequence/hair.pvd): constant topology, displacement error
 //   after the first segment, jitter beside the truth's and the independent per-frame
 //   meshes', mesh accuracy, depth flicker.
-// Reads files, writes nothing: the caller stores the report.
+// ScoreReconstruction reads files and writes nothing: the caller stores the report.
 #pragma once
 
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 namespace hair4d {
 
@@ -24,13 +31,33 @@ struct EvalRequest {
   std::string reference;          // camera to score; empty = every camera with depth maps
   std::string frames;             // range "A:B"; empty = all
   int accuracy_every = 10;        // sequence mesh accuracy on every n-th frame (and the last); >= 1
+  bool error_images_every_frame = false;  // error images of every scored frame, not the first
 };
 
-// The report eval.json holds: "references": {cam: {"summary", "frames"}}, "sequence".
+// A false-colour error map of one reference view and frame (core/eval/error_image.h).
+struct EvalImage {
+  std::string camera;
+  int frame = 0;
+  std::string name;  // "depth_error" (0-10 mm) or "direction_error" (0-90 deg)
+  cv::Mat image;     // CV_8UC3
+};
+
+struct EvalResult {
+  // What eval.json holds: "references": {cam: {"summary", "frames"}}, "fused_points",
+  // "sequence".
+  nlohmann::json report;
+  std::vector<EvalImage> images;
+};
+
 // `progress(label, done, total)` after each scored frame (may be empty). Throws IoError /
 // FormatError / MismatchError naming the file, OptionsError naming --reference.
-nlohmann::json ScoreReconstruction(
+EvalResult ScoreReconstruction(
     const EvalRequest& request,
     const std::function<void(const std::string& label, int done, int total)>& progress = {});
+
+// Where WriteEvalImages puts `image`: dir/<camera>/<frame:06d>_<name>.png.
+std::filesystem::path EvalImagePath(const std::filesystem::path& dir, const EvalImage& image);
+// Writes every image as a PNG at its EvalImagePath, atomically.
+void WriteEvalImages(const std::filesystem::path& dir, const std::vector<EvalImage>& images);
 
 }  // namespace hair4d

@@ -63,13 +63,17 @@ void PrintReference(const std::string& ref, const json& summary) {
   }
 }
 
-void PrintFusedPoints(const json& summary) {
+void PrintFusedPoints(const json& s) {
   std::printf("\nfused points, %d frames (mean over frames): %.0f points, %.0f true points\n",
-              summary["frames"].get<int>(), Get(summary, "points"), Get(summary, "truth_points"));
-  PrintHeader();
-  PrintRow("fused points", summary);
+              s["frames"].get<int>(), Get(s, "points"), Get(s, "truth_points"));
+  std::printf(
+      "accuracy median %.3f mm, p90 %.3f mm; precision %.1f%%, completeness %.1f%% "
+      "(5 mm: %.1f%%), F %.1f%% at 2 mm\n",
+      Get(s, "accuracy_median_mm"), Get(s, "accuracy_p90_mm"), 100 * Get(s, "precision_2mm"),
+      100 * Get(s, "completeness_2mm"), 100 * Get(s, "completeness_5mm"),
+      100 * Get(s, "f_score_2mm"));
   std::printf("3D direction error: median %.2f deg, p90 %.2f deg\n",
-              Get(summary, "direction_error_median_deg"), Get(summary, "direction_error_p90_deg"));
+              Get(s, "direction_error_median_deg"), Get(s, "direction_error_p90_deg"));
 }
 
 void PrintSequence(const json& s) {

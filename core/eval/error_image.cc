@@ -40,7 +40,7 @@ cv::Mat RenderErrorImage(const cv::Mat& error, double full_scale, const std::str
   Colour(levels).copyTo(out(cv::Rect(0, 0, error.cols, error.rows)), scored);
 
   // The legend: a bar from full scale (top) to 0 (bottom), three ticks, the unit.
-  const int top = kMargin_px + 8, bottom = error.rows - kMargin_px;
+  const int top = kMargin_px + 14, bottom = error.rows - kMargin_px;
   if (bottom - top < 8) return out;
   cv::Mat ramp(bottom - top + 1, 1, CV_8U);
   for (int i = 0; i < ramp.rows; ++i) {
@@ -55,10 +55,10 @@ cv::Mat RenderErrorImage(const cv::Mat& error, double full_scale, const std::str
     cv::putText(out, text, cv::Point(text_x, y), cv::FONT_HERSHEY_SIMPLEX, kFontScale, kText, 1,
                 cv::LINE_AA);
   };
-  put(Tick(full_scale) + "+", top + 4);
+  put(Tick(full_scale), top + 4);
   put(Tick(full_scale / 2), (top + bottom) / 2 + 4);
   put("0", bottom + 4);
-  cv::putText(out, unit, cv::Point(bar_x, top - 6), cv::FONT_HERSHEY_SIMPLEX, kFontScale, kText, 1,
+  cv::putText(out, unit, cv::Point(bar_x, top - 10), cv::FONT_HERSHEY_SIMPLEX, kFontScale, kText, 1,
               cv::LINE_AA);
   return out;
 }

@@ -137,7 +137,14 @@ TEST_F(Pipeline, ReconstructTrackAndEvalProduceTheDocumentedOutputs) {
   const auto& summary = eval["references"]["cam0"]["summary"]["reconstruction"];
   EXPECT_GT(summary["completeness_5mm"].get<double>(), 0.0);
   EXPECT_TRUE(summary["accuracy_median_mm"].is_number());
+  EXPECT_TRUE(summary["f_score_2mm"].is_number());
   EXPECT_NE(r.output.find("smoothed truth"), std::string::npos);
+  // The first frame's depth error image, beside eval.json; no direction map, no picture of it.
+  const cv::Mat error_image =
+      cv::imread((out / "eval" / "cam0" / "000000_depth_error.png").string());
+  EXPECT_EQ(error_image.rows, depth.depth_m.rows);
+  EXPECT_FALSE(fs::exists(out / "eval" / "cam0" / "000000_direction_error.png"));
+  EXPECT_FALSE(fs::exists(out / "eval" / "cam0" / "000001_depth_error.png"));
   const auto& orientation = eval["references"]["cam0"]["summary"]["orientation"];
   const auto& orientation_reference =
       eval["references"]["cam0"]["summary"]["orientation_smoothed_truth_5x5"];

@@ -1,6 +1,7 @@
 #include "core/eval/depth_eval.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -58,6 +59,7 @@ double FScore(double precision, double recall) {
 
 std::vector<double> DirectionErrorsDeg(const std::vector<Eigen::Vector3f>& directions,
                                        const std::vector<StrandHit>& hits) {
+  assert(hits.size() == directions.size());
   std::vector<double> out(directions.size(), kNaN);
   for (size_t i = 0; i < directions.size(); ++i) {
     const Eigen::Vector3d d = directions[i].cast<double>();
@@ -106,6 +108,7 @@ CloudScores ScorePointCloud(const std::vector<Eigen::Vector3f>& points,
                             const std::vector<Eigen::Vector3f>& directions,
                             const std::vector<Eigen::Vector3f>& truth,
                             const StrandDistance& true_strands) {
+  assert(directions.empty() || directions.size() == points.size());
   CloudScores scores;
   // Accuracy: reconstructed points to the nearest true strand.
   scores.points = static_cast<int>(points.size());

@@ -8,6 +8,7 @@ hair4d_add_library(
     label_band.cc
     label_range.cc
     line_cost.cc
+    strand_direction.cc
     mrf.cc
     ncc_cost.cc
     orientation_cost.cc

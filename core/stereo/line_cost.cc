@@ -108,8 +108,8 @@ LineCost::LineCost(const std::vector<Camera>& cameras, const std::vector<cv::Mat
   } else {
     for (int j : options_.source_views) {
       if (j < 0 || j >= n || j == reference) {
-        throw MismatchError("line cost", "source view " + std::to_string(j) +
-                                             " is not another camera of the rig");
+        throw MismatchError(
+            "line cost", "source view " + std::to_string(j) + " is not another camera of the rig");
       }
       sources_.push_back(j);
     }
@@ -222,8 +222,8 @@ LineCostValue LineCost::Cost(const Eigen::Vector2d& pixel, double depth_m,
       pixels[i] = {px, py};
     }
     if (!sees) continue;
-    const float photometric = NccCost(ref_values.data(), values.data(), count,
-                                      options_.min_variance);
+    const float photometric =
+        NccCost(ref_values.data(), values.data(), count, options_.min_variance);
     const OrientationField& field = fields_[j];
     double geometric = 0;
     const int centre = width == 1 ? 0 : 1;
@@ -248,8 +248,8 @@ LineCostValue LineCost::Cost(const Eigen::Vector2d& pixel, double depth_m,
       geometric += (1.0 - (re * c2 + im * s2)) / 2.0;
     }
     geometric /= along;
-    view_costs[seen++] =
-        static_cast<float>((1.0 - w_photo) * std::clamp(geometric, 0.0, 1.0) + w_photo * photometric);
+    view_costs[seen++] = static_cast<float>((1.0 - w_photo) * std::clamp(geometric, 0.0, 1.0) +
+                                            w_photo * photometric);
   }
   value.views_seen = seen;
   if (seen == 0) return value;

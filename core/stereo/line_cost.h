@@ -32,10 +32,10 @@
 namespace hair4d {
 
 struct LineCostOptions {
-  std::vector<int> source_views;   // views matched with the reference; empty = all others
-  int half_samples = 5;            // K: 2K + 1 samples along the line; [1, 32]
-  double sample_spacing_px = 1.0;  // s: reference pixels between samples; (0, 4]
-  int width_samples = 1;           // samples across the line: 1 or 3
+  std::vector<int> source_views;    // views matched with the reference; empty = all others
+  int half_samples = 5;             // K: 2K + 1 samples along the line; [1, 32]
+  double sample_spacing_px = 1.0;   // s: reference pixels between samples; (0, 4]
+  int width_samples = 1;            // samples across the line: 1 or 3
   double photometric_weight = 0.5;  // w of c_j; [0, 1]
   int views_kept = 2;               // best source views averaged; [1, 16], capped at their number
   double min_variance = 1e-5;       // least grey variance of a textured sample set; [0, 1]

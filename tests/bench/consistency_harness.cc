@@ -37,7 +37,8 @@ void Print(const std::string& label, const Camera& cam, const cv::Mat& depth, co
 
 int Main(int argc, char** argv) {
   if (argc < 5) {
-    std::cerr << "usage: consistency_harness CAPTURE OUT FRAME REFERENCE [max_px max_rel min_views]...\n";
+    std::cerr
+        << "usage: consistency_harness CAPTURE OUT FRAME REFERENCE [max_px max_rel min_views]...\n";
     return 2;
   }
   const std::filesystem::path capture = argv[1], out = argv[2];
@@ -48,7 +49,8 @@ int Main(int argc, char** argv) {
   for (const Camera& c : rig.cameras) {
     maps.push_back(ReadDepthMap(out / "depth" / c.name / FrameFileName(frame, ".exr")).depth_m);
   }
-  const auto truth_path = capture / "groundtruth" / "depth" / argv[4] / FrameFileName(frame, ".exr");
+  const auto truth_path =
+      capture / "groundtruth" / "depth" / argv[4] / FrameFileName(frame, ".exr");
   const ExrImage truth = ReadExr(truth_path);
   const cv::Mat z = truth.Channel("Z", truth_path.string());
   cv::Mat hair_f, hair;
@@ -102,7 +104,8 @@ int Main(int argc, char** argv) {
         in_band += std::abs(d - t) <= 4e-3;
       }
     }
-    std::printf("  within 4 mm of the 5x5 truth: %.1f %% of %d\n", 100.0 * in_band / std::max(1, n), n);
+    std::printf("  within 4 mm of the 5x5 truth: %.1f %% of %d\n", 100.0 * in_band / std::max(1, n),
+                n);
   }
   for (int a = 5; a + 2 < argc; a += 3) {
     const double max_px = std::stod(argv[a]), max_rel = std::stod(argv[a + 1]);
@@ -119,7 +122,8 @@ int Main(int argc, char** argv) {
           const Camera& cj = rig.cameras[j];
           const auto q = cj.Project(X);
           if (!q || !cj.InImage(*q)) continue;
-          const int qx = static_cast<int>(std::lround(q->x())), qy = static_cast<int>(std::lround(q->y()));
+          const int qx = static_cast<int>(std::lround(q->x())),
+                    qy = static_cast<int>(std::lround(q->y()));
           const float dj = maps[j].at<float>(qy, qx);
           if (!std::isfinite(dj)) continue;
           const double zj = cj.CamFromWorld(X).z();

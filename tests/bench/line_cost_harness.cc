@@ -14,17 +14,18 @@
 // spacing (1), width (1), w (0.5: photometric weight), views_kept (2), stride (1: pixels).
 // Prints the per-pixel depth error against the pixel-centre truth, the share within 2 mm,
 // hair4d eval's accuracy / completeness of the map, and the 3D direction error.
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <opencv2/imgproc.hpp>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
-#include <array>
 #include <cstdio>
-#include <mutex>
 #include <functional>
 #include <iostream>
 #include <map>
+#include <mutex>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "core/eval/depth_eval.h"
@@ -33,6 +34,7 @@
 #include "core/io/vtk_polydata.h"
 #include "core/stereo/frame_stereo.h"
 #include "core/stereo/line_cost.h"
+#include "core/stereo/strand_direction.h"
 #include "core/util/file_util.h"
 #include "core/util/parallel_for.h"
 #include "core/util/statistics.h"
@@ -41,16 +43,16 @@ namespace hair4d {
 namespace {
 
 struct Args {
-  std::map<std::string, double> values{{"band_mm", 4},   {"step_mm", 0.5}, {"radius", 2},
-                                       {"angles", 37},   {"max_angle_deg", 80},
-                                       {"K", 5},         {"spacing", 1},   {"width", 1},
-                                       {"w", 0.5},       {"views_kept", 2}, {"stride", 1}};
+  std::map<std::string, double> values{
+      {"band_mm", 4}, {"step_mm", 0.5}, {"radius", 2},       {"angles", 37}, {"max_angle_deg", 80},
+      {"K", 5},       {"spacing", 1},   {"width", 1},        {"w", 0.5},     {"views_kept", 2},
+      {"stride", 1},  {"sigma", 3},     {"residual_deg", 20}};
   double operator[](const std::string& k) const { return values.at(k); }
 };
 
 // Fronto-parallel window NCC cost, best `kept` of the other views ((1 − NCC) / 2).
-float WindowCost(const std::vector<Camera>& cams, const std::vector<cv::Mat>& greys, int ref,
-                 int x, int y, double z, int r, int kept) {
+float WindowCost(const std::vector<Camera>& cams, const std::vector<cv::Mat>& greys, int ref, int x,
+                 int y, double z, int r, int kept) {
   const int n = (2 * r + 1) * (2 * r + 1);
   std::vector<float> a(n), b(n);
   std::vector<Eigen::Vector3d> pts(n);
@@ -138,7 +140,8 @@ int Main(int argc, char** argv) {
   }
 
   const std::filesystem::path truth_dir = capture / "groundtruth";
-  const std::filesystem::path truth_path = truth_dir / "depth" / ref_name / FrameFileName(frame, ".exr");
+  const std::filesystem::path truth_path =
+      truth_dir / "depth" / ref_name / FrameFileName(frame, ".exr");
   const ExrImage truth = ReadExr(truth_path);
   const cv::Mat true_z = truth.Channel("Z", truth_path.string());
   cv::Mat hair;
@@ -181,7 +184,8 @@ int Main(int argc, char** argv) {
   const double max_angle = args["max_angle_deg"] * M_PI / 180.0;
   const int stride = static_cast<int>(args["stride"]);
   cv::Mat depth(cam.height, cam.width, CV_32F, cv::Scalar(std::nanf("")));
-  std::vector<std::vector<double>> row_dz(cam.height), row_dir(cam.height), row_dir_true(cam.height);
+  std::vector<std::vector<double>> row_dz(cam.height), row_dir(cam.height),
+      row_dir_true(cam.height);
   std::atomic<int> unseen{0};
   struct PixelRecord {
     double dz, cost, random_dz;
@@ -212,6 +216,73 @@ int Main(int argc, char** argv) {
   std::vector<std::array<double, kCurve>> curve_sum(4);
   std::vector<int> curve_n(4, 0);
   std::mutex curve_mutex;
+  if (mode == "directions") {
+    // 3D directions triangulated from the views' fields at the 5×5-median true depth.
+    std::vector<OrientationField> dir_fields = fields;
+    if (args["sigma"] > 0) {
+      for (auto& f : dir_fields)
+        f = SmoothOrientationField(f, args["sigma"], SmoothedConfidence::kCoherence);
+    }
+    StrandDirectionOptions dir_options;
+    dir_options.max_residual_deg = args["residual_deg"];
+    cv::Mat at = smoothed.clone();
+    at.setTo(std::nanf(""), ~mask);
+    StrandDirectionSummary summary;
+    const StrandDirectionMap map =
+        EstimateStrandDirections(rig.cameras, dir_fields, ref, at, dir_options, &summary);
+    std::vector<double> errors, confident;
+    std::vector<std::pair<float, double>> by_confidence;
+    for (int y = 0; y < cam.height; ++y) {
+      for (int x = 0; x < cam.width; ++x) {
+        const cv::Vec3f d = map.direction.at<cv::Vec3f>(y, x);
+        if (!std::isfinite(d[0]) || !hair.at<uchar>(y, x)) continue;
+        Eigen::Vector3d t_true;
+        if (!true_tangent(x, y, &t_true)) continue;
+        errors.push_back(AngleDeg(Eigen::Vector3d(d[0], d[1], d[2]), t_true));
+        by_confidence.push_back({map.confidence.at<float>(y, x), errors.back()});
+      }
+    }
+    // Yardstick: the true tangents averaged (as t tᵀ) over the hair pixels of a 5×5 box.
+    std::vector<double> yard;
+    cv::Mat tangents(cam.height, cam.width, CV_32FC3, cv::Scalar(0, 0, 0));
+    for (int y = 0; y < cam.height; ++y) {
+      for (int x = 0; x < cam.width; ++x) {
+        Eigen::Vector3d t;
+        if (hair.at<uchar>(y, x) && true_tangent(x, y, &t))
+          tangents.at<cv::Vec3f>(y, x) = cv::Vec3f(t.x(), t.y(), t.z());
+      }
+    }
+    for (int y = 2; y < cam.height - 2; y += 2) {
+      for (int x = 2; x < cam.width - 2; x += 2) {
+        const cv::Vec3f c = tangents.at<cv::Vec3f>(y, x);
+        if (c[0] == 0 && c[1] == 0 && c[2] == 0) continue;
+        Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dx = -2; dx <= 2; ++dx) {
+            const cv::Vec3f v = tangents.at<cv::Vec3f>(y + dy, x + dx);
+            const Eigen::Vector3d e(v[0], v[1], v[2]);
+            m += e * e.transpose();
+          }
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(m);
+        yard.push_back(AngleDeg(es.eigenvectors().col(2), Eigen::Vector3d(c[0], c[1], c[2])));
+      }
+    }
+    std::printf("  yardstick (true tangents averaged over 5x5): median %.1f p90 %.1f deg\n",
+                Quantile(yard, 0.5), Quantile(yard, 0.9));
+    std::sort(by_confidence.begin(), by_confidence.end());
+    for (size_t i = by_confidence.size() / 2; i < by_confidence.size(); ++i)
+      confident.push_back(by_confidence[i].second);
+    std::printf(
+        "directions sigma=%g residual=%g: %d of %d pixels (too few views %d, low confidence %d, "
+        "dropped a view %d)\n",
+        args["sigma"], args["residual_deg"], summary.direction_pixels, summary.depth_pixels,
+        summary.too_few_views, summary.low_confidence, summary.dropped_view_pixels);
+    std::printf(
+        "  error vs the true tangent: median %.1f p90 %.1f deg; upper half by confidence %.1f "
+        "deg\n",
+        Quantile(errors, 0.5), Quantile(errors, 0.9), Quantile(confident, 0.5));
+    return 0;
+  }
   ParallelForEach(0, cam.height / stride, 2, Split::kInterleaved, [&](int yi) {
     const int y = yi * stride;
     for (int x = 0; x < cam.width; x += stride) {
@@ -230,7 +301,8 @@ int Main(int argc, char** argv) {
         for (int i = 0; i < kCurve && ok; ++i) {
           const double z = z0 + (i - kCurve / 2) * step;
           if (mode == "curve_window") {
-            c[i] = WindowCost(rig.cameras, greys, ref, x, y, z, static_cast<int>(args["radius"]), 2);
+            c[i] =
+                WindowCost(rig.cameras, greys, ref, x, y, z, static_cast<int>(args["radius"]), 2);
           } else {
             const LineCostValue v = line_cost.Cost(p, z, t_true);
             ok = v.views_seen > 0;
@@ -244,7 +316,8 @@ int Main(int argc, char** argv) {
           if (static_cast<int>(j) == ref) continue;
           const auto q = rig.cameras[j].Project(X);
           if (!q || !rig.cameras[j].InImage(*q)) continue;
-          const int qx = static_cast<int>(std::lround(q->x())), qy = static_cast<int>(std::lround(q->y()));
+          const int qx = static_cast<int>(std::lround(q->x())),
+                    qy = static_cast<int>(std::lround(q->y()));
           if (view_ids[j].at<int>(qy, qx) == strand_ids.at<int>(y, x) &&
               std::abs(view_z[j].at<float>(qy, qx) - rig.cameras[j].CamFromWorld(X).z()) < 2e-3) {
             ++same;
@@ -262,13 +335,14 @@ int Main(int argc, char** argv) {
         const double z = zs + i * step;
         if (mode == "centre" || mode == "random") {
           if (i != 0) continue;
-          best_z = mode == "centre" ? zs
-                                    : zs + band * (2.0 * ((x * 7919 + y * 104729) % 1000) / 999.0 - 1.0);
+          best_z = mode == "centre"
+                       ? zs
+                       : zs + band * (2.0 * ((x * 7919 + y * 104729) % 1000) / 999.0 - 1.0);
           break;
         }
         if (mode == "window") {
-          const float c = WindowCost(rig.cameras, greys, ref, x, y, z,
-                                     static_cast<int>(args["radius"]), 2);
+          const float c =
+              WindowCost(rig.cameras, greys, ref, x, y, z, static_cast<int>(args["radius"]), 2);
           if (c < best) best = c, best_z = z;
         } else if (mode == "line_true") {
           if (!has_true) break;
@@ -278,8 +352,7 @@ int Main(int argc, char** argv) {
           for (int a = 0; a < n_angles; ++a) {
             const double phi =
                 n_angles == 1 ? 0.0 : -max_angle + 2 * max_angle * a / (n_angles - 1);
-            const LineCostValue v =
-                line_cost.Cost(p, z, LineTangentInCam(cam, p, theta, z, phi));
+            const LineCostValue v = line_cost.Cost(p, z, LineTangentInCam(cam, p, theta, z, phi));
             if (v.views_seen > 0 && v.cost < best) best = v.cost, best_z = z, best_phi = phi;
           }
         }
@@ -297,7 +370,8 @@ int Main(int argc, char** argv) {
           if (static_cast<int>(j) == ref) continue;
           const auto q = rig.cameras[j].Project(X);
           if (!q || !rig.cameras[j].InImage(*q)) continue;
-          const int qx = static_cast<int>(std::lround(q->x())), qy = static_cast<int>(std::lround(q->y()));
+          const int qx = static_cast<int>(std::lround(q->x())),
+                    qy = static_cast<int>(std::lround(q->y()));
           const double zj = rig.cameras[j].CamFromWorld(X).z();
           if (view_ids[j].at<int>(qy, qx) == strand_ids.at<int>(y, x) &&
               std::abs(view_z[j].at<float>(qy, qx) - zj) < 2e-3) {
@@ -305,7 +379,8 @@ int Main(int argc, char** argv) {
           }
         }
         const double rz = zs + band * (2.0 * ((x * 7919 + y * 104729) % 1000) / 999.0 - 1.0);
-        records[y].push_back({row_dz[y].back(), best, std::abs(rz - true_z.at<float>(y, x)) * 1e3, same});
+        records[y].push_back(
+            {row_dz[y].back(), best, std::abs(rz - true_z.at<float>(y, x)) * 1e3, same});
       }
       if (has_true && mode == "line") {
         const Eigen::Vector3d t = LineTangentInCam(cam, p, theta, best_z, best_phi);
@@ -314,14 +389,16 @@ int Main(int argc, char** argv) {
         const Eigen::Vector3d a = LineTangentInCam(cam, p, theta, best_z, 0.0);
         const Eigen::Vector3d b = LineTangentInCam(cam, p, theta, best_z, M_PI / 2 - 1e-6);
         const Eigen::Vector3d normal = a.cross(b).normalized();
-        row_dir_true[y].push_back(std::asin(std::min(1.0, std::abs(normal.dot(t_true)))) * 180 / M_PI);
+        row_dir_true[y].push_back(std::asin(std::min(1.0, std::abs(normal.dot(t_true)))) * 180 /
+                                  M_PI);
       }
     }
   });
   if (mode == "curve_true" || mode == "curve_window") {
     for (int v = 0; v < 4; ++v) {
       std::printf("views %d n %5d:", v, curve_n[v]);
-      for (int i = 0; i < kCurve; ++i) std::printf(" %.3f", curve_sum[v][i] / std::max(1, curve_n[v]));
+      for (int i = 0; i < kCurve; ++i)
+        std::printf(" %.3f", curve_sum[v][i] / std::max(1, curve_n[v]));
       std::printf("\n");
     }
     return 0;
@@ -332,15 +409,15 @@ int Main(int argc, char** argv) {
     dir.insert(dir.end(), row_dir[y].begin(), row_dir[y].end());
     dir_plane.insert(dir_plane.end(), row_dir_true[y].begin(), row_dir_true[y].end());
   }
-  const double within2 =
-      dz.empty() ? 0 : std::count_if(dz.begin(), dz.end(), [](double v) { return v <= 2.0; }) /
-                           static_cast<double>(dz.size());
+  const double within2 = dz.empty() ? 0 : std::count_if(dz.begin(), dz.end(), [](double v) {
+                                            return v <= 2.0;
+                                          }) / static_cast<double>(dz.size());
   const DepthScores s = ScoreDepthMap(cam, depth, true_z, hair, strand_index);
   std::printf("%s", mode.c_str());
   for (const auto& [k, v] : args.values) std::printf(" %s=%g", k.c_str(), v);
-  const double within5 =
-      dz.empty() ? 0 : std::count_if(dz.begin(), dz.end(), [](double v) { return v <= 5.0; }) /
-                           static_cast<double>(dz.size());
+  const double within5 = dz.empty() ? 0 : std::count_if(dz.begin(), dz.end(), [](double v) {
+                                            return v <= 5.0;
+                                          }) / static_cast<double>(dz.size());
   std::printf(
       "\n  pixels %zu (unseen %d)  per-pixel dz median %.2f mm p90 %.2f, within 2 / 5 mm %.1f / "
       "%.1f %%\n",
@@ -355,15 +432,17 @@ int Main(int argc, char** argv) {
     for (const auto& r : all) costs.push_back(r.cost);
     std::vector<double> cuts;
     for (double q : {0.25, 0.5, 0.75}) cuts.push_back(Quantile(costs, q));
-    auto report = [&](const std::string& label, const std::function<bool(const PixelRecord&)>& keep) {
+    auto report = [&](const std::string& label,
+                      const std::function<bool(const PixelRecord&)>& keep) {
       std::vector<double> d, rd;
       for (const auto& r : all) {
         if (keep(r)) d.push_back(r.dz), rd.push_back(r.random_dz);
       }
       if (d.empty()) return;
-      const double w2 = std::count_if(d.begin(), d.end(), [](double v) { return v <= 2; }) / double(d.size());
-      std::printf("  %-28s n %6zu  dz median %.2f mm (random %.2f), within 2 mm %.1f %%\n", label.c_str(),
-                  d.size(), Quantile(d, 0.5), Quantile(rd, 0.5), 100 * w2);
+      const double w2 =
+          std::count_if(d.begin(), d.end(), [](double v) { return v <= 2; }) / double(d.size());
+      std::printf("  %-28s n %6zu  dz median %.2f mm (random %.2f), within 2 mm %.1f %%\n",
+                  label.c_str(), d.size(), Quantile(d, 0.5), Quantile(rd, 0.5), 100 * w2);
     };
     report("cost in lowest quarter", [&](const PixelRecord& r) { return r.cost <= cuts[0]; });
     report("cost in highest quarter", [&](const PixelRecord& r) { return r.cost > cuts[2]; });
@@ -373,8 +452,9 @@ int Main(int argc, char** argv) {
     }
   }
   if (!dir.empty()) {
-    std::printf("  direction error median %.1f p90 %.1f deg (true tangent off the plane: median %.1f)\n",
-                Quantile(dir, 0.5), Quantile(dir, 0.9), Quantile(dir_plane, 0.5));
+    std::printf(
+        "  direction error median %.1f p90 %.1f deg (true tangent off the plane: median %.1f)\n",
+        Quantile(dir, 0.5), Quantile(dir, 0.9), Quantile(dir_plane, 0.5));
   }
   return 0;
 }

@@ -11,3 +11,4 @@ hair4d_add_test(NAME stereo_blend_cost_test SRCS blend_cost_test.cc DEPS hair4d_
 hair4d_add_test(NAME stereo_support_maps_test SRCS support_maps_test.cc DEPS hair4d_stereo)
 hair4d_add_test(NAME stereo_depth_ordering_test SRCS depth_ordering_test.cc DEPS hair4d_stereo)
 hair4d_add_test(NAME stereo_line_cost_test SRCS line_cost_test.cc DEPS hair4d_stereo)
+hair4d_add_test(NAME stereo_strand_direction_test SRCS strand_direction_test.cc DEPS hair4d_stereo)

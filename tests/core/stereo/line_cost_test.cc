@@ -40,7 +40,8 @@ cv::Mat RenderStrands(const Camera& camera, const std::vector<Strand>& strands) 
       if (!q || !camera.InImage(*q, 1.0)) continue;
       const float b = static_cast<float>(
           0.012 * (0.55 + 0.45 * std::sin(900 * u + s.phase) * std::cos(370 * u + 2 * s.phase)));
-      const int x0 = static_cast<int>(std::floor(q->x())), y0 = static_cast<int>(std::floor(q->y()));
+      const int x0 = static_cast<int>(std::floor(q->x())),
+                y0 = static_cast<int>(std::floor(q->y()));
       const float fx = static_cast<float>(q->x() - x0), fy = static_cast<float>(q->y() - y0);
       image.at<float>(y0, x0) += b * (1 - fx) * (1 - fy);
       image.at<float>(y0, x0 + 1) += b * fx * (1 - fy);

@@ -1,5 +1,5 @@
 // Issue 18: how much would a multi-view consistency check on today's depth maps gain?
-// (docs/notes/2026-12-20-line-cost-evidence.md)
+// (docs/notes/2026-12-19-strand-stereo-evidence.md)
 //
 //   consistency_harness CAPTURE OUT FRAME REFERENCE [max_px max_rel min_views ...]
 //

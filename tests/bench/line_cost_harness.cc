@@ -1,5 +1,5 @@
 // Issue 18, step 0: does a line-shaped cost place hair pixels better than a window cost
-// when the true depth is known to ±4 mm? (docs/notes/2026-12-20-line-cost-evidence.md)
+// when the true depth is known to ±4 mm? (docs/notes/2026-12-19-strand-stereo-evidence.md)
 //
 //   line_cost_harness CAPTURE FRAME REFERENCE MODE [key=value ...]
 //

@@ -146,6 +146,24 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
     seconds["free_space"] = timer.ElapsedSeconds();
   }
 
+  // 3D strand directions of the checked maps, from averaged fields of every view.
+  std::vector<StrandDirectionSummary> direction_summaries(n);
+  if (options_.directions) {
+    Timer timer;
+    std::vector<OrientationField> fields;
+    for (const OrientationPyramid& pyramid : stereo_->pyramids()) {
+      fields.push_back(SmoothOrientationField(pyramid.levels[0],
+                                              options_.direction_smoothing_sigma_px,
+                                              SmoothedConfidence::kCoherence));
+    }
+    for (size_t i = 0; i < n; ++i) {
+      result.directions.push_back(EstimateStrandDirections(rig_.cameras, fields, references_[i],
+                                                           depths[i].depth_m, options_.direction,
+                                                           &direction_summaries[i]));
+    }
+    seconds["directions"] = timer.ElapsedSeconds();
+  }
+
   json views = json::object();
   for (size_t i = 0; i < n; ++i) {
     const int r = references_[i];
@@ -184,6 +202,12 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
         {"free_space_dropped_pixels", free_space[i].dropped_pixels},
         {"occlusion_dropped_pixels", occluded[i].dropped_pixels},
         {"occlusion_widened_pixels", widened[i]}};
+    if (options_.directions) {
+      const StrandDirectionSummary& d = direction_summaries[i];
+      views[rig_.cameras[r].name]["direction_pixels"] = d.direction_pixels;
+      views[rig_.cameras[r].name]["direction_too_few_views_pixels"] = d.too_few_views;
+      views[rig_.cameras[r].name]["direction_low_confidence_pixels"] = d.low_confidence;
+    }
   }
   result.depth = std::move(depths);
 

@@ -12,7 +12,9 @@
 //      maps or the other reference views' maps; the maps before them are kept, since
 //      the next frame predicts from those (a dropped pixel still holds the depth its
 //      matches found; docs/DEFAULTS.md);
-//   5. the per-frame surface: the union of the reference views' depth meshes.
+//   5. 3D strand directions of each checked map (strand_direction.h), from every view's
+//      level-0 field averaged with σ = direction_smoothing_sigma_px;
+//   6. the per-frame surface: the union of the reference views' depth meshes.
 // Depth = z along each camera's optical axis, metres.
 #pragma once
 
@@ -26,6 +28,7 @@
 #include "core/io/vtk_polydata.h"
 #include "core/mesh/depth_mesh.h"
 #include "core/stereo/frame_stereo.h"
+#include "core/stereo/strand_direction.h"
 #include "core/stereo/support_maps.h"
 #include "pipeline/options.h"
 
@@ -56,6 +59,9 @@ struct FrameResult {
   // Per reference view when ReconstructOptions::save_orientation: the fields to write,
   // one per pyramid level (averaged as orientation_output_smoothing_sigma_px says).
   std::vector<std::vector<OrientationField>> orientation;
+  // Per reference view when ReconstructOptions::directions: the 3D strand directions of
+  // its checked depth map (strand_direction.h).
+  std::vector<StrandDirectionMap> directions;
   PolyData mesh;           // union of the reference views' depth meshes
   nlohmann::json figures;  // for run.json: "seconds", "views", mesh size, ...
   std::vector<std::string> warnings;

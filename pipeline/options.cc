@@ -81,6 +81,12 @@ void ReconstructOptions::Validate() const {
     throw OptionsError("ReconstructOptions.orientation_output_smoothing_sigma_px",
                        NumberText(sigma) + " must be 0 (off) or in [0.5, 16]");
   }
+  const double direction_sigma = direction_smoothing_sigma_px;
+  if (!(direction_sigma >= 0.5 && direction_sigma <= 16)) {
+    throw OptionsError("ReconstructOptions.direction_smoothing_sigma_px",
+                       NumberText(direction_sigma) + " must be in [0.5, 16]");
+  }
+  direction.Validate();
   warp.Validate();
   free_space.Validate();
   occlusion.Validate();
@@ -102,7 +108,7 @@ ReconstructOptions PipelineOptions::ReconstructWithThreads() const {
   ReconstructOptions o = reconstruct;
   FrameStereoOptions& s = o.stereo;
   s.filter_bank.num_threads = s.orientation_cost.num_threads = s.ncc_cost.num_threads =
-      s.aggregation.num_threads = s.label_range.num_threads = num_threads;
+      s.aggregation.num_threads = s.label_range.num_threads = o.direction.num_threads = num_threads;
   return o;
 }
 
@@ -141,6 +147,14 @@ void AddReconstructOptions(PipelineOptions* options, OptionTable* t) {
             "ReconstructOptions.orientation_output_smoothing_sigma_px",
             "Sigma of the average applied to the fields --save-orientation writes (confidence = "
             "coherence), px; 0 = the matching field, else [0.5, 16]");
+  t->NegatedFlag("directions", &r.directions,
+                 "Do not solve 3D strand directions (direction/<cam>/<frame>.exr)");
+  t->Double("direction_smoothing_sigma_px", &r.direction_smoothing_sigma_px,
+            "ReconstructOptions.direction_smoothing_sigma_px",
+            "Sigma of the average on the fields 3D directions are solved from, px, [0.5, 16]");
+  t->Double("direction_max_residual_deg", &r.direction.max_residual_deg,
+            "StrandDirectionOptions.max_residual_deg",
+            "A view this far off the other views' 3D direction is left out, degrees, (0, 90]");
   // The data term.
   t->Choice("data_term", &s.data_term,
             {{"orientation", DataTerm::kOrientation},

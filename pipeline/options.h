@@ -11,6 +11,7 @@
 
 #include "core/stereo/depth_ordering.h"
 #include "core/stereo/frame_stereo.h"
+#include "core/stereo/strand_direction.h"
 #include "core/stereo/support_maps.h"
 #include "core/stereo/view_support.h"
 #include "pipeline/option_table.h"
@@ -47,6 +48,13 @@ struct ReconstructOptions {
   // σ of SmoothOrientationField (confidence = coherence) on the written fields, pixels;
   // 0 = write the matching field; else [0.5, 16].
   double orientation_output_smoothing_sigma_px = 3.0;
+  // 3D strand directions of every reference map (strand_direction.h): direction/<cam>/,
+  // and the oriented points' directions.
+  bool directions = true;
+  StrandDirectionOptions direction;
+  // σ of SmoothOrientationField (confidence = coherence) on the fields the directions are
+  // solved from, pixels; [0.5, 16].
+  double direction_smoothing_sigma_px = 3.0;
 
   // Whether any depth-ordering test runs (they share the maps they test against).
   bool DepthOrdering() const {

@@ -55,8 +55,8 @@ void StrandDirectionOptions::Validate() const {
           "must be in [0, 1)");
   Require(max_residual_deg > 0 && max_residual_deg <= 90, "max_residual_deg", max_residual_deg,
           "must be in (0, 90]");
-  Require(min_direction_confidence >= 0 && min_direction_confidence < 1,
-          "min_direction_confidence", min_direction_confidence, "must be in [0, 1)");
+  Require(min_direction_confidence >= 0 && min_direction_confidence < 1, "min_direction_confidence",
+          min_direction_confidence, "must be in [0, 1)");
   Require(num_threads >= 1 && num_threads <= 64, "num_threads", num_threads, "must be in [1, 64]");
 }
 

@@ -29,8 +29,8 @@
 namespace hair4d {
 
 struct StrandDirectionOptions {
-  double min_confidence = 0.05;   // least field confidence F of a view at the point; [0, 1)
-  double max_residual_deg = 20;   // a view further off the best candidate is dropped; (0, 90]
+  double min_confidence = 0.05;  // least field confidence F of a view at the point; [0, 1)
+  double max_residual_deg = 20;  // a view further off the best candidate is dropped; (0, 90]
   double min_direction_confidence = 0.05;  // least confidence of a kept direction; [0, 1)
   int num_threads = 2;                     // worker threads over rows; [1, 64]
 
@@ -44,10 +44,10 @@ struct StrandDirectionMap {
 };
 
 struct StrandDirectionSummary {
-  int depth_pixels = 0;        // reference pixels with a depth
-  int direction_pixels = 0;    // of those, pixels given a direction
-  int too_few_views = 0;       // fewer than two views' planes at the point
-  int low_confidence = 0;      // planes too close to parallel (or too unsure)
+  int depth_pixels = 0;         // reference pixels with a depth
+  int direction_pixels = 0;     // of those, pixels given a direction
+  int too_few_views = 0;        // fewer than two views' planes at the point
+  int low_confidence = 0;       // planes too close to parallel (or too unsure)
   int dropped_view_pixels = 0;  // pixels where a view was dropped as off the tangent
 };
 

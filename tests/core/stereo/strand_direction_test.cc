@@ -81,7 +81,8 @@ TEST(StrandDirection, DropsAViewThatSeesOtherStrands) {
   fields[2] = ParallelStrandField(s.cameras[2], s.tangent, 0.7);  // 40° off
   StrandDirectionOptions options;
   int count = 0;
-  const StrandDirectionMap robust = EstimateStrandDirections(s.cameras, fields, 0, s.depth, options);
+  const StrandDirectionMap robust =
+      EstimateStrandDirections(s.cameras, fields, 0, s.depth, options);
   EXPECT_LT(MedianAngleDeg(robust, s.tangent, &count), 1.0);
   options.max_residual_deg = 90;  // never drop a view
   const StrandDirectionMap plain = EstimateStrandDirections(s.cameras, fields, 0, s.depth, options);

@@ -7,6 +7,7 @@ hair4d_add_library(
     frame_stereo.cc
     label_band.cc
     label_range.cc
+    line_fusion.cc
     mrf.cc
     ncc_cost.cc
     orientation_cost.cc

@@ -10,3 +10,4 @@ hair4d_add_test(NAME stereo_view_support_test SRCS view_support_test.cc DEPS hai
 hair4d_add_test(NAME stereo_blend_cost_test SRCS blend_cost_test.cc DEPS hair4d_stereo)
 hair4d_add_test(NAME stereo_support_maps_test SRCS support_maps_test.cc DEPS hair4d_stereo)
 hair4d_add_test(NAME stereo_depth_ordering_test SRCS depth_ordering_test.cc DEPS hair4d_stereo)
+hair4d_add_test(NAME stereo_line_fusion_test SRCS line_fusion_test.cc DEPS hair4d_stereo)

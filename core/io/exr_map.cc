@@ -39,6 +39,7 @@ constexpr const char* kAttrCamFromWorld = "hair4d.cam_from_world";
 constexpr const char* kAttrDepthMin = "hair4d.depth_min_m";
 constexpr const char* kAttrDepthMax = "hair4d.depth_max_m";
 constexpr const char* kAttrSourceViews = "hair4d.source_views";
+constexpr const char* kDirectionChannels[3] = {"direction.x", "direction.y", "direction.z"};
 
 // An in-memory Imf::OStream. OpenEXR writes the line-offset table from the
 // OutputFile destructor and swallows errors there, so a full disk at that
@@ -382,6 +383,36 @@ OrientationFile ReadOrientationField(const fs::path& path) {
   CheckFloatChannel(field.im, "orientation.im", size, subject);
   CheckFloatChannel(field.confidence, "confidence", size, subject);
   return field;
+}
+
+void WriteDirectionMap(const fs::path& path, const DirectionMapFile& map) {
+  const std::string subject = path.string();
+  if (map.direction.empty()) throw FormatError(subject, "direction map is empty");
+  if (map.direction.type() != CV_32FC3) {
+    throw FormatError(subject, "direction map must be float32 with 3 channels (CV_32FC3)");
+  }
+  std::vector<cv::Mat> xyz;
+  cv::split(map.direction, xyz);
+  ExrImage image;
+  image.header = map.header;
+  if (image.header.kind.empty()) image.header.kind = "direction";
+  if (image.header.units.empty()) image.header.units = "unit vector, world frame";
+  for (int c = 0; c < 3; ++c) image.channels.push_back({kDirectionChannels[c], xyz[c]});
+  WriteExr(path, image);
+}
+
+DirectionMapFile ReadDirectionMap(const fs::path& path) {
+  const std::string subject = path.string();
+  ExrImage image = ReadExr(path);
+  DirectionMapFile map;
+  map.header = image.header;
+  std::vector<cv::Mat> xyz;
+  for (int c = 0; c < 3; ++c) {
+    xyz.push_back(image.Channel(kDirectionChannels[c], subject));
+    CheckFloatChannel(xyz[c], kDirectionChannels[c], xyz[0].size(), subject);
+  }
+  cv::merge(xyz, map.direction);
+  return map;
 }
 
 }  // namespace hair4d

@@ -13,7 +13,8 @@
 //   hair4d.source_views    (string) comma-separated camera names
 // Depth maps: channels "Z" (metres, z along the optical axis, NaN = invalid) and
 // "confidence" in [0,1]. Orientation fields: "orientation.re", "orientation.im"
-// (O = F e^{2i theta}) and "confidence" (F).
+// (O = F e^{2i theta}) and "confidence" (F). Direction maps: "direction.x", "direction.y",
+// "direction.z", a unit 3D tangent in the world frame (sign arbitrary, NaN = invalid).
 //
 // Matrix and depth-range attributes are float32 in the file (m33f, m44f, float),
 // so they round-trip to float precision. The file is encoded in memory and
@@ -91,5 +92,17 @@ struct OrientationFile {
 // All three channels are required, CV_32F, same size. Empty kind becomes "orientation".
 void WriteOrientationField(const std::filesystem::path& path, const OrientationFile& field);
 OrientationFile ReadOrientationField(const std::filesystem::path& path);
+
+// Strand-direction map of one reference view (the strand-level stereo's tangents).
+struct DirectionMapFile {
+  ExrHeader header;   // kind "direction"
+  cv::Mat direction;  // CV_32FC3, (x, y, z) unit tangent in the world frame, NaN invalid
+};
+// Writes channels "direction.x", "direction.y", "direction.z". An empty kind becomes
+// "direction", empty units "unit vector, world frame". Throws FormatError naming `path`
+// for an empty map or one that is not CV_32FC3.
+void WriteDirectionMap(const std::filesystem::path& path, const DirectionMapFile& map);
+// Requires the three channels, float32, of one size; FormatError naming `path` otherwise.
+DirectionMapFile ReadDirectionMap(const std::filesystem::path& path);
 
 }  // namespace hair4d

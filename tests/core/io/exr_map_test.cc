@@ -133,6 +133,84 @@ TEST(ExrMap, OrientationFieldRoundTrip) {
   ExpectSameFloats(back.confidence, field.confidence);
 }
 
+TEST(ExrMap, DirectionMapRoundTripKeepsNaNsAndAttributes) {
+  TempDir dir;
+  DirectionMapFile map;
+  map.header = SampleHeader();
+  map.header.kind = "direction";
+  map.header.units = "unit vector, world frame";
+  map.direction = cv::Mat(9, 14, CV_32FC3);
+  cv::RNG rng(14);
+  for (int y = 0; y < 9; ++y) {
+    for (int x = 0; x < 14; ++x) {
+      cv::Vec3f t(rng.uniform(-1.f, 1.f), rng.uniform(-1.f, 1.f), rng.uniform(-1.f, 1.f));
+      map.direction.at<cv::Vec3f>(y, x) = t / cv::norm(t);
+    }
+  }
+  map.direction.at<cv::Vec3f>(3, 5) = cv::Vec3f(kNaN, kNaN, kNaN);
+  const fs::path path = dir / "000017.exr";
+  WriteDirectionMap(path, map);
+
+  const DirectionMapFile back = ReadDirectionMap(path);
+  ExpectHeadersEqual(back.header, map.header);
+  ASSERT_EQ(back.direction.type(), CV_32FC3);
+  std::vector<cv::Mat> a, b;
+  cv::split(map.direction, a);
+  cv::split(back.direction, b);
+  for (int c = 0; c < 3; ++c) ExpectSameFloats(b[c], a[c]);
+  const ExrImage image = ReadExr(path);
+  ASSERT_EQ(image.channels.size(), 3u);
+  EXPECT_EQ(image.channels[0].name, "direction.x");
+  EXPECT_EQ(image.channels[1].name, "direction.y");
+  EXPECT_EQ(image.channels[2].name, "direction.z");
+}
+
+TEST(ExrMap, DirectionMapDefaultsKindAndUnits) {
+  TempDir dir;
+  DirectionMapFile map;
+  map.direction = cv::Mat(2, 3, CV_32FC3, cv::Scalar(0, 0, 1));
+  WriteDirectionMap(dir / "d.exr", map);
+  const DirectionMapFile back = ReadDirectionMap(dir / "d.exr");
+  EXPECT_EQ(back.header.kind, "direction");
+  EXPECT_EQ(back.header.units, "unit vector, world frame");
+}
+
+TEST(ExrMap, DirectionMapMissingOrBadChannelIsFormatErrorNamingFile) {
+  TempDir dir;
+  ExrImage image;
+  image.header.kind = "direction";
+  image.channels = {{"direction.x", RandomFloats(4, 4, 15)},
+                    {"direction.z", RandomFloats(4, 4, 16)}};
+  const fs::path path = dir / "two.exr";
+  WriteExr(path, image);
+  EXPECT_EQ(ThrownMessage([&] { ReadDirectionMap(path); }),
+            path.string() + ": channel 'direction.y' is missing");
+
+  image.channels.push_back({"direction.y", cv::Mat(4, 4, CV_32S, cv::Scalar(1))});
+  WriteExr(path, image);
+  EXPECT_EQ(ThrownMessage([&] { ReadDirectionMap(path); }),
+            path.string() + ": channel 'direction.y' must be float32 (CV_32F)");
+
+  const fs::path depth = dir / "depth.exr";
+  DepthMapFile depth_map;
+  depth_map.depth_m = RandomFloats(4, 4, 17);
+  WriteDepthMap(depth, depth_map);
+  EXPECT_EQ(ThrownMessage([&] { ReadDirectionMap(depth); }),
+            depth.string() + ": channel 'direction.x' is missing");
+}
+
+TEST(ExrMap, WriteDirectionMapRejectsWrongTypeAndEmpty) {
+  TempDir dir;
+  const fs::path path = dir / "bad.exr";
+  DirectionMapFile map;
+  EXPECT_EQ(ThrownMessage([&] { WriteDirectionMap(path, map); }),
+            path.string() + ": direction map is empty");
+  map.direction = RandomFloats(4, 4, 18);
+  EXPECT_EQ(ThrownMessage([&] { WriteDirectionMap(path, map); }),
+            path.string() + ": direction map must be float32 with 3 channels (CV_32FC3)");
+  EXPECT_FALSE(fs::exists(path));
+}
+
 TEST(ExrMap, UintIdChannelRoundTripsExactly) {
   TempDir dir;
   ExrImage image;

@@ -173,6 +173,14 @@ vtkSmartPointer<vtkPolyData> ToVtk(const PolyData& data) {
     points->SetPoint(static_cast<vtkIdType>(i), data.points[i].data());
   }
   poly->SetPoints(points);
+  if (data.vertices && !data.points.empty()) {
+    vtkNew<vtkCellArray> verts;
+    for (size_t i = 0; i < data.points.size(); ++i) {
+      const vtkIdType id = static_cast<vtkIdType>(i);
+      verts->InsertNextCell(1, &id);
+    }
+    poly->SetVerts(verts);
+  }
   if (!data.triangles.empty()) {
     vtkNew<vtkCellArray> polys;
     for (const auto& tri : data.triangles) {
@@ -254,6 +262,7 @@ PolyData FromVtk(vtkPolyData* poly, const std::string& subject) {
     throw FormatError(subject, "triangle strips are not supported");
   }
   // Vertex cells carry no information beyond the points, which are all kept.
+  data.vertices = poly->GetNumberOfVerts() > 0;
   for (auto& cell : ReadCells(poly->GetPolys(), n, "polygon", subject)) {
     if (cell.size() != 3) {
       throw FormatError(subject, "polygon with " + std::to_string(cell.size()) +

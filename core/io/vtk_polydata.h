@@ -2,8 +2,9 @@
 // VTK's own XML writers (binary, zlib-compressed, appended) and read back with
 // VTK's readers. VTK itself stays inside core/io/vtk_*.cc.
 //
-// .vtp: points (float32), triangles and/or polylines, point-data arrays,
-//       field data (one float64 vtkDoubleArray with one tuple per value).
+// .vtp: points (float32), triangles and/or polylines, optionally one vertex cell per
+//       point (ParaView and VTK draw only cells, so a point cloud needs them),
+//       point-data arrays, field data (one float64 vtkDoubleArray with one tuple per value).
 //       The XML is encoded in memory by vtkXMLPolyDataWriter and published with
 //       WriteFileAtomically, so short writes (full disk) are always reported.
 // .pvd: <VTKFile type="Collection"> with one <DataSet timestep="t_s" file="..."/>
@@ -33,6 +34,9 @@ struct PolyData {
   std::vector<Eigen::Vector3d> points;        // metres, world frame
   std::vector<std::array<int, 3>> triangles;  // point indices
   std::vector<std::vector<int>> lines;        // polylines (strands), point indices
+  // Write one vertex cell per point (point clouds). Read: true when the file has vertex
+  // cells (which are otherwise ignored).
+  bool vertices = false;
   std::vector<PointArray> point_arrays;
   // Field data: named scalars such as frame index, time_s, key_frame flag.
   std::vector<std::pair<std::string, double>> field_values;
@@ -47,7 +51,8 @@ struct PolyData {
 void WritePolyData(const std::filesystem::path& path, const PolyData& data);
 // Throws IoError (missing) or FormatError (not a readable .vtp, polygons that
 // are not triangles, strips). Float arrays (float32 or float64) read as
-// kFloat32, integer arrays as kInt32; vertex cells are ignored (all points are kept).
+// kFloat32, integer arrays as kInt32; vertex cells are ignored (all points are kept) but
+// for setting `vertices`.
 PolyData ReadPolyData(const std::filesystem::path& path);
 
 struct PvdEntry {

@@ -168,6 +168,44 @@ TEST(VtkPolyData, ReadsFileWrittenByVtkItself) {
   EXPECT_EQ(data.triangles[0], (std::array<int, 3>{0, 1, 2}));
 }
 
+TEST(VtkPolyData, PointCloudWithVerticesHasOneVertexCellPerPointForVtk) {
+  TempDir dir;
+  PolyData data = RandomCloud(7, 3);
+  data.vertices = true;
+  data.point_arrays = {{"confidence", 1, PointArray::Type::kFloat32, {0, 1, 2, 3, 4, 5, 6}}};
+  const fs::path path = dir / "cloud.vtp";
+  WritePolyData(path, data);
+
+  vtkNew<vtkXMLPolyDataReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  vtkPolyData* poly = reader->GetOutput();
+  ASSERT_EQ(poly->GetNumberOfPoints(), 7);
+  ASSERT_EQ(poly->GetNumberOfVerts(), 7);
+  EXPECT_EQ(poly->GetNumberOfCells(), 7);
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < 7; ++c) {
+    poly->GetVerts()->GetCellAtId(c, ids);
+    ASSERT_EQ(ids->GetNumberOfIds(), 1);
+    EXPECT_EQ(ids->GetId(0), c);
+  }
+
+  const PolyData back = ReadPolyData(path);
+  EXPECT_TRUE(back.vertices);
+  ExpectSamePolyData(data, back);
+}
+
+TEST(VtkPolyData, NoVertexCellsUnlessAsked) {
+  TempDir dir;
+  const fs::path path = dir / "cloud.vtp";
+  WritePolyData(path, RandomCloud(5, 4));
+  vtkNew<vtkXMLPolyDataReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  EXPECT_EQ(reader->GetOutput()->GetNumberOfVerts(), 0);
+  EXPECT_FALSE(ReadPolyData(path).vertices);
+}
+
 TEST(VtkPolyData, EmptyPolyDataRoundTrips) {
   TempDir dir;
   WritePolyData(dir / "empty.vtp", PolyData{});

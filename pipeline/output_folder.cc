@@ -4,6 +4,7 @@
 
 #include "core/io/exr_map.h"
 #include "core/io/image_io.h"
+#include "core/mesh/oriented_points.h"
 #include "core/orientation/orientation_preview.h"
 #include "core/util/error.h"
 #include "core/util/file_util.h"
@@ -82,6 +83,16 @@ fs::path OutputFolder::OrientationPreviewPath(int camera, int frame) const {
 fs::path OutputFolder::MeshPath(int frame) const {
   return out_ / "meshes" / FrameFileName(frame, ".vtp");
 }
+
+fs::path OutputFolder::DirectionPath(int camera, int frame) const {
+  return CameraFrame("direction", camera, frame);
+}
+
+fs::path OutputFolder::PointsPath(int frame) const {
+  return out_ / "points" / FrameFileName(frame, ".vtp");
+}
+
+fs::path OutputFolder::PointsPvdPath() const { return out_ / "points" / "points.pvd"; }
 
 fs::path OutputFolder::SequenceFramePath(int frame) const {
   return out_ / "sequence" / ("hair_" + FrameFileName(frame, ".vtp"));
@@ -183,6 +194,45 @@ std::vector<DepthMap> OutputFolder::ReadDepthMaps(const std::vector<int>& camera
 }
 
 PolyData OutputFolder::ReadMesh(int frame) const { return ReadPolyData(MeshPath(frame)); }
+
+void OutputFolder::WriteDirection(int camera, int frame, const cv::Mat& direction) const {
+  DirectionMapFile file;
+  file.header = HeaderFor(rig_.cameras[camera], frame, "direction");
+  file.header.units = "unit vector, world frame";
+  for (const Camera& c : rig_.cameras) file.header.source_views.push_back(c.name);
+  file.direction = direction;
+  WriteDirectionMap(DirectionPath(camera, frame), file);
+}
+
+cv::Mat OutputFolder::ReadDirection(int camera, int frame) const {
+  const fs::path path = DirectionPath(camera, frame);
+  const DirectionMapFile file = ReadDirectionMap(path);
+  const Camera& c = rig_.cameras[camera];
+  if (file.direction.cols != c.width || file.direction.rows != c.height) {
+    throw MismatchError(path.string(),
+                        "direction map is " + std::to_string(file.direction.cols) + "x" +
+                            std::to_string(file.direction.rows) + ", camera '" + c.name + "' is " +
+                            std::to_string(c.width) + "x" + std::to_string(c.height));
+  }
+  return file.direction;
+}
+
+void OutputFolder::WritePoints(int frame, const OrientedPoints& points) const {
+  WritePolyData(PointsPath(frame),
+                OrientedPointsToPolyData(points, frame, frame / rig_.frame_rate_hz));
+}
+
+OrientedPoints OutputFolder::ReadPoints(int frame) const {
+  const fs::path path = PointsPath(frame);
+  return OrientedPointsFromPolyData(ReadPolyData(path), path.string());
+}
+
+void OutputFolder::WritePointsPvd(const std::vector<int>& frames) const {
+  std::vector<PvdEntry> entries;
+  for (int f : frames)
+    entries.push_back({f / rig_.frame_rate_hz, PointsPath(f).filename().string()});
+  hair4d::WritePvd(PointsPvdPath(), entries);
+}
 
 void OutputFolder::WriteSequenceFrame(int frame, const PolyData& mesh) const {
   WritePolyData(SequenceFramePath(frame), mesh);

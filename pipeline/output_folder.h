@@ -6,6 +6,8 @@
 //   support/<cam>/NNNNNN.exr      support maps of the other cameras (one reference view)
 //   orientation/<cam>/NNNNNN.exr  (+ _l1, _l2 levels, .png preview) with --save-orientation
 //   meshes/NNNNNN.vtp             per-frame surface
+//   direction/<cam>/NNNNNN.exr    strand-level stereo: world tangents of a reference view
+//   points/NNNNNN.vtp, points/points.pvd   strand-level stereo: fused oriented points
 //   sequence/hair_NNNNNN.vtp, sequence/hair.pvd, sequence/tracker_state.bin
 //   run.json, track.json, eval.json
 // Each file is written atomically (temporary name, then rename), so a killed run leaves
@@ -21,6 +23,7 @@
 #include "core/geometry/rig.h"
 #include "core/io/vtk_polydata.h"
 #include "core/stereo/depth_map.h"
+#include "core/stereo/line_fusion.h"
 #include "pipeline/frame_pipeline.h"
 
 namespace hair4d {
@@ -39,6 +42,9 @@ class OutputFolder {
   std::filesystem::path OrientationPath(int camera, int frame, int level = 0) const;
   std::filesystem::path OrientationPreviewPath(int camera, int frame) const;
   std::filesystem::path MeshPath(int frame) const;
+  std::filesystem::path DirectionPath(int camera, int frame) const;
+  std::filesystem::path PointsPath(int frame) const;
+  std::filesystem::path PointsPvdPath() const;
   std::filesystem::path SequenceFramePath(int frame) const;
   std::filesystem::path PvdPath() const;
   std::filesystem::path SequenceStatePath() const;
@@ -59,6 +65,18 @@ class OutputFolder {
   // depth/<cam>/NNNNNN.exr of each camera of `cameras`, checked against the rig.
   std::vector<DepthMap> ReadDepthMaps(const std::vector<int>& cameras, int frame) const;
   PolyData ReadMesh(int frame) const;
+
+  // ---- the strand-level stereo
+  // direction/<cam>/NNNNNN.exr of `camera` (CV_32FC3 world tangents, NaN invalid), with
+  // the camera's attributes in the header.
+  void WriteDirection(int camera, int frame, const cv::Mat& direction) const;
+  // The same, read back; MismatchError naming the file when its size is not the camera's.
+  cv::Mat ReadDirection(int camera, int frame) const;
+  // points/NNNNNN.vtp (core/mesh/oriented_points.h), at frame / frame_rate_hz seconds.
+  void WritePoints(int frame, const OrientedPoints& points) const;
+  OrientedPoints ReadPoints(int frame) const;
+  // points/points.pvd listing the points files of `frames`, at frame / frame_rate_hz seconds.
+  void WritePointsPvd(const std::vector<int>& frames) const;
 
   // ---- the sequence
   void WriteSequenceFrame(int frame, const PolyData& mesh) const;

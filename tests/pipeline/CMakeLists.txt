@@ -6,3 +6,4 @@ hair4d_add_test(NAME pipeline_sequence_pipeline_test SRCS sequence_pipeline_test
 hair4d_add_test(NAME pipeline_sequence_runner_test SRCS sequence_runner_test.cc
                 DEPS hair4d_pipeline)
 hair4d_add_test(NAME pipeline_masks_test SRCS masks_test.cc DEPS hair4d_pipeline hair4d_synth)
+hair4d_add_test(NAME pipeline_output_folder_test SRCS output_folder_test.cc DEPS hair4d_pipeline)

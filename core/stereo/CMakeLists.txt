@@ -9,11 +9,11 @@ hair4d_add_library(
     label_range.cc
     line_cost.cc
     line_fusion.cc
-    strand_direction.cc
     mrf.cc
     ncc_cost.cc
     orientation_cost.cc
     refinement.cc
+    strand_direction.cc
     support_maps.cc
     view_support.cc
   PUBLIC_DEPS hair4d_geometry hair4d_orientation ${OpenCV_LIBS})

@@ -35,6 +35,12 @@ int RunReconstruct(const ReconstructArgs& args) {
   }
   std::printf("  depth maps   %s/depth/<camera>/NNNNNN.exr\n", args.out.c_str());
   std::printf("  meshes       %s/meshes/NNNNNN.vtp  (ParaView)\n", args.out.c_str());
+  if (args.options.reconstruct.directions) {
+    std::printf("  directions   %s/direction/<camera>/NNNNNN.exr (3D strand tangents)\n",
+                args.out.c_str());
+    std::printf("  points       %s/points/points.pvd  (oriented points; ParaView)\n",
+                args.out.c_str());
+  }
   if (args.options.reconstruct.save_orientation) {
     std::printf("  orientation  %s/orientation/<camera>/NNNNNN.exr and .png previews\n",
                 args.out.c_str());

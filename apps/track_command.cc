@@ -60,6 +60,12 @@ int RunAll(const RunCommandArgs& args) {
   std::printf(", peak memory %.0f MB\n", PeakResidentBytes() / 1e6);
   std::printf("  depth maps   %s/depth/<camera>/NNNNNN.exr\n", args.out.c_str());
   std::printf("  meshes       %s/meshes/NNNNNN.vtp (independent per frame)\n", args.out.c_str());
+  if (args.options.reconstruct.directions) {
+    std::printf("  directions   %s/direction/<camera>/NNNNNN.exr (3D strand tangents)\n",
+                args.out.c_str());
+    std::printf("  points       %s/points/points.pvd  (oriented points; ParaView)\n",
+                args.out.c_str());
+  }
   PrintSequenceSummary(args.out, report);
   return report.loop.stopped ? 130 : 0;
 }

@@ -1,11 +1,35 @@
 #include "pipeline/frame_pipeline.h"
 
+#include <cmath>
+
 #include "core/util/error.h"
 #include "core/util/timer.h"
 #include "temporal/depth_warp.h"
 
 namespace hair4d {
 using nlohmann::json;
+
+namespace {
+
+// One view's pixels with a depth and a direction as oriented points (raster order), `view`
+// the camera's index in the rig.
+OrientedPoints PointsOfMap(const LineMap& map, int view) {
+  OrientedPoints points;
+  for (int y = 0; y < map.depth_m.rows; ++y) {
+    for (int x = 0; x < map.depth_m.cols; ++x) {
+      const float d = map.depth_m.at<float>(y, x);
+      const cv::Vec3f t = map.direction.at<cv::Vec3f>(y, x);
+      if (!(d > 0) || !std::isfinite(d) || !std::isfinite(t[0])) continue;
+      points.positions.push_back(map.camera.BackProject(Eigen::Vector2d(x, y), d).cast<float>());
+      points.directions.emplace_back(t[0], t[1], t[2]);
+      points.confidence.push_back(map.confidence.at<float>(y, x));
+      points.view.push_back(view);
+    }
+  }
+  return points;
+}
+
+}  // namespace
 
 FramePipeline::FramePipeline(const Rig& rig, const ReconstructOptions& options)
     : rig_(rig), options_(options) {
@@ -163,6 +187,18 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
     }
     seconds["directions"] = timer.ElapsedSeconds();
   }
+  LineFusionSummary fusion;
+  if (options_.directions) {
+    Timer timer;
+    std::vector<LineMap> maps;
+    for (size_t i = 0; i < n; ++i) {
+      maps.push_back({rig_.cameras[references_[i]], depths[i].depth_m,
+                      result.directions[i].direction, result.directions[i].confidence});
+    }
+    result.points = n == 1 ? PointsOfMap(maps[0], references_[0])
+                           : FuseLineMaps(options_.fusion, maps, &fusion);
+    seconds["points"] = timer.ElapsedSeconds();
+  }
 
   json views = json::object();
   for (size_t i = 0; i < n; ++i) {
@@ -208,6 +244,10 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
       views[rig_.cameras[r].name]["direction_too_few_views_pixels"] = d.too_few_views;
       views[rig_.cameras[r].name]["direction_low_confidence_pixels"] = d.low_confidence;
     }
+    if (!fusion.views.empty()) {
+      views[rig_.cameras[r].name]["fusion_kept_pixels"] = fusion.views[i].kept_pixels;
+      views[rig_.cameras[r].name]["fusion_rejected_pixels"] = fusion.views[i].rejected_pixels;
+    }
   }
   result.depth = std::move(depths);
 
@@ -236,6 +276,7 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
   result.figures = {{"seconds", seconds},
                     {"views", views},
                     {"mesh_vertices", result.mesh.points.size()},
+                    {"points", result.points.size()},
                     {"mesh_triangles", result.mesh.triangles.size()}};
   if (support_) result.figures["support_solved"] = support_solved;
   result.frames = std::move(set);

@@ -14,7 +14,9 @@
 //      matches found; docs/DEFAULTS.md);
 //   5. 3D strand directions of each checked map (strand_direction.h), from every view's
 //      level-0 field averaged with σ = direction_smoothing_sigma_px;
-//   6. the per-frame surface: the union of the reference views' depth meshes.
+//   6. the oriented points: the reference's pixels with a direction, or with several
+//      reference views the consistency check and fusion of line_fusion.h;
+//   7. the per-frame surface: the union of the reference views' depth meshes.
 // Depth = z along each camera's optical axis, metres.
 #pragma once
 
@@ -28,6 +30,7 @@
 #include "core/io/vtk_polydata.h"
 #include "core/mesh/depth_mesh.h"
 #include "core/stereo/frame_stereo.h"
+#include "core/stereo/line_fusion.h"
 #include "core/stereo/strand_direction.h"
 #include "core/stereo/support_maps.h"
 #include "pipeline/options.h"
@@ -62,6 +65,9 @@ struct FrameResult {
   // Per reference view when ReconstructOptions::directions: the 3D strand directions of
   // its checked depth map (strand_direction.h).
   std::vector<StrandDirectionMap> directions;
+  // With directions: the oriented points of the frame, world frame: one reference view's
+  // pixels with a direction, or with several the consistent pixels fused (line_fusion.h).
+  OrientedPoints points;
   PolyData mesh;           // union of the reference views' depth meshes
   nlohmann::json figures;  // for run.json: "seconds", "views", mesh size, ...
   std::vector<std::string> warnings;

@@ -87,6 +87,7 @@ void ReconstructOptions::Validate() const {
                        NumberText(direction_sigma) + " must be in [0.5, 16]");
   }
   direction.Validate();
+  fusion.Validate();
   warp.Validate();
   free_space.Validate();
   occlusion.Validate();
@@ -155,6 +156,17 @@ void AddReconstructOptions(PipelineOptions* options, OptionTable* t) {
   t->Double("direction_max_residual_deg", &r.direction.max_residual_deg,
             "StrandDirectionOptions.max_residual_deg",
             "A view this far off the other views' 3D direction is left out, degrees, (0, 90]");
+  t->Double("fusion_max_reprojection_px", &r.fusion.max_reprojection_px,
+            "LineConsistencyOptions.max_reprojection_px",
+            "With --all-references, fused points: round trip through the other view, px, (0, 10]");
+  t->Double("fusion_max_relative_depth", &r.fusion.max_relative_depth,
+            "LineConsistencyOptions.max_relative_depth",
+            "Fused points: depth difference in the other view, share of its depth, (0, 0.5]");
+  t->Double("fusion_max_angle_deg", &r.fusion.max_angle_deg, "LineConsistencyOptions.max_angle_deg",
+            "Fused points: angle between the two views' directions, degrees, (0, 90]");
+  t->Int("fusion_min_views", &r.fusion.min_agreeing_views,
+         "LineConsistencyOptions.min_agreeing_views",
+         "Fused points: other views that must agree with a pixel, [1, 16]");
   // The data term.
   t->Choice("data_term", &s.data_term,
             {{"orientation", DataTerm::kOrientation},

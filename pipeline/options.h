@@ -11,6 +11,7 @@
 
 #include "core/stereo/depth_ordering.h"
 #include "core/stereo/frame_stereo.h"
+#include "core/stereo/line_fusion.h"
 #include "core/stereo/strand_direction.h"
 #include "core/stereo/support_maps.h"
 #include "core/stereo/view_support.h"
@@ -55,6 +56,9 @@ struct ReconstructOptions {
   // σ of SmoothOrientationField (confidence = coherence) on the fields the directions are
   // solved from, pixels; [0.5, 16].
   double direction_smoothing_sigma_px = 3.0;
+  // With all_references: the consistency check of the fused oriented points
+  // (points/<frame>.vtp, line_fusion.h). One reference view's points are its own pixels.
+  LineConsistencyOptions fusion;
 
   // Whether any depth-ordering test runs (they share the maps they test against).
   bool DepthOrdering() const {

@@ -1,5 +1,6 @@
 #include "pipeline/output_folder.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/io/exr_map.h"
@@ -124,6 +125,10 @@ std::vector<fs::path> OutputFolder::FrameOutputs(const FramePipeline& pipeline, 
   if (pipeline.options().save_orientation) {
     for (int r : pipeline.references()) outputs.push_back(OrientationPath(r, frame));
   }
+  if (pipeline.options().directions) {
+    for (int r : pipeline.references()) outputs.push_back(DirectionPath(r, frame));
+    outputs.push_back(PointsPath(frame));
+  }
   return outputs;
 }
 
@@ -154,6 +159,23 @@ double OutputFolder::WriteFrame(const FramePipeline& pipeline, const FrameResult
       WriteOrientationField(OrientationPath(r, frame, static_cast<int>(l)), file);
       if (l == 0) WriteImage(OrientationPreviewPath(r, frame), OrientationPreview(f));
     }
+  }
+  for (size_t i = 0; i < references.size() && i < result.directions.size(); ++i) {
+    WriteDirection(references[i], frame, result.directions[i].direction);
+  }
+  if (pipeline.options().directions) {
+    WritePoints(frame, result.points);
+    // Every frame whose points are on disk, so that a resumed run lists the earlier ones.
+    std::vector<int> frames;
+    for (const auto& entry : fs::directory_iterator(PointsPath(frame).parent_path())) {
+      const std::string name = entry.path().filename().string();
+      if (name.size() == 10 && name.substr(6) == ".vtp" &&
+          name.find_first_not_of("0123456789") == 6) {
+        frames.push_back(std::stoi(name.substr(0, 6)));
+      }
+    }
+    std::sort(frames.begin(), frames.end());
+    WritePointsPvd(frames);
   }
   WritePolyData(MeshPath(frame), result.mesh);
   return timer.ElapsedSeconds();

@@ -583,7 +583,17 @@ TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRu
                   cv::countNonZero((da.depth_m != db.depth_m) & (da.depth_m == da.depth_m)) == 0,
               true)
         << "depth differs in frame " << f;
+    const PolyData pa = ReadPolyData(whole / "points" / FrameFileName(f, ".vtp"));
+    const PolyData pb = ReadPolyData(killed / "points" / FrameFileName(f, ".vtp"));
+    EXPECT_GT(pa.points.size(), 0u) << f;
+    EXPECT_EQ(pa.points, pb.points) << "oriented points differ in frame " << f;
+    ASSERT_NE(pb.FindArray("direction"), nullptr);
+    EXPECT_EQ(pa.FindArray("direction")->values, pb.FindArray("direction")->values) << f;
   }
+  // The points' collection lists every frame, those before the kill too.
+  const std::vector<PvdEntry> points = ReadPvd(killed / "points" / "points.pvd");
+  ASSERT_EQ(points.size(), static_cast<size_t>(kFrames));
+  for (int f = 0; f < kFrames; ++f) EXPECT_EQ(points[f].file, FrameFileName(f, ".vtp"));
   for (const auto& e : fs::recursive_directory_iterator(killed)) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
   }

@@ -81,6 +81,13 @@ void ReconstructOptions::Validate() const {
     throw OptionsError("ReconstructOptions.orientation_output_smoothing_sigma_px",
                        NumberText(sigma) + " must be 0 (off) or in [0.5, 16]");
   }
+  const double direction_sigma = direction_smoothing_sigma_px;
+  if (!(direction_sigma >= 0.5 && direction_sigma <= 16)) {
+    throw OptionsError("ReconstructOptions.direction_smoothing_sigma_px",
+                       NumberText(direction_sigma) + " must be in [0.5, 16]");
+  }
+  direction.Validate();
+  fusion.Validate();
   warp.Validate();
   free_space.Validate();
   occlusion.Validate();
@@ -102,7 +109,7 @@ ReconstructOptions PipelineOptions::ReconstructWithThreads() const {
   ReconstructOptions o = reconstruct;
   FrameStereoOptions& s = o.stereo;
   s.filter_bank.num_threads = s.orientation_cost.num_threads = s.ncc_cost.num_threads =
-      s.aggregation.num_threads = s.label_range.num_threads = num_threads;
+      s.aggregation.num_threads = s.label_range.num_threads = o.direction.num_threads = num_threads;
   return o;
 }
 
@@ -141,6 +148,25 @@ void AddReconstructOptions(PipelineOptions* options, OptionTable* t) {
             "ReconstructOptions.orientation_output_smoothing_sigma_px",
             "Sigma of the average applied to the fields --save-orientation writes (confidence = "
             "coherence), px; 0 = the matching field, else [0.5, 16]");
+  t->NegatedFlag("directions", &r.directions,
+                 "Do not solve 3D strand directions (direction/<cam>/<frame>.exr)");
+  t->Double("direction_smoothing_sigma_px", &r.direction_smoothing_sigma_px,
+            "ReconstructOptions.direction_smoothing_sigma_px",
+            "Sigma of the average on the fields 3D directions are solved from, px, [0.5, 16]");
+  t->Double("direction_max_residual_deg", &r.direction.max_residual_deg,
+            "StrandDirectionOptions.max_residual_deg",
+            "A view this far off the other views' 3D direction is left out, degrees, (0, 90]");
+  t->Double("fusion_max_reprojection_px", &r.fusion.max_reprojection_px,
+            "LineConsistencyOptions.max_reprojection_px",
+            "With --all-references, fused points: round trip through the other view, px, (0, 10]");
+  t->Double("fusion_max_relative_depth", &r.fusion.max_relative_depth,
+            "LineConsistencyOptions.max_relative_depth",
+            "Fused points: depth difference in the other view, share of its depth, (0, 0.5]");
+  t->Double("fusion_max_angle_deg", &r.fusion.max_angle_deg, "LineConsistencyOptions.max_angle_deg",
+            "Fused points: angle between the two views' directions, degrees, (0, 90]");
+  t->Int("fusion_min_views", &r.fusion.min_agreeing_views,
+         "LineConsistencyOptions.min_agreeing_views",
+         "Fused points: other views that must agree with a pixel, [1, 16]");
   // The data term.
   t->Choice("data_term", &s.data_term,
             {{"orientation", DataTerm::kOrientation},

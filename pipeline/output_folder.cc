@@ -1,9 +1,11 @@
 #include "pipeline/output_folder.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/io/exr_map.h"
 #include "core/io/image_io.h"
+#include "core/mesh/oriented_points.h"
 #include "core/orientation/orientation_preview.h"
 #include "core/util/error.h"
 #include "core/util/file_util.h"
@@ -79,6 +81,10 @@ fs::path OutputFolder::OrientationPreviewPath(int camera, int frame) const {
   return out_ / "orientation" / rig_.cameras[camera].name / FrameFileName(frame, ".png");
 }
 
+fs::path OutputFolder::MeshPath(int frame) const {
+  return out_ / "meshes" / FrameFileName(frame, ".vtp");
+}
+
 fs::path OutputFolder::DirectionPath(int camera, int frame) const {
   return CameraFrame("direction", camera, frame);
 }
@@ -88,10 +94,6 @@ fs::path OutputFolder::PointsPath(int frame) const {
 }
 
 fs::path OutputFolder::PointsPvdPath() const { return out_ / "points" / "points.pvd"; }
-
-fs::path OutputFolder::MeshPath(int frame) const {
-  return out_ / "meshes" / FrameFileName(frame, ".vtp");
-}
 
 fs::path OutputFolder::SequenceFramePath(int frame) const {
   return out_ / "sequence" / ("hair_" + FrameFileName(frame, ".vtp"));
@@ -123,6 +125,10 @@ std::vector<fs::path> OutputFolder::FrameOutputs(const FramePipeline& pipeline, 
   if (pipeline.options().save_orientation) {
     for (int r : pipeline.references()) outputs.push_back(OrientationPath(r, frame));
   }
+  if (pipeline.options().directions) {
+    for (int r : pipeline.references()) outputs.push_back(DirectionPath(r, frame));
+    outputs.push_back(PointsPath(frame));
+  }
   return outputs;
 }
 
@@ -153,6 +159,23 @@ double OutputFolder::WriteFrame(const FramePipeline& pipeline, const FrameResult
       WriteOrientationField(OrientationPath(r, frame, static_cast<int>(l)), file);
       if (l == 0) WriteImage(OrientationPreviewPath(r, frame), OrientationPreview(f));
     }
+  }
+  for (size_t i = 0; i < references.size() && i < result.directions.size(); ++i) {
+    WriteDirection(references[i], frame, result.directions[i].direction);
+  }
+  if (pipeline.options().directions) {
+    WritePoints(frame, result.points);
+    // Every frame whose points are on disk, so that a resumed run lists the earlier ones.
+    std::vector<int> frames;
+    for (const auto& entry : fs::directory_iterator(PointsPath(frame).parent_path())) {
+      const std::string name = entry.path().filename().string();
+      if (name.size() == 10 && name.substr(6) == ".vtp" &&
+          name.find_first_not_of("0123456789") == 6) {
+        frames.push_back(std::stoi(name.substr(0, 6)));
+      }
+    }
+    std::sort(frames.begin(), frames.end());
+    WritePointsPvd(frames);
   }
   WritePolyData(MeshPath(frame), result.mesh);
   return timer.ElapsedSeconds();
@@ -193,6 +216,45 @@ std::vector<DepthMap> OutputFolder::ReadDepthMaps(const std::vector<int>& camera
 }
 
 PolyData OutputFolder::ReadMesh(int frame) const { return ReadPolyData(MeshPath(frame)); }
+
+void OutputFolder::WriteDirection(int camera, int frame, const cv::Mat& direction) const {
+  DirectionMapFile file;
+  file.header = HeaderFor(rig_.cameras[camera], frame, "direction");
+  file.header.units = "unit vector, world frame";
+  for (const Camera& c : rig_.cameras) file.header.source_views.push_back(c.name);
+  file.direction = direction;
+  WriteDirectionMap(DirectionPath(camera, frame), file);
+}
+
+cv::Mat OutputFolder::ReadDirection(int camera, int frame) const {
+  const fs::path path = DirectionPath(camera, frame);
+  const DirectionMapFile file = ReadDirectionMap(path);
+  const Camera& c = rig_.cameras[camera];
+  if (file.direction.cols != c.width || file.direction.rows != c.height) {
+    throw MismatchError(path.string(),
+                        "direction map is " + std::to_string(file.direction.cols) + "x" +
+                            std::to_string(file.direction.rows) + ", camera '" + c.name + "' is " +
+                            std::to_string(c.width) + "x" + std::to_string(c.height));
+  }
+  return file.direction;
+}
+
+void OutputFolder::WritePoints(int frame, const OrientedPoints& points) const {
+  WritePolyData(PointsPath(frame),
+                OrientedPointsToPolyData(points, frame, frame / rig_.frame_rate_hz));
+}
+
+OrientedPoints OutputFolder::ReadPoints(int frame) const {
+  const fs::path path = PointsPath(frame);
+  return OrientedPointsFromPolyData(ReadPolyData(path), path.string());
+}
+
+void OutputFolder::WritePointsPvd(const std::vector<int>& frames) const {
+  std::vector<PvdEntry> entries;
+  for (int f : frames)
+    entries.push_back({f / rig_.frame_rate_hz, PointsPath(f).filename().string()});
+  hair4d::WritePvd(PointsPvdPath(), entries);
+}
 
 void OutputFolder::WriteSequenceFrame(int frame, const PolyData& mesh) const {
   WritePolyData(SequenceFramePath(frame), mesh);

@@ -11,6 +11,7 @@
 #include "core/io/image_io.h"
 #include "core/io/rig_json.h"
 #include "core/io/vtk_polydata.h"
+#include "core/stereo/line_fusion.h"
 #include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "pipeline/frame_range.h"
@@ -77,24 +78,15 @@ json CloudJson(const CloudScores& s) {
           {"direction_error_p90_deg", Num(s.direction.p90_error_deg)}};
 }
 
-// OUT/direction/<cam>/<frame>.exr as CV_32FC3 (x, y, z), checked against the depth map.
-cv::Mat ReadDirectionMap(const fs::path& path, const cv::Size& depth_size) {
-  const ExrImage exr = ReadExr(path);
-  std::vector<cv::Mat> xyz;
-  for (const char* name : {"direction.x", "direction.y", "direction.z"}) {
-    xyz.push_back(exr.Channel(name, path.string()));
-    if (xyz.back().type() != CV_32F) {
-      throw FormatError(path.string(), std::string("channel '") + name + "' is not float32");
-    }
-  }
-  if (xyz[0].size() != depth_size) {
-    throw MismatchError(path.string(), "direction map is " + std::to_string(xyz[0].cols) + "x" +
-                                           std::to_string(xyz[0].rows) + ", its depth map " +
+// OUT/direction/<cam>/<frame>.exr (CV_32FC3), checked against its depth map's size.
+cv::Mat ReadDirectionFor(const fs::path& path, const cv::Size& depth_size) {
+  const cv::Mat direction = ReadDirectionMap(path).direction;
+  if (direction.size() != depth_size) {
+    throw MismatchError(path.string(), "direction map is " + std::to_string(direction.cols) + "x" +
+                                           std::to_string(direction.rows) + ", its depth map " +
                                            std::to_string(depth_size.width) + "x" +
                                            std::to_string(depth_size.height));
   }
-  cv::Mat direction;
-  cv::merge(xyz, direction);
   return direction;
 }
 
@@ -304,22 +296,11 @@ json ScoreFusedPoints(const OutputFolder& out, const fs::path& truth_dir, const 
       ++missing;
       continue;
     }
-    const PolyData cloud = ReadPolyData(path);
-    std::vector<Eigen::Vector3f> directions;
-    if (const PointArray* d = cloud.FindArray("direction")) {
-      if (d->components != 3 || d->values.size() != 3 * cloud.points.size()) {
-        throw FormatError(path.string(), "point array 'direction' has " +
-                                             std::to_string(d->components) +
-                                             " components, expected 3");
-      }
-      for (size_t i = 0; i < cloud.points.size(); ++i) {
-        directions.emplace_back(d->values[3 * i], d->values[3 * i + 1], d->values[3 * i + 2]);
-      }
-    }
+    const OrientedPoints cloud = out.ReadPoints(f);
     const PolyData strands = ReadPolyData(truth_dir / "strands" / FrameFileName(f, ".vtp"));
     const StrandDistance strand_index(strands.points, strands.lines, kStrandSpacing_m);
     const json figures = CloudJson(ScorePointCloud(
-        ToFloat(cloud.points), directions, TrueHairPoints(truth_dir, rig, f), strand_index));
+        cloud.positions, cloud.directions, TrueHairPoints(truth_dir, rig, f), strand_index));
     mean.Add(figures);
     json row = {{"frame", f}};
     row.update(figures);
@@ -415,7 +396,7 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
       const fs::path direction_path = folder.DirectionPath(cam_index, f);
       if (fs::exists(direction_path)) {
         const cv::Mat error_deg = DirectionErrorMapDeg(
-            camera, recon.depth_m, ReadDirectionMap(direction_path, recon.depth_m.size()),
+            camera, recon.depth_m, ReadDirectionFor(direction_path, recon.depth_m.size()),
             strand_index);
         row["direction"] = DirectionJson(SummarizeDirectionErrors(FiniteValues(error_deg)));
         direction_mean.Add(row["direction"]);

@@ -139,11 +139,21 @@ TEST_F(Pipeline, ReconstructTrackAndEvalProduceTheDocumentedOutputs) {
   EXPECT_TRUE(summary["accuracy_median_mm"].is_number());
   EXPECT_TRUE(summary["f_score_2mm"].is_number());
   EXPECT_NE(r.output.find("smoothed truth"), std::string::npos);
-  // The first frame's depth error image, beside eval.json; no direction map, no picture of it.
-  const cv::Mat error_image =
-      cv::imread((out / "eval" / "cam0" / "000000_depth_error.png").string());
-  EXPECT_EQ(error_image.rows, depth.depth_m.rows);
-  EXPECT_FALSE(fs::exists(out / "eval" / "cam0" / "000000_direction_error.png"));
+  // The direction maps and the oriented points (written by default) are scored too.
+  const auto& direction = eval["references"]["cam0"]["summary"]["direction"];
+  ASSERT_TRUE(direction.is_object()) << r.output;
+  EXPECT_GT(direction["points"].get<double>(), 0.0);
+  EXPECT_LE(direction["median_error_deg"].get<double>(), 90.0);
+  ASSERT_TRUE(eval.contains("fused_points")) << r.output;
+  EXPECT_EQ(eval["fused_points"]["frames"].size(), static_cast<size_t>(kFrames));
+  EXPECT_GT(eval["fused_points"]["summary"]["completeness_5mm"].get<double>(), 0.0);
+  EXPECT_NE(r.output.find("fused points"), std::string::npos) << r.output;
+  // The first frame's error images, beside eval.json.
+  for (const std::string name : {"depth_error", "direction_error"}) {
+    const cv::Mat image =
+        cv::imread((out / "eval" / "cam0" / ("000000_" + name + ".png")).string());
+    EXPECT_EQ(image.rows, depth.depth_m.rows) << name;
+  }
   EXPECT_FALSE(fs::exists(out / "eval" / "cam0" / "000001_depth_error.png"));
   const auto& orientation = eval["references"]["cam0"]["summary"]["orientation"];
   const auto& orientation_reference =
@@ -590,7 +600,17 @@ TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRu
                   cv::countNonZero((da.depth_m != db.depth_m) & (da.depth_m == da.depth_m)) == 0,
               true)
         << "depth differs in frame " << f;
+    const PolyData pa = ReadPolyData(whole / "points" / FrameFileName(f, ".vtp"));
+    const PolyData pb = ReadPolyData(killed / "points" / FrameFileName(f, ".vtp"));
+    EXPECT_GT(pa.points.size(), 0u) << f;
+    EXPECT_EQ(pa.points, pb.points) << "oriented points differ in frame " << f;
+    ASSERT_NE(pb.FindArray("direction"), nullptr);
+    EXPECT_EQ(pa.FindArray("direction")->values, pb.FindArray("direction")->values) << f;
   }
+  // The points' collection lists every frame, those before the kill too.
+  const std::vector<PvdEntry> points = ReadPvd(killed / "points" / "points.pvd");
+  ASSERT_EQ(points.size(), static_cast<size_t>(kFrames));
+  for (int f = 0; f < kFrames; ++f) EXPECT_EQ(points[f].file, FrameFileName(f, ".vtp"));
   for (const auto& e : fs::recursive_directory_iterator(killed)) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
   }

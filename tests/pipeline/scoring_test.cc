@@ -14,6 +14,7 @@
 #include "core/io/image_io.h"
 #include "core/io/rig_json.h"
 #include "core/io/vtk_polydata.h"
+#include "core/mesh/oriented_points.h"
 #include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "tests/support/temp_dir.h"
@@ -81,26 +82,24 @@ class ScoreReconstructionTest : public ::testing::Test {
   // The fused cloud of frame 0: cam0's true points, 30° off the strands, the first
   // kOffsetPoints of them also 5 mm further and 60° off.
   void WritePoints(int direction_components = 3) {
-    PolyData cloud;
+    OrientedPoints cloud;
     const std::vector<Eigen::Vector3f> truth = BackProjectDepth(rig_.cameras[0], true_depth_);
-    PointArray direction, view;
-    direction.name = "direction";
-    direction.components = direction_components;
-    view.name = "view";
-    view.type = PointArray::Type::kInt32;
-    for (const auto& p : truth) {
-      cloud.points.push_back(p.cast<double>());
-      direction.values.insert(direction.values.end(), {kCos30, 0.0, kSin30});
-      view.values.push_back(0);
+    for (size_t i = 0; i < truth.size() + kOffsetPoints; ++i) {
+      const bool offset = i >= truth.size();
+      const Eigen::Vector3f p = truth[offset ? i - truth.size() : i];
+      cloud.positions.push_back(offset ? Eigen::Vector3f(p + Eigen::Vector3f(0, 0, 5e-3f)) : p);
+      cloud.directions.push_back(offset ? Eigen::Vector3f(kSin30, 0, kCos30)
+                                        : Eigen::Vector3f(kCos30, 0, kSin30));
+      cloud.confidence.push_back(1.0f);
+      cloud.view.push_back(0);
     }
-    for (int i = 0; i < kOffsetPoints; ++i) {
-      cloud.points.push_back(truth[i].cast<double>() + Eigen::Vector3d(0, 0, 5e-3));
-      direction.values.insert(direction.values.end(), {kSin30, 0.0, kCos30});
-      view.values.push_back(0);
+    PolyData data = OrientedPointsToPolyData(cloud, 0, 0.0);
+    for (PointArray& array : data.point_arrays) {
+      if (array.name != "direction") continue;
+      array.components = direction_components;
+      array.values.resize(cloud.size() * direction_components);
     }
-    direction.values.resize(cloud.points.size() * direction_components);
-    cloud.point_arrays = {direction, view};
-    WritePolyData(out_ / "points" / "000000.vtp", cloud);
+    WritePolyData(out_ / "points" / "000000.vtp", data);
   }
 
   EvalRequest Request() const {

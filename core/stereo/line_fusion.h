@@ -51,11 +51,11 @@ struct LineMap {
 struct LineConsistencyOptions {
   // Largest distance between a pixel and its round trip through the other view, pixels;
   // (0, 10].
-  double max_reprojection_px = 1.0;
+  double max_reprojection_px = 4.0;
   // Largest depth difference in the other view, fraction of that view's depth; (0, 0.5].
-  double max_relative_depth = 0.01;
+  double max_relative_depth = 0.03;
   // Largest unsigned angle between the two tangents, degrees; (0, 90].
-  double max_angle_deg = 15.0;
+  double max_angle_deg = 30.0;
   // Other views that must agree for a pixel to be kept; [1, 16].
   int min_agreeing_views = 1;
   // Worker threads over the rows of a view; [1, 64]. The result does not depend on it.

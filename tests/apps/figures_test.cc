@@ -44,6 +44,15 @@ constexpr double kMaxAccuracyMedian_mm = 2.6;
 constexpr double kMaxAccuracyP90_mm = 25.0;
 constexpr double kMinCompleteness2mm = 0.09;
 constexpr double kMinCompleteness5mm = 0.26;
+// Precision (share of points within 2 mm of a strand) 55.1% (55.1, 54.4) and the F-score
+// at 2 mm 21.7% (22.0, 21.8), limits at 2/3; the oriented points' F (over the four views'
+// true hair) 18.7% (19.5, 19.2).
+constexpr double kMinPrecision2mm = 0.37;
+constexpr double kMinFScore2mm = 0.145;
+constexpr double kMinPointsFScore2mm = 0.125;
+// 3D direction error median 16.7° (17.1, 16.4). Its limit is 1.25x the worst seed's: the
+// directions solved from the matching fields instead of the averaged ones score 23.4°.
+constexpr double kMaxDirectionErrorMedian_deg = 21.0;
 // Tracked sequence, after 7 frames (true motion median 7.3 mm): displacement
 // error median 1.59 mm (1.68, 2.03; 2x for its limit, as it moves by 1.3x
 // between seeds); tracked mesh accuracy median 1.75 mm (1.71, 1.84; 1.5x).
@@ -81,6 +90,13 @@ TEST(Figures, DefaultPipelineOnASmallCaptureStaysWithinTheLimits) {
   EXPECT_LT(Figure(depth, "accuracy_p90_mm"), kMaxAccuracyP90_mm);
   EXPECT_GT(Figure(depth, "completeness_2mm"), kMinCompleteness2mm);
   EXPECT_GT(Figure(depth, "completeness_5mm"), kMinCompleteness5mm);
+  EXPECT_GT(Figure(depth, "precision_2mm"), kMinPrecision2mm);
+  EXPECT_GT(Figure(depth, "f_score_2mm"), kMinFScore2mm);
+  ASSERT_TRUE(eval["references"]["cam0"]["summary"].contains("direction")) << eval.dump();
+  EXPECT_LT(Figure(eval["references"]["cam0"]["summary"]["direction"], "median_error_deg"),
+            kMaxDirectionErrorMedian_deg);
+  ASSERT_TRUE(eval.contains("fused_points")) << eval.dump();
+  EXPECT_GT(Figure(eval["fused_points"]["summary"], "f_score_2mm"), kMinPointsFScore2mm);
 
   ASSERT_TRUE(eval.contains("sequence") && eval["sequence"].is_object()) << eval.dump();
   const nlohmann::json& sequence = eval["sequence"];

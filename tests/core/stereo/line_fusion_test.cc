@@ -127,7 +127,7 @@ TEST(LineFusion, FourViewsOfAPlaneAgreeAndFuseToOnePointPerPixel) {
 
 TEST(LineFusion, ViewWithOffsetDepthIsRejectedWhileOthersAgree) {
   std::vector<LineMap> maps = PlaneMaps();
-  maps[1].depth_m += 3 * kPixelOfDepth_m;
+  maps[1].depth_m += 12 * kPixelOfDepth_m;  // three times the default round-trip threshold
   LineFusionSummary summary;
   const std::vector<cv::Mat> kept = CheckLineConsistency({}, maps, &summary);
   const cv::Rect all(0, 0, kWidth, kHeight);

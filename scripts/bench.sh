@@ -50,4 +50,8 @@ PY
 
 run_case front_demo --preset demo --rig front
 run_case back_curly --preset curly --rig back
+# Footage-like (issue 22): sensor noise of σ 3 grey levels (a 640x480 global-shutter sensor of
+# ~10k e- full well at 4x gain, ~10 e- per grey level: shot noise 2.3-3.2 DN on hair at 20-40 %
+# of full scale, read noise ~0.3 DN) and motion blur over a 4 ms shutter (0.4 of the 10 ms frame interval).
+run_case front_noisy --preset demo --rig front --noise 3 --motion-blur
 echo "bench: results in $dir"

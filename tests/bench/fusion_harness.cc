@@ -31,7 +31,8 @@ int Main(int argc, char** argv) {
   fs::create_directories(argv[3]);
   for (const char* folder : {"depth", "direction"}) {
     const fs::path link = fs::path(argv[3]) / folder;
-    if (!fs::exists(link)) fs::create_directory_symlink(fs::absolute(fs::path(argv[2]) / folder), link);
+    if (!fs::exists(link))
+      fs::create_directory_symlink(fs::absolute(fs::path(argv[2]) / folder), link);
   }
   LineConsistencyOptions options;
   options.max_reprojection_px = std::stod(argv[5]);

@@ -110,8 +110,10 @@ int RunEval(const EvalArgs& args) {
   const json& report = result.report;
   for (auto& [label, bar] : bars) bar->Finish();
   for (const auto& w : report.value("warnings", json::array())) Warn(w.get<std::string>());
-  for (const auto& [ref, scores] : report["references"].items())
-    PrintReference(ref, scores["summary"]);
+  if (report.contains("references")) {
+    for (const auto& [ref, scores] : report["references"].items())
+      PrintReference(ref, scores["summary"]);
+  }
   if (report.contains("fused_points")) PrintFusedPoints(report["fused_points"]["summary"]);
   if (report.contains("sequence")) PrintSequence(report["sequence"]);
   const fs::path json_path =
@@ -145,6 +147,8 @@ void AddEvalCommand(CLI::App& root, CommandRun* run) {
       ->check(CLI::Range(1, 1000));
   app->add_flag("--error-images-every-frame", args->request.error_images_every_frame,
                 "Write error images of every scored frame (default: the first of each view)");
+  app->add_flag("--sequence-only", args->request.sequence_only,
+                "Score only the tracked sequence (no depth maps, points or error images)");
   app->add_flag("--quiet", args->quiet, "No progress output");
   app->footer(
       "Figures: accuracy = distance from each reconstructed point to the nearest true strand\n"

@@ -325,7 +325,13 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
     throw IoError(truth_dir.string(), "no ground truth here: eval needs a synthetic capture");
   }
   std::vector<std::string> references;
-  if (!args.reference.empty()) {
+  if (args.sequence_only) {
+    if (!fs::exists(folder.PvdPath())) {
+      throw IoError(folder.PvdPath().string(),
+                    "no tracked sequence to evaluate (run `hair4d "
+                    "track` or `hair4d run` first)");
+    }
+  } else if (!args.reference.empty()) {
     if (!rig.FindCamera(args.reference)) {
       throw OptionsError("--reference", "camera '" + args.reference + "' is not in " +
                                             (capture / "rig.json").string());
@@ -443,7 +449,7 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
     if (!direction_mean.sums.empty()) summary["direction"] = direction_mean.Mean();
     report["references"][ref] = {{"summary", summary}, {"frames", frames}};
   }
-  if (fs::is_directory(folder.PointsPvdPath().parent_path())) {
+  if (!args.sequence_only && fs::is_directory(folder.PointsPvdPath().parent_path())) {
     std::vector<std::string> warnings;
     report["fused_points"] = ScoreFusedPoints(folder, truth_dir, rig, range, progress, warnings);
     for (const std::string& w : warnings) report["warnings"].push_back(w);

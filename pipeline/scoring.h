@@ -32,6 +32,8 @@ struct EvalRequest {
   std::string frames;             // range "A:B"; empty = all
   int accuracy_every = 10;        // sequence mesh accuracy on every n-th frame (and the last); >= 1
   bool error_images_every_frame = false;  // error images of every scored frame, not the first
+  // Only the tracked sequence (OUT/sequence/hair.pvd): no depth maps, points or images.
+  bool sequence_only = false;
 };
 
 // A false-colour error map of one reference view and frame (core/eval/error_image.h).

@@ -168,6 +168,24 @@ TEST_F(Pipeline, ReconstructTrackAndEvalProduceTheDocumentedOutputs) {
   EXPECT_TRUE(sequence["topology_constant"].is_boolean());
   EXPECT_GE(sequence["jitter_truth_mm"].get<double>(), 0.0);
   EXPECT_TRUE(sequence["displacement_error_median_mm"].is_number());
+
+  // --sequence-only scores the sequence alone, to the same figures.
+  const fs::path sequence_json = local_.path() / "sequence_only.json";
+  r = RunCommand(Hair4d("eval --quiet --sequence-only --capture " + capture_.string() + " --out " +
+                        out.string() + " --json " + sequence_json.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json only = nlohmann::json::parse(ReadFile(sequence_json));
+  EXPECT_FALSE(only.contains("references"));
+  EXPECT_FALSE(only.contains("fused_points"));
+  EXPECT_EQ(only["sequence"]["jitter_mm"], sequence["jitter_mm"]);
+  EXPECT_EQ(only["sequence"]["displacement_error_median_mm"],
+            sequence["displacement_error_median_mm"]);
+  // Without a sequence it says which file is missing.
+  fs::remove_all(out / "sequence");
+  r = RunCommand(Hair4d("eval --quiet --sequence-only --capture " + capture_.string() + " --out " +
+                        out.string() + " --json " + sequence_json.string()));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("hair.pvd"), std::string::npos) << r.output;
 }
 
 TEST_F(Pipeline, SavedOrientationIsTheMatchingFieldAveragedAsAsked) {

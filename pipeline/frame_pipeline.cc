@@ -172,9 +172,9 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
 
   // 3D strand directions of the checked maps, from averaged fields of every view.
   std::vector<StrandDirectionSummary> direction_summaries(n);
+  std::vector<OrientationField> fields;  // level 0 of every view, averaged for the directions
   if (options_.directions) {
     Timer timer;
-    std::vector<OrientationField> fields;
     for (const OrientationPyramid& pyramid : stereo_->pyramids()) {
       fields.push_back(SmoothOrientationField(pyramid.levels[0],
                                               options_.direction_smoothing_sigma_px,
@@ -209,6 +209,11 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
       const double sigma = options_.orientation_output_smoothing_sigma_px;
       std::vector<OrientationField> levels;
       for (int l = 0; l < pyramid.num_levels(); ++l) {
+        if (l == 0 && sigma > 0 && !fields.empty() &&
+            sigma == options_.direction_smoothing_sigma_px) {
+          levels.push_back(fields[r]);  // the same average, made for the directions
+          continue;
+        }
         levels.push_back(sigma > 0 ? SmoothOrientationField(pyramid.levels[l], sigma,
                                                             SmoothedConfidence::kCoherence)
                                    : pyramid.levels[l]);

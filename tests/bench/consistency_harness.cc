@@ -20,6 +20,7 @@
 #include "core/io/vtk_polydata.h"
 #include "core/util/file_util.h"
 #include "core/util/statistics.h"
+#include "tests/bench/harness_main.h"
 
 namespace hair4d {
 namespace {
@@ -145,11 +146,4 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace hair4d
 
-int main(int argc, char** argv) {
-  try {
-    return hair4d::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return hair4d::RunHarness(hair4d::Main, argc, argv); }

@@ -15,6 +15,7 @@
 #include "core/stereo/line_fusion.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/output_folder.h"
+#include "tests/bench/harness_main.h"
 
 namespace hair4d {
 namespace {
@@ -61,11 +62,4 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace hair4d
 
-int main(int argc, char** argv) {
-  try {
-    return hair4d::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return hair4d::RunHarness(hair4d::Main, argc, argv); }

@@ -38,6 +38,7 @@
 #include "core/util/file_util.h"
 #include "core/util/parallel_for.h"
 #include "core/util/statistics.h"
+#include "tests/bench/harness_main.h"
 
 namespace hair4d {
 namespace {
@@ -210,6 +211,25 @@ int Main(int argc, char** argv) {
     return best < 1e8;
   };
 
+  // Source views whose pixel centre hits the strand reference pixel (x, y) hits, within
+  // 2 mm of the same depth: the views that see the pixel's own strand point.
+  auto own_strand_views = [&](int x, int y) {
+    const Eigen::Vector3d X = cam.BackProject(Eigen::Vector2d(x, y), true_z.at<float>(y, x));
+    int same = 0;
+    for (size_t j = 0; j < rig.cameras.size(); ++j) {
+      if (static_cast<int>(j) == ref) continue;
+      const auto q = rig.cameras[j].Project(X);
+      if (!q || !rig.cameras[j].InImage(*q)) continue;
+      const int qx = static_cast<int>(std::lround(q->x()));
+      const int qy = static_cast<int>(std::lround(q->y()));
+      if (view_ids[j].at<int>(qy, qx) == strand_ids.at<int>(y, x) &&
+          std::abs(view_z[j].at<float>(qy, qx) - rig.cameras[j].CamFromWorld(X).z()) < 2e-3) {
+        ++same;
+      }
+    }
+    return same;
+  };
+
   // mode curve: the mean cost at z_true + δ (true tangent), by the views that see the
   // pixel's own strand point.
   constexpr int kCurve = 25;
@@ -310,19 +330,7 @@ int Main(int argc, char** argv) {
           }
         }
         if (!ok) continue;
-        const Eigen::Vector3d X = cam.BackProject(p, z0);
-        int same = 0;
-        for (size_t j = 0; j < rig.cameras.size(); ++j) {
-          if (static_cast<int>(j) == ref) continue;
-          const auto q = rig.cameras[j].Project(X);
-          if (!q || !rig.cameras[j].InImage(*q)) continue;
-          const int qx = static_cast<int>(std::lround(q->x())),
-                    qy = static_cast<int>(std::lround(q->y()));
-          if (view_ids[j].at<int>(qy, qx) == strand_ids.at<int>(y, x) &&
-              std::abs(view_z[j].at<float>(qy, qx) - rig.cameras[j].CamFromWorld(X).z()) < 2e-3) {
-            ++same;
-          }
-        }
+        const int same = own_strand_views(x, y);
         std::lock_guard<std::mutex> lock(curve_mutex);
         for (int i = 0; i < kCurve; ++i) curve_sum[same][i] += c[i];
         ++curve_n[same];
@@ -364,20 +372,7 @@ int Main(int argc, char** argv) {
       depth.at<float>(y, x) = static_cast<float>(best_z);
       row_dz[y].push_back(std::abs(best_z - true_z.at<float>(y, x)) * 1e3);
       {
-        const Eigen::Vector3d X = cam.BackProject(p, true_z.at<float>(y, x));
-        int same = 0;
-        for (size_t j = 0; j < rig.cameras.size(); ++j) {
-          if (static_cast<int>(j) == ref) continue;
-          const auto q = rig.cameras[j].Project(X);
-          if (!q || !rig.cameras[j].InImage(*q)) continue;
-          const int qx = static_cast<int>(std::lround(q->x())),
-                    qy = static_cast<int>(std::lround(q->y()));
-          const double zj = rig.cameras[j].CamFromWorld(X).z();
-          if (view_ids[j].at<int>(qy, qx) == strand_ids.at<int>(y, x) &&
-              std::abs(view_z[j].at<float>(qy, qx) - zj) < 2e-3) {
-            ++same;
-          }
-        }
+        const int same = own_strand_views(x, y);
         const double rz = zs + band * (2.0 * ((x * 7919 + y * 104729) % 1000) / 999.0 - 1.0);
         records[y].push_back(
             {row_dz[y].back(), best, std::abs(rz - true_z.at<float>(y, x)) * 1e3, same});
@@ -462,11 +457,4 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace hair4d
 
-int main(int argc, char** argv) {
-  try {
-    return hair4d::Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return hair4d::RunHarness(hair4d::Main, argc, argv); }

@@ -2,6 +2,7 @@
 
 #include <vtkCallbackCommand.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkCommand.h>
 #include <vtkDataArray.h>
 #include <vtkDoubleArray.h>
@@ -102,6 +103,37 @@ std::string EscapeXml(const std::string& text) {
   return out;
 }
 
+// Checks names, sizes (n tuples) and int32 values of `arrays`; FormatError naming `subject`.
+void CheckArrays(const std::vector<PointArray>& arrays, size_t n, const std::string& kind,
+                 const std::string& subject) {
+  std::set<std::string> names;
+  for (const PointArray& array : arrays) {
+    if (array.name.empty()) throw FormatError(subject, kind + " array with an empty name");
+    if (!names.insert(array.name).second) {
+      throw FormatError(subject, "duplicate " + kind + " array '" + array.name + "'");
+    }
+    if (array.components < 1) {
+      throw FormatError(subject, kind + " array '" + array.name + "' has " +
+                                     std::to_string(array.components) + " components");
+    }
+    if (array.values.size() != n * static_cast<size_t>(array.components)) {
+      throw FormatError(subject, kind + " array '" + array.name + "' has " +
+                                     std::to_string(array.values.size()) + " values, expected " +
+                                     std::to_string(n) + " " + kind + "s x " +
+                                     std::to_string(array.components) + " components");
+    }
+    if (array.type == PointArray::Type::kInt32) {
+      for (double v : array.values) {
+        if (v != std::floor(v) || v < std::numeric_limits<int>::min() ||
+            v > std::numeric_limits<int>::max()) {
+          throw FormatError(subject, kind + " array '" + array.name +
+                                         "' is int32 but holds value " + FormatDouble(v));
+        }
+      }
+    }
+  }
+}
+
 // Checks that `data` can be written; throws FormatError naming `subject`.
 void ValidateForWrite(const PolyData& data, const std::string& subject) {
   const size_t n = data.points.size();
@@ -128,33 +160,9 @@ void ValidateForWrite(const PolyData& data, const std::string& subject) {
     }
     for (int index : data.lines[i]) check_index(index, "line " + std::to_string(i));
   }
+  CheckArrays(data.point_arrays, n, "point", subject);
+  CheckArrays(data.cell_arrays, data.NumCells(), "cell", subject);
   std::set<std::string> names;
-  for (const PointArray& array : data.point_arrays) {
-    if (array.name.empty()) throw FormatError(subject, "point array with an empty name");
-    if (!names.insert(array.name).second) {
-      throw FormatError(subject, "duplicate point array '" + array.name + "'");
-    }
-    if (array.components < 1) {
-      throw FormatError(subject, "point array '" + array.name + "' has " +
-                                     std::to_string(array.components) + " components");
-    }
-    if (array.values.size() != n * static_cast<size_t>(array.components)) {
-      throw FormatError(subject, "point array '" + array.name + "' has " +
-                                     std::to_string(array.values.size()) + " values, expected " +
-                                     std::to_string(n) + " points x " +
-                                     std::to_string(array.components) + " components");
-    }
-    if (array.type == PointArray::Type::kInt32) {
-      for (double v : array.values) {
-        if (v != std::floor(v) || v < std::numeric_limits<int>::min() ||
-            v > std::numeric_limits<int>::max()) {
-          throw FormatError(subject, "point array '" + array.name + "' is int32 but holds value " +
-                                         FormatDouble(v));
-        }
-      }
-    }
-  }
-  names.clear();
   for (const auto& [name, value] : data.field_values) {
     (void)value;
     if (name.empty()) throw FormatError(subject, "field value with an empty name");
@@ -162,6 +170,23 @@ void ValidateForWrite(const PolyData& data, const std::string& subject) {
       throw FormatError(subject, "duplicate field value '" + name + "'");
     }
   }
+}
+
+vtkSmartPointer<vtkDataArray> ToVtkArray(const PointArray& array, size_t tuples) {
+  vtkSmartPointer<vtkDataArray> out;
+  if (array.type == PointArray::Type::kInt32) {
+    out = vtkSmartPointer<vtkIntArray>::New();
+  } else {
+    out = vtkSmartPointer<vtkFloatArray>::New();
+  }
+  out->SetName(array.name.c_str());
+  out->SetNumberOfComponents(array.components);
+  out->SetNumberOfTuples(static_cast<vtkIdType>(tuples));
+  for (size_t i = 0; i < array.values.size(); ++i) {
+    out->SetComponent(static_cast<vtkIdType>(i / array.components),
+                      static_cast<int>(i % array.components), array.values[i]);
+  }
+  return out;
 }
 
 vtkSmartPointer<vtkPolyData> ToVtk(const PolyData& data) {
@@ -198,20 +223,10 @@ vtkSmartPointer<vtkPolyData> ToVtk(const PolyData& data) {
     poly->SetLines(lines);
   }
   for (const PointArray& array : data.point_arrays) {
-    vtkSmartPointer<vtkDataArray> out;
-    if (array.type == PointArray::Type::kInt32) {
-      out = vtkSmartPointer<vtkIntArray>::New();
-    } else {
-      out = vtkSmartPointer<vtkFloatArray>::New();
-    }
-    out->SetName(array.name.c_str());
-    out->SetNumberOfComponents(array.components);
-    out->SetNumberOfTuples(static_cast<vtkIdType>(data.points.size()));
-    for (size_t i = 0; i < array.values.size(); ++i) {
-      out->SetComponent(static_cast<vtkIdType>(i / array.components),
-                        static_cast<int>(i % array.components), array.values[i]);
-    }
-    poly->GetPointData()->AddArray(out);
+    poly->GetPointData()->AddArray(ToVtkArray(array, data.points.size()));
+  }
+  for (const PointArray& array : data.cell_arrays) {
+    poly->GetCellData()->AddArray(ToVtkArray(array, data.NumCells()));
   }
   if (!data.field_values.empty()) {
     vtkNew<vtkFieldData> field;
@@ -249,6 +264,35 @@ std::vector<std::vector<int>> ReadCells(vtkCellArray* cells, vtkIdType num_point
   return out;
 }
 
+// The numeric arrays of `arrays` (n tuples each); FormatError naming `subject`.
+std::vector<PointArray> FromVtkArrays(vtkDataSetAttributes* arrays, vtkIdType n,
+                                      const std::string& kind, const std::string& subject) {
+  std::vector<PointArray> out_arrays;
+  for (int a = 0; a < arrays->GetNumberOfArrays(); ++a) {
+    vtkDataArray* array = arrays->GetArray(a);
+    if (array == nullptr) continue;  // string or other non-numeric arrays
+    const char* name = array->GetName();
+    if (name == nullptr) throw FormatError(subject, kind + " array without a name");
+    if (array->GetNumberOfTuples() != n) {
+      throw FormatError(subject, kind + " array '" + name + "' has " +
+                                     std::to_string(array->GetNumberOfTuples()) + " tuples for " +
+                                     std::to_string(n) + " " + kind + "s");
+    }
+    PointArray out;
+    out.name = name;
+    out.components = array->GetNumberOfComponents();
+    out.type = array->GetDataType() == VTK_FLOAT || array->GetDataType() == VTK_DOUBLE
+                   ? PointArray::Type::kFloat32
+                   : PointArray::Type::kInt32;
+    out.values.reserve(static_cast<size_t>(n) * out.components);
+    for (vtkIdType i = 0; i < n; ++i) {
+      for (int c = 0; c < out.components; ++c) out.values.push_back(array->GetComponent(i, c));
+    }
+    out_arrays.push_back(std::move(out));
+  }
+  return out_arrays;
+}
+
 PolyData FromVtk(vtkPolyData* poly, const std::string& subject) {
   PolyData data;
   const vtkIdType n = poly->GetNumberOfPoints();
@@ -272,29 +316,8 @@ PolyData FromVtk(vtkPolyData* poly, const std::string& subject) {
   }
   data.lines = ReadCells(poly->GetLines(), n, "line", subject);
 
-  vtkPointData* point_data = poly->GetPointData();
-  for (int a = 0; a < point_data->GetNumberOfArrays(); ++a) {
-    vtkDataArray* array = point_data->GetArray(a);
-    if (array == nullptr) continue;  // string or other non-numeric arrays
-    const char* name = array->GetName();
-    if (name == nullptr) throw FormatError(subject, "point array without a name");
-    if (array->GetNumberOfTuples() != n) {
-      throw FormatError(subject, std::string("point array '") + name + "' has " +
-                                     std::to_string(array->GetNumberOfTuples()) + " tuples for " +
-                                     std::to_string(n) + " points");
-    }
-    PointArray out;
-    out.name = name;
-    out.components = array->GetNumberOfComponents();
-    out.type = array->GetDataType() == VTK_FLOAT || array->GetDataType() == VTK_DOUBLE
-                   ? PointArray::Type::kFloat32
-                   : PointArray::Type::kInt32;
-    out.values.reserve(static_cast<size_t>(n) * out.components);
-    for (vtkIdType i = 0; i < n; ++i) {
-      for (int c = 0; c < out.components; ++c) out.values.push_back(array->GetComponent(i, c));
-    }
-    data.point_arrays.push_back(std::move(out));
-  }
+  data.point_arrays = FromVtkArrays(poly->GetPointData(), n, "point", subject);
+  data.cell_arrays = FromVtkArrays(poly->GetCellData(), poly->GetNumberOfCells(), "cell", subject);
 
   vtkFieldData* field = poly->GetFieldData();
   if (field != nullptr) {
@@ -312,6 +335,17 @@ PolyData FromVtk(vtkPolyData* poly, const std::string& subject) {
 }
 
 }  // namespace
+
+const PointArray* PolyData::FindCellArray(const std::string& name) const {
+  for (const PointArray& array : cell_arrays) {
+    if (array.name == name) return &array;
+  }
+  return nullptr;
+}
+
+size_t PolyData::NumCells() const {
+  return (vertices ? points.size() : 0) + lines.size() + triangles.size();
+}
 
 const PointArray* PolyData::FindArray(const std::string& name) const {
   for (const PointArray& array : point_arrays) {

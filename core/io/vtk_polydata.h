@@ -38,10 +38,16 @@ struct PolyData {
   // cells (which are otherwise ignored).
   bool vertices = false;
   std::vector<PointArray> point_arrays;
+  // Cell-data arrays (same layout as point arrays), one tuple per cell in VTK's cell order:
+  // vertex cells first, then lines, then triangles.
+  std::vector<PointArray> cell_arrays;
   // Field data: named scalars such as frame index, time_s, key_frame flag.
   std::vector<std::pair<std::string, double>> field_values;
 
   const PointArray* FindArray(const std::string& name) const;
+  const PointArray* FindCellArray(const std::string& name) const;
+  // Number of cells: vertex cells (one per point when `vertices`), lines, triangles.
+  size_t NumCells() const;
 };
 
 // Writes atomically. Throws FormatError naming `path` for data that cannot be

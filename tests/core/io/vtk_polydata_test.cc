@@ -1,7 +1,9 @@
 #include "core/io/vtk_polydata.h"
 
 #include <gtest/gtest.h>
+#include <vtkCell.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkDataArray.h>
 #include <vtkFieldData.h>
 #include <vtkFloatArray.h>
@@ -80,6 +82,17 @@ void ExpectSamePolyData(const PolyData& a, const PolyData& b) {
   ASSERT_EQ(a.point_arrays.size(), b.point_arrays.size());
   for (const PointArray& array : a.point_arrays) {
     const PointArray* other = b.FindArray(array.name);
+    ASSERT_NE(other, nullptr) << array.name;
+    EXPECT_EQ(other->type, array.type) << array.name;
+    EXPECT_EQ(other->components, array.components) << array.name;
+    ASSERT_EQ(other->values.size(), array.values.size()) << array.name;
+    for (size_t i = 0; i < array.values.size(); ++i) {
+      EXPECT_NEAR(other->values[i], array.values[i], kFloat32Tolerance) << array.name << i;
+    }
+  }
+  ASSERT_EQ(a.cell_arrays.size(), b.cell_arrays.size());
+  for (const PointArray& array : a.cell_arrays) {
+    const PointArray* other = b.FindCellArray(array.name);
     ASSERT_NE(other, nullptr) << array.name;
     EXPECT_EQ(other->type, array.type) << array.name;
     EXPECT_EQ(other->components, array.components) << array.name;
@@ -193,6 +206,41 @@ TEST(VtkPolyData, PointCloudWithVerticesHasOneVertexCellPerPointForVtk) {
   const PolyData back = ReadPolyData(path);
   EXPECT_TRUE(back.vertices);
   ExpectSamePolyData(data, back);
+}
+
+// Cell data of lines then triangles, in VTK's cell order (lines before polygons).
+TEST(VtkPolyData, CellArraysRoundTripInVtkCellOrder) {
+  TempDir dir;
+  PolyData data = SampleData();
+  data.cell_arrays = {{"strand_id", 1, PointArray::Type::kInt32, {7, 9, -1, -2}},
+                      {"weight", 2, PointArray::Type::kFloat32, {0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4}}};
+  const fs::path path = dir / "cells.vtp";
+  WritePolyData(path, data);
+  ExpectSamePolyData(data, ReadPolyData(path));
+
+  vtkNew<vtkXMLPolyDataReader> reader;
+  reader->SetFileName(path.c_str());
+  reader->Update();
+  vtkPolyData* poly = reader->GetOutput();
+  vtkDataArray* ids = poly->GetCellData()->GetArray("strand_id");
+  ASSERT_NE(ids, nullptr);
+  ASSERT_EQ(ids->GetNumberOfTuples(), 4);
+  // Cell 0 is the first line (3 points), cell 2 the first triangle.
+  EXPECT_EQ(poly->GetCell(0)->GetNumberOfPoints(), 3);
+  EXPECT_EQ(ids->GetComponent(0, 0), 7);
+  EXPECT_EQ(poly->GetCell(2)->GetNumberOfPoints(), 3);
+  EXPECT_EQ(poly->GetCellType(2), VTK_TRIANGLE);
+  EXPECT_EQ(ids->GetComponent(2, 0), -1);
+}
+
+TEST(VtkPolyData, CellArrayOfTheWrongLengthIsRejected) {
+  TempDir dir;
+  PolyData data = SampleData();
+  data.cell_arrays = {{"strand_id", 1, PointArray::Type::kInt32, {7, 9, 1}}};
+  EXPECT_NE(ThrownMessage([&] {
+              WritePolyData(dir / "bad.vtp", data);
+            }).find("cell array 'strand_id' has 3 values, expected 4 cells"),
+            std::string::npos);
 }
 
 TEST(VtkPolyData, NoVertexCellsUnlessAsked) {

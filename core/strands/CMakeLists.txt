@@ -1,0 +1,4 @@
+hair4d_add_library(
+  NAME hair4d_strands
+  SRCS strand_set.cc
+  PUBLIC_DEPS hair4d_mesh hair4d_geometry hair4d_io)

@@ -1,0 +1,1 @@
+hair4d_add_test(NAME strands_strand_set_test SRCS strand_set_test.cc DEPS hair4d_strands)

@@ -95,6 +95,30 @@ fs::path OutputFolder::PointsPath(int frame) const {
 
 fs::path OutputFolder::PointsPvdPath() const { return out_ / "points" / "points.pvd"; }
 
+fs::path OutputFolder::StrandsPath(int frame) const {
+  return out_ / "strands" / ("strands_" + FrameFileName(frame, ".vtp"));
+}
+
+fs::path OutputFolder::StrandsPvdPath() const { return out_ / "strands" / "strands.pvd"; }
+
+fs::path OutputFolder::StrandsUsdPath() const { return out_ / "strands" / "strands.usd"; }
+
+std::vector<int> OutputFolder::StrandFramesOnDisk() const {
+  std::vector<int> frames;
+  const fs::path folder = out_ / "strands";
+  if (!fs::is_directory(folder)) return frames;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    const std::string name = entry.path().filename().string();
+    // strands_NNNNNN.vtp
+    if (name.size() == 18 && name.rfind("strands_", 0) == 0 && name.substr(14) == ".vtp" &&
+        name.find_first_not_of("0123456789", 8) == 14) {
+      frames.push_back(std::stoi(name.substr(8, 6)));
+    }
+  }
+  std::sort(frames.begin(), frames.end());
+  return frames;
+}
+
 fs::path OutputFolder::SequenceFramePath(int frame) const {
   return out_ / "sequence" / ("hair_" + FrameFileName(frame, ".vtp"));
 }
@@ -254,6 +278,28 @@ void OutputFolder::WritePointsPvd(const std::vector<int>& frames) const {
   for (int f : frames)
     entries.push_back({f / rig_.frame_rate_hz, PointsPath(f).filename().string()});
   hair4d::WritePvd(PointsPvdPath(), entries);
+}
+
+void OutputFolder::WriteStrands(const StrandSet& set) const {
+  const fs::path path = StrandsPath(set.frame);
+  ValidateStrandSet(set, path.string());
+  WritePolyData(path, StrandSetToPolyData(set));
+}
+
+StrandSet OutputFolder::ReadStrands(int frame) const {
+  const fs::path path = StrandsPath(frame);
+  StrandSet set = StrandSetFromPolyData(ReadPolyData(path), path.string());
+  if (set.frame != frame) {
+    throw FormatError(path.string(), "holds frame " + std::to_string(set.frame));
+  }
+  return set;
+}
+
+void OutputFolder::WriteStrandsPvd(const std::vector<int>& frames) const {
+  std::vector<PvdEntry> entries;
+  for (int f : frames)
+    entries.push_back({f / rig_.frame_rate_hz, StrandsPath(f).filename().string()});
+  hair4d::WritePvd(StrandsPvdPath(), entries);
 }
 
 void OutputFolder::WriteSequenceFrame(int frame, const PolyData& mesh) const {

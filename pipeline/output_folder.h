@@ -9,6 +9,7 @@
 //   direction/<cam>/NNNNNN.exr    strand-level stereo: world tangents of a reference view
 //   points/NNNNNN.vtp, points/points.pvd   strand-level stereo: fused oriented points
 //   sequence/hair_NNNNNN.vtp, sequence/hair.pvd, sequence/tracker_state.bin
+//   strands/strands_NNNNNN.vtp, strands/strands.pvd, strands/strands.usd   hair strands
 //   run.json, track.json, eval.json, eval/<cam>/NNNNNN_*_error.png (hair4d eval)
 // Each file is written atomically (temporary name, then rename), so a killed run leaves
 // only complete files; a frame's previous state is read back once, when a run resumes.
@@ -24,6 +25,7 @@
 #include "core/io/vtk_polydata.h"
 #include "core/stereo/depth_map.h"
 #include "core/stereo/line_fusion.h"
+#include "core/strands/strand_set.h"
 #include "pipeline/frame_pipeline.h"
 
 namespace hair4d {
@@ -45,6 +47,11 @@ class OutputFolder {
   std::filesystem::path DirectionPath(int camera, int frame) const;
   std::filesystem::path PointsPath(int frame) const;
   std::filesystem::path PointsPvdPath() const;
+  std::filesystem::path StrandsPath(int frame) const;
+  std::filesystem::path StrandsPvdPath() const;
+  std::filesystem::path StrandsUsdPath() const;
+  // Frames (ascending) with a strands/strands_NNNNNN.vtp file.
+  std::vector<int> StrandFramesOnDisk() const;
   std::filesystem::path SequenceFramePath(int frame) const;
   std::filesystem::path PvdPath() const;
   std::filesystem::path SequenceStatePath() const;
@@ -78,6 +85,12 @@ class OutputFolder {
   // points/points.pvd listing the points files of `frames`, at frame / frame_rate_hz seconds.
   void WritePointsPvd(const std::vector<int>& frames) const;
 
+  // ---- the strands
+  // strands/strands_NNNNNN.vtp (core/strands/strand_set.h); `set.frame` names the file.
+  void WriteStrands(const StrandSet& set) const;
+  StrandSet ReadStrands(int frame) const;
+  // strands/strands.pvd listing `frames`, at frame / frame_rate_hz seconds.
+  void WriteStrandsPvd(const std::vector<int>& frames) const;
   // ---- the sequence
   void WriteSequenceFrame(int frame, const PolyData& mesh) const;
   // sequence/hair.pvd listing `frames`, at frame / frame_rate_hz seconds.

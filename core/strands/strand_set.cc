@@ -24,8 +24,7 @@ const PointArray& Require(const PointArray* array, const std::string& what, int 
   return *array;
 }
 
-double RequireField(const PolyData& data, const std::string& name,
-                    const std::string& source_name) {
+double RequireField(const PolyData& data, const std::string& name, const std::string& source_name) {
   for (const auto& [key, value] : data.field_values) {
     if (key == name) return value;
   }

@@ -1,1 +1,2 @@
 hair4d_add_test(NAME strands_strand_set_test SRCS strand_set_test.cc DEPS hair4d_strands)
+hair4d_add_test(NAME strands_strand_tracing_test SRCS strand_tracing_test.cc DEPS hair4d_strands)

@@ -43,12 +43,11 @@ class Tracer {
 
   bool Covered(const Eigen::Vector3f& p, const Eigen::Vector3f& d) const {
     bool covered = false;
-    cover_.ForEachWithin(p, options_.cover_radius_m,
-                         [&](int index, const Eigen::Vector3f&, float) {
-                           if (std::abs(cover_directions_[index].dot(d)) >= cos_max_angle_) {
-                             covered = true;
-                           }
-                         });
+    cover_.ForEachWithin(p, options_.cover_radius_m, [&](int index, const Eigen::Vector3f&, float) {
+      if (std::abs(cover_directions_[index].dot(d)) >= cos_max_angle_) {
+        covered = true;
+      }
+    });
     return covered;
   }
 
@@ -57,18 +56,18 @@ class Tracer {
     const float inv_two_sigma2 =
         static_cast<float>(2.0 / (options_.support_radius_m * options_.support_radius_m));
     float sum_w = 0;
-    grid_.ForEachWithin(p, options_.support_radius_m,
-                        [&](int index, const Eigen::Vector3f& q, float d2) {
-                          const Eigen::Vector3f& e = points_.directions[index];
-                          const float c = e.dot(d);
-                          if (std::abs(c) < cos_max_angle_) return;
-                          const float w = points_.confidence[index] * std::exp(-d2 * inv_two_sigma2);
-                          if (!(w > 0)) return;
-                          ++fit.count;
-                          fit.direction += (c < 0 ? -w : w) * e;
-                          fit.centroid += w * q;
-                          sum_w += w;
-                        });
+    grid_.ForEachWithin(
+        p, options_.support_radius_m, [&](int index, const Eigen::Vector3f& q, float d2) {
+          const Eigen::Vector3f& e = points_.directions[index];
+          const float c = e.dot(d);
+          if (std::abs(c) < cos_max_angle_) return;
+          const float w = points_.confidence[index] * std::exp(-d2 * inv_two_sigma2);
+          if (!(w > 0)) return;
+          ++fit.count;
+          fit.direction += (c < 0 ? -w : w) * e;
+          fit.centroid += w * q;
+          sum_w += w;
+        });
     if (sum_w > 0 && fit.direction.norm() > 0) {
       fit.direction.normalize();
       fit.centroid /= sum_w;
@@ -182,8 +181,8 @@ void StrandTracingOptions::Validate() const {
                 "must be in [1, 1000]");
   RequireOption(max_turn_deg > 0 && max_turn_deg <= 90, kName, "max_turn_deg", max_turn_deg,
                 "must be in (0, 90]");
-  RequireOption(min_seed_confidence >= 0 && min_seed_confidence <= 1, kName,
-                "min_seed_confidence", min_seed_confidence, "must be in [0, 1]");
+  RequireOption(min_seed_confidence >= 0 && min_seed_confidence <= 1, kName, "min_seed_confidence",
+                min_seed_confidence, "must be in [0, 1]");
   RequireOption(cover_radius_m > 0 && cover_radius_m <= 0.02, kName, "cover_radius_m",
                 cover_radius_m, "must be in (0, 0.02]");
   RequireOption(min_length_m >= 0 && min_length_m <= 1, kName, "min_length_m", min_length_m,
@@ -247,27 +246,25 @@ std::vector<std::vector<Eigen::Vector3f>> LinkStrands(
   };
   std::vector<Candidate> candidates;
   for (int a = 0; a < 2 * n; ++a) {
-    grid.ForEachWithin(end_point[a], options.link_max_gap_m,
-                       [&](int b, const Eigen::Vector3f& q, float d2) {
-                         if (b <= a || b / 2 == a / 2) return;
-                         // Ends must face each other: a leaves along end_out[a], b along
-                         // end_out[b], so a's tangent continues into −end_out[b].
-                         const float cos_ends = -end_out[a].dot(end_out[b]);
-                         if (cos_ends < cos_max) return;
-                         float cos_gap = 1;
-                         const Eigen::Vector3f gap = q - end_point[a];
-                         const float g = gap.norm();
-                         if (g > 0.2f * options.step_m) {
-                           cos_gap = std::min(end_out[a].dot(gap / g), -end_out[b].dot(gap / g));
-                         }
-                         if (cos_gap < cos_max) return;
-                         const double angle =
-                             std::acos(std::clamp(std::min(cos_ends, cos_gap), -1.0f, 1.0f)) *
-                             180.0 / kPi;
-                         candidates.push_back({std::sqrt(d2) / options.link_max_gap_m +
-                                                   angle / options.link_max_angle_deg,
-                                               a, b});
-                       });
+    grid.ForEachWithin(
+        end_point[a], options.link_max_gap_m, [&](int b, const Eigen::Vector3f& q, float d2) {
+          if (b <= a || b / 2 == a / 2) return;
+          // Ends must face each other: a leaves along end_out[a], b along
+          // end_out[b], so a's tangent continues into −end_out[b].
+          const float cos_ends = -end_out[a].dot(end_out[b]);
+          if (cos_ends < cos_max) return;
+          float cos_gap = 1;
+          const Eigen::Vector3f gap = q - end_point[a];
+          const float g = gap.norm();
+          if (g > 0.2f * options.step_m) {
+            cos_gap = std::min(end_out[a].dot(gap / g), -end_out[b].dot(gap / g));
+          }
+          if (cos_gap < cos_max) return;
+          const double angle =
+              std::acos(std::clamp(std::min(cos_ends, cos_gap), -1.0f, 1.0f)) * 180.0 / kPi;
+          candidates.push_back(
+              {std::sqrt(d2) / options.link_max_gap_m + angle / options.link_max_angle_deg, a, b});
+        });
   }
   std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) {
     return x.cost != y.cost ? x.cost < y.cost : (x.a != y.a ? x.a < y.a : x.b < y.b);
@@ -361,14 +358,13 @@ std::vector<std::vector<Eigen::Vector3f>> TraceStrands(
     traced.push_back(std::move(back));
   }
 
-  std::vector<std::vector<Eigen::Vector3f>> linked = LinkStrands(std::move(traced), options,
-                                                                 &sum.links);
+  std::vector<std::vector<Eigen::Vector3f>> linked =
+      LinkStrands(std::move(traced), options, &sum.links);
   std::vector<std::vector<Eigen::Vector3f>> out;
   out.reserve(linked.size());
   for (auto& strand : linked) {
-    std::vector<Eigen::Vector3f> resampled =
-        ResamplePolyline(Smooth(std::move(strand), options.smoothing_iterations),
-                         options.resample_m);
+    std::vector<Eigen::Vector3f> resampled = ResamplePolyline(
+        Smooth(std::move(strand), options.smoothing_iterations), options.resample_m);
     if (resampled.size() >= 2) out.push_back(std::move(resampled));
   }
   sum.strands = static_cast<int>(out.size());

@@ -29,30 +29,30 @@
 namespace hair4d {
 
 struct StrandTracingOptions {
-  double step_m = 0.001;              // tracing step, metres; (0, 0.01]
-  double support_radius_m = 0.002;    // radius of the points that support a step, m; (0, 0.02]
-  double max_angle_deg = 30.0;        // largest tangent difference of a supporting point; (0, 90)
-  int min_support = 4;                // fewest supporting points to go on; [1, 1000]
-  double max_turn_deg = 30.0;         // largest turn in one step, degrees; (0, 90]
-  double min_seed_confidence = 0.1;   // weakest point that starts a strand; [0, 1]
-  double cover_radius_m = 0.0015;     // spacing of strands: ends closer stop; (0, 0.02]
-  double min_length_m = 0.005;        // shorter traced segments are dropped, m; [0, 1]
-  int max_steps = 400;                // steps per direction from a seed; [1, 100000]
-  double link_max_gap_m = 0.008;      // largest gap that linking bridges, m; [0, 0.05]
-  double link_max_angle_deg = 45.0;   // largest bend across a link, degrees; (0, 90]
-  int smoothing_iterations = 30;      // Laplacian passes along each strand; [0, 100]
-  double resample_m = 0.001;          // spacing of the output points, m; (0, 0.01]
+  double step_m = 0.001;             // tracing step, metres; (0, 0.01]
+  double support_radius_m = 0.002;   // radius of the points that support a step, m; (0, 0.02]
+  double max_angle_deg = 30.0;       // largest tangent difference of a supporting point; (0, 90)
+  int min_support = 4;               // fewest supporting points to go on; [1, 1000]
+  double max_turn_deg = 30.0;        // largest turn in one step, degrees; (0, 90]
+  double min_seed_confidence = 0.1;  // weakest point that starts a strand; [0, 1]
+  double cover_radius_m = 0.0015;    // spacing of strands: ends closer stop; (0, 0.02]
+  double min_length_m = 0.005;       // shorter traced segments are dropped, m; [0, 1]
+  int max_steps = 400;               // steps per direction from a seed; [1, 100000]
+  double link_max_gap_m = 0.008;     // largest gap that linking bridges, m; [0, 0.05]
+  double link_max_angle_deg = 45.0;  // largest bend across a link, degrees; (0, 90]
+  int smoothing_iterations = 30;     // Laplacian passes along each strand; [0, 100]
+  double resample_m = 0.001;         // spacing of the output points, m; (0, 0.01]
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;
 };
 
 struct StrandTracingSummary {
-  int seeds = 0;           // seeds traced (not already covered)
-  int traced = 0;          // traced segments kept (≥ min_length_m)
-  int dropped_short = 0;   // traced segments dropped as too short
-  int links = 0;           // ends joined
-  int strands = 0;         // strands in the result
+  int seeds = 0;          // seeds traced (not already covered)
+  int traced = 0;         // traced segments kept (≥ min_length_m)
+  int dropped_short = 0;  // traced segments dropped as too short
+  int links = 0;          // ends joined
+  int strands = 0;        // strands in the result
   // Why the traced ends stopped (two ends per seed; the rest reached max_steps).
   int stops_support = 0, stops_turn = 0, stops_covered = 0, stops_stalled = 0;
 };

@@ -27,17 +27,16 @@ namespace hair4d {
 namespace {
 
 void Set(StrandTracingOptions* o, const std::string& key, double v) {
-  const std::map<std::string, double*> doubles = {
-      {"step_m", &o->step_m},
-      {"support_radius_m", &o->support_radius_m},
-      {"max_angle_deg", &o->max_angle_deg},
-      {"max_turn_deg", &o->max_turn_deg},
-      {"min_seed_confidence", &o->min_seed_confidence},
-      {"cover_radius_m", &o->cover_radius_m},
-      {"min_length_m", &o->min_length_m},
-      {"link_max_gap_m", &o->link_max_gap_m},
-      {"link_max_angle_deg", &o->link_max_angle_deg},
-      {"resample_m", &o->resample_m}};
+  const std::map<std::string, double*> doubles = {{"step_m", &o->step_m},
+                                                  {"support_radius_m", &o->support_radius_m},
+                                                  {"max_angle_deg", &o->max_angle_deg},
+                                                  {"max_turn_deg", &o->max_turn_deg},
+                                                  {"min_seed_confidence", &o->min_seed_confidence},
+                                                  {"cover_radius_m", &o->cover_radius_m},
+                                                  {"min_length_m", &o->min_length_m},
+                                                  {"link_max_gap_m", &o->link_max_gap_m},
+                                                  {"link_max_angle_deg", &o->link_max_angle_deg},
+                                                  {"resample_m", &o->resample_m}};
   const std::map<std::string, int*> ints = {{"min_support", &o->min_support},
                                             {"max_steps", &o->max_steps},
                                             {"smoothing_iterations", &o->smoothing_iterations}};
@@ -114,7 +113,8 @@ int Main(int argc, char** argv) {
       length += seg;
       if (hits[k].distance_m <= 0.002) near += seg;
       if (near_and_aligned(mids[k], dirs[k])) any += seg;
-      if (hits[k].distance_m <= 0.002 && std::abs(hits[k].tangent.dot(dirs[k])) >= std::cos(20 * M_PI / 180))
+      if (hits[k].distance_m <= 0.002 &&
+          std::abs(hits[k].tangent.dot(dirs[k])) >= std::cos(20 * M_PI / 180))
         good += seg;
     }
     for (const auto& p : s) grid.Insert(n++, p);
@@ -139,8 +139,9 @@ int Main(int argc, char** argv) {
               100.0 * points_good / std::max(points.size(), 1));
   std::printf("stops: support %d turn %d covered %d stalled %d\n", summary.stops_support,
               summary.stops_turn, summary.stops_covered, summary.stops_stalled);
-  std::printf("strand length within 2 mm %.1f%%, within 2 mm and 20 deg of some true strand %.1f%%\n",
-              100 * near / std::max(length, 1e-12), 100 * any / std::max(length, 1e-12));
+  std::printf(
+      "strand length within 2 mm %.1f%%, within 2 mm and 20 deg of some true strand %.1f%%\n",
+      100 * near / std::max(length, 1e-12), 100 * any / std::max(length, 1e-12));
   std::printf(
       "points %d seeds %d traced %d short %d links %d strands %d | length median %.1f p90 %.1f "
       "total %.0f mm | precision %.1f%% | points covered %.1f%% | %.2f s\n",

@@ -100,9 +100,7 @@ TEST(StrandTracing, CoveredHairGetsNoNewStrands) {
   EXPECT_FALSE(TraceStrands(points, {}, nullptr, covered, directions).empty());
 }
 
-TEST(StrandTracing, NoPointsNoStrands) {
-  EXPECT_TRUE(TraceStrands(OrientedPoints{}, {}).empty());
-}
+TEST(StrandTracing, NoPointsNoStrands) { EXPECT_TRUE(TraceStrands(OrientedPoints{}, {}).empty()); }
 
 std::vector<Eigen::Vector3f> Segment(const Eigen::Vector3f& a, const Eigen::Vector3f& b, int n) {
   std::vector<Eigen::Vector3f> out;

@@ -4,6 +4,7 @@
 #include "apps/eval_command.h"
 #include "apps/masks_command.h"
 #include "apps/reconstruct_command.h"
+#include "apps/strands_command.h"
 #include "apps/synth_command.h"
 #include "apps/track_command.h"
 
@@ -16,6 +17,7 @@ void AddAllCommands(CLI::App& root, CommandRun* run) {
   AddReconstructCommand(root, run);
   AddTrackCommand(root, run);
   AddRunCommand(root, run);
+  AddStrandsCommand(root, run);
   AddEvalCommand(root, run);
 }
 

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/console.h"
+#include "apps/strands_command.h"
 #include "core/util/timer.h"
 #include "pipeline/commands.h"
 
@@ -66,6 +67,7 @@ int RunAll(const RunCommandArgs& args) {
     std::printf("  points       %s/points/points.pvd  (oriented points; ParaView)\n",
                 args.out.c_str());
   }
+  if (report.strands) PrintStrandSummary(args.out, report.strand_pass);
   PrintSequenceSummary(args.out, report);
   return report.loop.stopped ? 130 : 0;
 }

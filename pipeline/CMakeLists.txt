@@ -12,5 +12,6 @@ hair4d_add_library(
     scoring.cc
     sequence_pipeline.cc
     sequence_runner.cc
+    strand_pass.cc
   PUBLIC_DEPS hair4d_temporal hair4d_strands hair4d_stereo hair4d_mesh hair4d_io hair4d_eval hair4d_masks
               nlohmann_json::nlohmann_json)

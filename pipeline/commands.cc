@@ -233,6 +233,12 @@ RunReport Run(const fs::path& capture_dir, const fs::path& out, const std::strin
   };
   report.loop = RunFrameLoop(range, loop, &journal, callbacks);
   FinishSequence(folder, sequence.get(), journal, &report);
+  if (options.strands && options.reconstruct.directions && !report.loop.stopped) {
+    if (callbacks.info) callbacks.info("strands: tracing and carrying hair strands");
+    report.strand_pass = RunStrandPass(out, frames, options, callbacks);
+    report.strands = true;
+    report.loop.stopped = report.strand_pass.loop.stopped;
+  }
   return report;
 }
 

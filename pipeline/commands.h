@@ -3,7 +3,8 @@
 // (output_folder.h) and its journal, and resumes what an earlier run left unfinished.
 //   Reconstruct:  capture → depth/, meshes/, ... and OUT/run.json
 //   Track:        a reconstruction folder → sequence/ and RECON/track.json
-//   Run:          capture → both, frame by frame, in one pass
+//   Run:          capture → both, frame by frame, in one pass; then the strands
+//                 (strand_pass.h) unless options.strands is off
 // `frames` is a range "A:B" (frame_range.h); empty = all. Errors are hair4d::Error
 // naming the file or option; expected trouble (no hair in a frame, no images for the
 // image tracks) goes to callbacks.warn and the journal's warnings.
@@ -14,6 +15,7 @@
 
 #include "pipeline/options.h"
 #include "pipeline/sequence_runner.h"
+#include "pipeline/strand_pass.h"
 
 namespace hair4d {
 
@@ -25,6 +27,8 @@ struct RunReport {
   int key_frames = 0;             // of the tracked sequence
   std::filesystem::path journal;  // run.json or track.json
   std::filesystem::path pvd;      // sequence/hair.pvd (track and run)
+  bool strands = false;           // run: the strand pass ran (strand_pass.h)
+  StrandPassReport strand_pass;
 };
 
 RunReport Reconstruct(const std::filesystem::path& capture, const std::filesystem::path& out,

@@ -126,6 +126,7 @@ void PipelineOptions::Validate() const {
   }
   ReconstructWithThreads().Validate();
   TrackWithThreads().Validate();
+  strand_tracker.Validate();
 }
 
 namespace {
@@ -340,6 +341,34 @@ void AddDeprecatedReconstructOptions(PipelineOptions* options, OptionTable* t) {
                     }});
 }
 
+void AddStrandOptions(PipelineOptions* options, OptionTable* t, bool with_switch) {
+  StrandTrackerOptions& o = options->strand_tracker;
+  StrandTracingOptions& r = o.tracing;
+  if (with_switch) {
+    t->NegatedFlag("strands", &options->strands,
+                   "No strands/ (hair4d strands OUT adds them later)");
+  }
+  t->Double("strand_support_radius_m", &r.support_radius_m, "StrandTracingOptions.support_radius_m",
+            "Radius of the oriented points that support a tracing step, m, (0, 0.02]");
+  t->Double("strand_spacing_m", &r.cover_radius_m, "StrandTracingOptions.cover_radius_m",
+            "Closest spacing of two strands running the same way, m, (0, 0.02]");
+  t->Double("strand_min_length_m", &r.min_length_m, "StrandTracingOptions.min_length_m",
+            "Traced pieces shorter than this are dropped, m, [0, 1]");
+  t->Double("strand_link_gap_m", &r.link_max_gap_m, "StrandTracingOptions.link_max_gap_m",
+            "Largest gap between two strand ends that linking bridges, m, [0, 0.05]");
+  t->Double("strand_link_angle_deg", &r.link_max_angle_deg,
+            "StrandTracingOptions.link_max_angle_deg",
+            "Largest bend across a link, degrees, (0, 90]");
+  t->Double("strand_refine_rate", &o.refine_rate, "StrandTrackerOptions.refine_rate",
+            "Share of the pull toward a frame's points applied per frame, (0, 1]");
+  t->Double("strand_min_support", &o.min_support_share, "StrandTrackerOptions.min_support_share",
+            "Supported share of its points below which a strand turns inactive, [0, 1]");
+  t->Int("strand_retire_frames", &o.retire_after_frames, "StrandTrackerOptions.retire_after_frames",
+         "Frames in a row without support after which a strand turns inactive for good, >= 1");
+  t->Int("strand_keyframe_interval", &o.keyframe_interval, "StrandTrackerOptions.keyframe_interval",
+         "Frames between searches for new strands; 0 = first frame only, >= 0");
+}
+
 void AddDeprecatedTrackOptions(OptionTable* t) {
   t->Alias("--node-spacing", "node_spacing_m");
   t->Alias("--template-edge", "template_edge_m");
@@ -351,13 +380,16 @@ void AddDeprecatedTrackOptions(OptionTable* t) {
 
 OptionTable MakeOptionTable(PipelineOptions* options, PipelineKnobs knobs) {
   OptionTable table;
-  if (knobs != PipelineKnobs::kTrack) {
+  if (knobs == PipelineKnobs::kReconstruct || knobs == PipelineKnobs::kRun) {
     AddReconstructOptions(options, &table);
     AddDeprecatedReconstructOptions(options, &table);
   }
-  if (knobs != PipelineKnobs::kReconstruct) {
+  if (knobs == PipelineKnobs::kTrack || knobs == PipelineKnobs::kRun) {
     AddTrackOptions(options, &table);
     AddDeprecatedTrackOptions(&table);
+  }
+  if (knobs == PipelineKnobs::kRun || knobs == PipelineKnobs::kStrands) {
+    AddStrandOptions(options, &table, knobs == PipelineKnobs::kRun);
   }
   AddThreadOption(options, &table);
   return table;

@@ -20,6 +20,7 @@
 #include "temporal/depth_warp.h"
 #include "temporal/image_tracks.h"
 #include "temporal/sequence_tracker.h"
+#include "temporal/strand_tracker.h"
 #include "temporal/trajectory_filter.h"
 
 namespace hair4d {
@@ -94,6 +95,8 @@ struct TrackOptions {
 struct PipelineOptions {
   ReconstructOptions reconstruct;
   TrackOptions track;
+  bool strands = true;  // `hair4d run`: trace and carry strands after the frames (strand_pass.h)
+  StrandTrackerOptions strand_tracker;
   int num_threads = 2;  // worker threads of every stage; [1, 64]
 
   // The options as the stages run them: num_threads in every stage's struct.
@@ -102,8 +105,9 @@ struct PipelineOptions {
   void Validate() const;
 };
 
-// Which knobs a command has: reconstruct's, track's, or both (run); all have --threads.
-enum class PipelineKnobs { kReconstruct, kTrack, kRun };
+// Which knobs a command has: reconstruct's, track's, both and the strands' (run), or the
+// strands' (strands); all have --threads.
+enum class PipelineKnobs { kReconstruct, kTrack, kRun, kStrands };
 
 // The knobs of `knobs`, bound to the fields of *options (flags and run.json keys).
 OptionTable MakeOptionTable(PipelineOptions* options, PipelineKnobs knobs);

@@ -34,7 +34,8 @@ std::vector<Eigen::Vector3f> CarryDisplacements(const std::vector<Eigen::Vector3
       sum += w * (now[h[i].index] - before[h[i].index]);
       sum_w += w;
     }
-    out[q] = sum_w > 0 ? Eigen::Vector3f(sum / sum_w) : Eigen::Vector3f(now[h[0].index] - before[h[0].index]);
+    out[q] = sum_w > 0 ? Eigen::Vector3f(sum / sum_w)
+                       : Eigen::Vector3f(now[h[0].index] - before[h[0].index]);
   }
   return out;
 }
@@ -138,6 +139,8 @@ void StrandTrackerOptions::Validate() const {
                 "must be in (0, 1)");
   RequireOption(min_support_share >= 0 && min_support_share <= 1, kName, "min_support_share",
                 min_support_share, "must be in [0, 1]");
+  RequireOption(retire_after_frames >= 1, kName, "retire_after_frames", retire_after_frames,
+                "must be >= 1");
   RequireOption(keyframe_interval >= 0, kName, "keyframe_interval", keyframe_interval,
                 "must be >= 0");
 }
@@ -149,10 +152,9 @@ StrandSet StepStrands(const StrandSet* previous, int frame, double time_s,
                       const StrandTrackerOptions& options, StrandStepSummary* summary) {
   options.Validate();
   if (template_before.size() != template_now.size()) {
-    throw MismatchError("strand tracking", "the template has " +
-                                               std::to_string(template_before.size()) +
-                                               " vertices before and " +
-                                               std::to_string(template_now.size()) + " now");
+    throw MismatchError("strand tracking",
+                        "the template has " + std::to_string(template_before.size()) +
+                            " vertices before and " + std::to_string(template_now.size()) + " now");
   }
   StrandStepSummary local;
   StrandStepSummary& sum = summary != nullptr ? *summary : local;
@@ -181,16 +183,22 @@ StrandSet StepStrands(const StrandSet* previous, int frame, double time_s,
         active_points += static_cast<int>(s.points.size());
         supported_points += supported;
         if (supported < options.min_support_share * static_cast<double>(s.points.size())) {
-          s.active = false;
-          ++sum.retired;
+          ++s.unsupported_frames;
+          ++sum.unsupported;
+          if (s.unsupported_frames >= options.retire_after_frames) {
+            s.active = false;
+            ++sum.retired;
+          }
+        } else {
+          s.unsupported_frames = 0;
         }
       } else {
         std::fill(s.confidence.begin(), s.confidence.end(), 0.0f);
       }
       s.directions = PolylineTangents(s.points);
       for (size_t k = 0; k < s.points.size(); ++k) {
-        s.velocity[k] = dt > 0 ? Eigen::Vector3f((s.points[k] - before[k]) / dt)
-                               : Eigen::Vector3f::Zero();
+        s.velocity[k] =
+            dt > 0 ? Eigen::Vector3f((s.points[k] - before[k]) / dt) : Eigen::Vector3f::Zero();
       }
     }
   }
@@ -201,8 +209,7 @@ StrandSet StepStrands(const StrandSet* previous, int frame, double time_s,
     for (const Strand& s : set.strands) {
       if (!s.active) continue;
       covered.insert(covered.end(), s.points.begin(), s.points.end());
-      covered_directions.insert(covered_directions.end(), s.directions.begin(),
-                                s.directions.end());
+      covered_directions.insert(covered_directions.end(), s.directions.begin(), s.directions.end());
     }
     const auto traced =
         TraceStrands(points, options.tracing, &sum.tracing, covered, covered_directions);

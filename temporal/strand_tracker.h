@@ -13,9 +13,11 @@
 //      over frames, so noise is averaged, not followed); then smoothing_iterations Laplacian
 //      passes along the strand, and every segment kept within (1 ± max_stretch) of the
 //      tracing spacing. A point is supported when refine_min_support points pull it.
-//   3. A strand whose share of supported points falls below min_support_share becomes
-//      inactive, for good: it is still carried (step 1) and written, so ids never shift,
-//      but no longer refined, and its hair can get a new strand.
+//   3. A strand whose share of supported points stays below min_support_share for
+//      retire_after_frames frames in a row becomes inactive, for good: it is still carried
+//      (step 1) and written, so ids never shift, but no longer refined, and its hair can get
+//      a new strand. (Each frame's points cover a different part of the hair, so one frame
+//      without support is not enough.)
 //   4. Key-frames (the first frame, every keyframe_interval-th frame, and the tracker's own
 //      key-frames): strands are traced (core/strands/strand_tracing.h) where no active
 //      strand runs, and get new ids.
@@ -35,15 +37,16 @@ namespace hair4d {
 
 struct StrandTrackerOptions {
   StrandTracingOptions tracing;
-  int carry_neighbors = 4;            // template vertices that carry a strand point; [1, 16]
-  double refine_radius_m = 0.002;     // radius of the points that pull a strand point, m; (0, 0.02]
-  double refine_max_angle_deg = 30;   // largest tangent difference of a pulling point; (0, 90)
-  int refine_min_support = 3;         // pulling points for a strand point to count as supported; ≥ 1
-  double refine_rate = 0.3;           // share of the pull applied in one frame; (0, 1]
-  int smoothing_iterations = 2;       // Laplacian passes along a strand after the pull; [0, 100]
-  double max_stretch = 0.1;           // segment length bound around the tracing spacing; (0, 1)
-  double min_support_share = 0.3;     // supported share below which a strand turns inactive; [0, 1]
-  int keyframe_interval = 10;         // frames between searches for new strands, 0 = first only; ≥ 0
+  int carry_neighbors = 4;           // template vertices that carry a strand point; [1, 16]
+  double refine_radius_m = 0.002;    // radius of the points that pull a strand point, m; (0, 0.02]
+  double refine_max_angle_deg = 30;  // largest tangent difference of a pulling point; (0, 90)
+  int refine_min_support = 3;      // pulling points for a strand point to count as supported; ≥ 1
+  double refine_rate = 0.3;        // share of the pull applied in one frame; (0, 1]
+  int smoothing_iterations = 2;    // Laplacian passes along a strand after the pull; [0, 100]
+  double max_stretch = 0.1;        // segment length bound around the tracing spacing; (0, 1)
+  double min_support_share = 0.3;  // supported share below which a frame does not support; [0, 1]
+  int retire_after_frames = 5;     // frames in a row without support that retire a strand; ≥ 1
+  int keyframe_interval = 10;      // frames between searches for new strands, 0 = first only; ≥ 0
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;
@@ -53,8 +56,9 @@ struct StrandStepSummary {
   bool key_frame = false;  // new strands were searched for
   int strands = 0;         // all strands, active and inactive
   int active = 0;
-  int born = 0;            // new strands (new ids) in this frame
-  int retired = 0;         // strands that turned inactive in this frame
+  int born = 0;                // new strands (new ids) in this frame
+  int retired = 0;             // strands that turned inactive in this frame
+  int unsupported = 0;         // active strands without support in this frame
   double supported_share = 0;  // supported share of the active strands' points
   StrandTracingSummary tracing;
 };

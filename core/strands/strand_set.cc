@@ -95,6 +95,7 @@ PolyData StrandSetToPolyData(const StrandSet& set) {
   PointArray velocity{"velocity", 3, PointArray::Type::kFloat32, {}};
   PointArray cell_id{"strand_id", 1, PointArray::Type::kInt32, {}};
   PointArray active{"active", 1, PointArray::Type::kInt32, {}};
+  PointArray unsupported{"unsupported_frames", 1, PointArray::Type::kInt32, {}};
   for (const Strand& strand : set.strands) {
     std::vector<int> line;
     for (size_t k = 0; k < strand.points.size(); ++k) {
@@ -110,10 +111,11 @@ PolyData StrandSetToPolyData(const StrandSet& set) {
     data.lines.push_back(std::move(line));
     cell_id.values.push_back(strand.id);
     active.values.push_back(strand.active ? 1 : 0);
+    unsupported.values.push_back(strand.unsupported_frames);
   }
   data.point_arrays = {std::move(point_id), std::move(direction), std::move(confidence),
                        std::move(velocity)};
-  data.cell_arrays = {std::move(cell_id), std::move(active)};
+  data.cell_arrays = {std::move(cell_id), std::move(active), std::move(unsupported)};
   data.field_values = {
       {"frame", set.frame}, {"time_s", set.time_s}, {"next_strand_id", set.next_id}};
   return data;
@@ -137,6 +139,9 @@ StrandSet StrandSetFromPolyData(const PolyData& data, const std::string& source_
                                 PointArray::Type::kInt32, cells, source_name);
   const auto& active = Require(data.FindCellArray("active"), "cell array 'active'", 1,
                                PointArray::Type::kInt32, cells, source_name);
+  const auto& unsupported =
+      Require(data.FindCellArray("unsupported_frames"), "cell array 'unsupported_frames'", 1,
+              PointArray::Type::kInt32, cells, source_name);
   StrandSet set;
   set.frame = static_cast<int>(RequireField(data, "frame", source_name));
   set.time_s = RequireField(data, "time_s", source_name);
@@ -145,6 +150,7 @@ StrandSet StrandSetFromPolyData(const PolyData& data, const std::string& source_
     Strand strand;
     strand.id = static_cast<int>(cell_id.values[c]);
     strand.active = active.values[c] != 0;
+    strand.unsupported_frames = static_cast<int>(unsupported.values[c]);
     for (int index : data.lines[c]) {
       const size_t k = static_cast<size_t>(index);
       if (static_cast<int>(point_id.values[k]) != strand.id) {

@@ -4,7 +4,9 @@
 //   point arrays "strand_id" (int32), "direction" (3 × float32, unit tangent from a strand's
 //                first point toward its last), "confidence" (float32, [0, 1]: the point's
 //                support by the frame's oriented points), "velocity" (3 × float32, m/s)
-//   cell arrays  "strand_id" (int32), "active" (int32, 1 = supported in this frame)
+//   cell arrays  "strand_id" (int32), "active" (int32, 1 = still carried and refined; 0 =
+//                retired for lack of support), "unsupported_frames" (int32, consecutive frames
+//                up to this one in which the strand lacked support)
 //   field data   "frame", "time_s", "next_strand_id" (ids handed out so far)
 // A strand keeps its id and its point count while it is carried through time; one that loses
 // support is kept, inactive, so that ids never shift. Pure conversion; metres, seconds.
@@ -21,6 +23,7 @@ namespace hair4d {
 struct Strand {
   int id = 0;
   bool active = true;
+  int unsupported_frames = 0;               // consecutive frames without support, up to this one
   std::vector<Eigen::Vector3f> points;      // world frame, metres, ≥ 2 of them
   std::vector<Eigen::Vector3f> directions;  // unit tangents, one per point
   std::vector<float> confidence;            // [0, 1], one per point

@@ -59,15 +59,27 @@ int Main(int argc, char** argv) {
   const OutputFolder run(argv[2], rig);
   const int frame = std::stoi(argv[3]);
   StrandTracingOptions options;
+  bool from_file = false;  // score OUT/strands/strands_FRAME.vtp (active strands) instead
   for (int a = 4; a < argc; ++a) {
     const std::string kv = argv[a];
+    if (kv == "--file") {
+      from_file = true;
+      continue;
+    }
     const size_t eq = kv.find('=');
     Set(&options, kv.substr(0, eq), std::stod(kv.substr(eq + 1)));
   }
   const OrientedPoints points = run.ReadPoints(frame);
   const auto t0 = std::chrono::steady_clock::now();
   StrandTracingSummary summary;
-  const auto strands = TraceStrands(points, options, &summary);
+  std::vector<std::vector<Eigen::Vector3f>> strands;
+  if (from_file) {
+    for (const Strand& st : run.ReadStrands(frame).strands) {
+      if (st.active) strands.push_back(st.points);
+    }
+  } else {
+    strands = TraceStrands(points, options, &summary);
+  }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

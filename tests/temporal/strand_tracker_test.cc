@@ -64,11 +64,12 @@ struct TrackedStrands {
   std::vector<StrandSet> frames;
 };
 
-TrackedStrands Track(const Motion& motion, int frames, bool with_template, StrandTrackerOptions options = {}) {
+TrackedStrands Track(const Motion& motion, int frames, bool with_template,
+                     StrandTrackerOptions options = {}) {
   TrackedStrands run;
   for (int f = 0; f < frames; ++f) {
-    const std::vector<Eigen::Vector3f> before = with_template && f > 0 ? Template(motion, f - 1)
-                                                                       : std::vector<Eigen::Vector3f>{};
+    const std::vector<Eigen::Vector3f> before =
+        with_template && f > 0 ? Template(motion, f - 1) : std::vector<Eigen::Vector3f>{};
     const std::vector<Eigen::Vector3f> now =
         with_template && f > 0 ? Template(motion, f) : std::vector<Eigen::Vector3f>{};
     run.frames.push_back(StepStrands(f == 0 ? nullptr : &run.frames.back(), f, f * 0.01,
@@ -77,7 +78,8 @@ TrackedStrands Track(const Motion& motion, int frames, bool with_template, Stran
   return run;
 }
 
-void ExpectOnCurvesWithSameIds(const TrackedStrands& run, const Motion& motion, double tolerance_m) {
+void ExpectOnCurvesWithSameIds(const TrackedStrands& run, const Motion& motion,
+                               double tolerance_m) {
   const StrandSet& first = run.frames.front();
   ASSERT_FALSE(first.strands.empty());
   for (const StrandSet& set : run.frames) {
@@ -113,7 +115,8 @@ TEST(StrandTracker, RigidMotionKeepsStrandsOnTheMovedCurvesWithTheirIds) {
 TEST(StrandTracker, BendingMotionKeepsStrandsOnTheBentCurves) {
   // x += 3·f·y² (a bend that grows to 3.4 mm at the tips by frame 7).
   const Motion bend = [](const Eigen::Vector3f& p, int f) {
-    return Eigen::Vector3f(p.x() + 3.0f * f * p.y() * p.y(), p.y(), p.z() + 0.5f * f * p.y() * p.y());
+    return Eigen::Vector3f(p.x() + 3.0f * f * p.y() * p.y(), p.y(),
+                           p.z() + 0.5f * f * p.y() * p.y());
   };
   StrandTrackerOptions options;
   options.keyframe_interval = 0;
@@ -134,17 +137,24 @@ TEST(StrandTracker, StrandsWithoutSupportTurnInactiveAndKeepTheirIds) {
   const Motion still = [](const Eigen::Vector3f& p, int) { return p; };
   StrandTrackerOptions options;
   options.keyframe_interval = 0;
+  options.retire_after_frames = 2;
   const StrandSet first = StepStrands(nullptr, 0, 0, Cloud(still, 0, 1), {}, {}, false, options);
   ASSERT_FALSE(first.strands.empty());
   StrandStepSummary summary;
-  const StrandSet empty = StepStrands(&first, 1, 0.01, OrientedPoints{}, {}, {}, false, options,
-                                      &summary);
+  // One frame without points: still active; a second: retired.
+  const StrandSet gap =
+      StepStrands(&first, 1, 0.01, OrientedPoints{}, {}, {}, false, options, &summary);
+  EXPECT_EQ(gap.NumActive(), static_cast<int>(first.strands.size()));
+  EXPECT_EQ(summary.unsupported, static_cast<int>(first.strands.size()));
+  EXPECT_EQ(summary.retired, 0);
+  const StrandSet empty =
+      StepStrands(&gap, 2, 0.02, OrientedPoints{}, {}, {}, false, options, &summary);
   ASSERT_EQ(empty.strands.size(), first.strands.size());
   EXPECT_EQ(empty.NumActive(), 0);
   EXPECT_EQ(summary.retired, static_cast<int>(first.strands.size()));
   // Inactive for good: the hair coming back gets new strands, with new ids.
-  const StrandSet back = StepStrands(&empty, 2, 0.02, Cloud(still, 2, 1), {}, {}, true, options,
-                                     &summary);
+  const StrandSet back =
+      StepStrands(&empty, 3, 0.03, Cloud(still, 3, 1), {}, {}, true, options, &summary);
   EXPECT_GT(summary.born, 0);
   EXPECT_EQ(back.NumActive(), summary.born);
   for (size_t s = 0; s < first.strands.size(); ++s) {
@@ -163,11 +173,11 @@ TEST(StrandTracker, KeyFramesAddStrandsOnlyWhereNoneRuns) {
   options.keyframe_interval = 2;
   StrandStepSummary summary;
   const StrandSet f0 = StepStrands(nullptr, 0, 0, Cloud(still, 0, 1), {}, {}, false, options);
-  const StrandSet f1 = StepStrands(&f0, 1, 0.01, Cloud(still, 1, 1), {}, {}, false, options,
-                                   &summary);
+  const StrandSet f1 =
+      StepStrands(&f0, 1, 0.01, Cloud(still, 1, 1), {}, {}, false, options, &summary);
   EXPECT_FALSE(summary.key_frame);
-  const StrandSet f2 = StepStrands(&f1, 2, 0.02, Cloud(still, 2, 1), {}, {}, false, options,
-                                   &summary);
+  const StrandSet f2 =
+      StepStrands(&f1, 2, 0.02, Cloud(still, 2, 1), {}, {}, false, options, &summary);
   EXPECT_TRUE(summary.key_frame);
   // The same hair, already covered: at most a stray short strand is added.
   EXPECT_LE(summary.born, 1);

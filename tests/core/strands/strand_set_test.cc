@@ -39,6 +39,8 @@ StrandSet SampleSet() {
   set.next_id = 12;
   set.strands = {MakeStrand(3, 5, 0.0f, true), MakeStrand(11, 2, 0.1f, false),
                  MakeStrand(0, 9, -0.1f, true)};
+  set.strands[1].unsupported_frames = 6;
+  set.strands[2].unsupported_frames = 2;
   return set;
 }
 
@@ -95,7 +97,7 @@ TEST(StrandSet, BadSetsAndFilesGiveMessagesNamingTheSource) {
             std::string::npos);
 
   PolyData data = StrandSetToPolyData(SampleSet());
-  data.cell_arrays.pop_back();
+  data.cell_arrays.erase(data.cell_arrays.begin() + 1);
   EXPECT_EQ(ThrownMessage([&] { StrandSetFromPolyData(data, "s.vtp"); }),
             "s.vtp: cell array 'active' is missing");
   data = StrandSetToPolyData(SampleSet());

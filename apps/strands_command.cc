@@ -33,9 +33,10 @@ int RunStrands(const StrandsCommandArgs& args) {
 }  // namespace
 
 void PrintStrandSummary(const std::string& out, const StrandPassReport& report) {
-  std::printf("  strands      %s/strands/strands_NNNNNN.vtp (%d strands, %d active at the last "
-              "frame; %d frames without strands)\n",
-              out.c_str(), report.strands, report.active, report.empty_frames);
+  std::printf(
+      "  strands      %s/strands/strands_NNNNNN.vtp (%d strands, %d active at the last "
+      "frame; %d frames without strands)\n",
+      out.c_str(), report.strands, report.active, report.empty_frames);
   std::printf("  time series  %s  (ParaView: File > Open, then Play; colour by strand_id)\n",
               report.pvd.c_str());
 }

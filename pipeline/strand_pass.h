@@ -10,26 +10,26 @@
 #include <filesystem>
 #include <string>
 
-#include "pipeline/sequence_runner.h"
 #include "pipeline/options.h"
+#include "pipeline/sequence_runner.h"
 
 namespace hair4d {
 
 struct StrandPassReport {
   FrameLoopSummary loop;
-  int written = 0;       // frames written now
-  int empty_frames = 0;  // of those, frames with no strand
-  int strands = 0;       // strands (active and inactive) at the last frame
-  int active = 0;        // active strands at the last frame
+  int written = 0;                // frames written now
+  int empty_frames = 0;           // of those, frames with no strand
+  int strands = 0;                // strands (active and inactive) at the last frame
+  int active = 0;                 // active strands at the last frame
   std::filesystem::path journal;  // OUT/strands.json
   std::filesystem::path pvd;      // OUT/strands/strands.pvd
 };
 
 // `out` is a folder `hair4d run` or `hair4d reconstruct` wrote (its run.json names the
 // capture, whose rig.json gives the frame rate); `frames` "A:B" or empty = every frame with
-// oriented points; options.strand_tracker is used. Throws IoError naming OUT/points when there are no oriented points.
+// oriented points; options.strand_tracker is used. Throws IoError naming OUT/points when there are
+// no oriented points.
 StrandPassReport RunStrandPass(const std::filesystem::path& out, const std::string& frames,
-                               const PipelineOptions& options,
-                               const RunCallbacks& callbacks);
+                               const PipelineOptions& options, const RunCallbacks& callbacks);
 
 }  // namespace hair4d

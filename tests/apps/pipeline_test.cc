@@ -625,6 +625,14 @@ TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRu
     ASSERT_NE(pb.FindArray("direction"), nullptr);
     EXPECT_EQ(pa.FindArray("direction")->values, pb.FindArray("direction")->values) << f;
   }
+  // The strands too (the strand pass runs after the frames).
+  for (int f = 0; f < kFrames; ++f) {
+    const std::string name = "strands_" + FrameFileName(f, ".vtp");
+    const PolyData a = ReadPolyData(whole / "strands" / name);
+    const PolyData b = ReadPolyData(killed / "strands" / name);
+    EXPECT_EQ(a.points, b.points) << name;
+    EXPECT_EQ(a.lines, b.lines) << name;
+  }
   // The points' collection lists every frame, those before the kill too.
   const std::vector<PvdEntry> points = ReadPvd(killed / "points" / "points.pvd");
   ASSERT_EQ(points.size(), static_cast<size_t>(kFrames));
@@ -632,6 +640,62 @@ TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRu
   for (const auto& e : fs::recursive_directory_iterator(killed)) {
     EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
   }
+}
+
+// Strands: ids and point counts last through the sequence, and a pass stopped after any
+// frame (its later files gone, or written but not yet recorded) resumes to the same files.
+TEST_F(Pipeline, StrandsKeepTheirIdsAndAStoppedPassResumesToTheSameFiles) {
+  const fs::path out = local_.path() / "run";
+  // The capture is 160×120: a quarter of the point density the defaults (640×480) expect.
+  const std::string radius = " --strand-support-radius-m 0.005";
+  CommandResult r = RunCommand(
+      Hair4d("run --quiet --capture " + capture_.string() + " --out " + out.string() + radius));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("strands/strands.pvd"), std::string::npos) << r.output;
+  const std::vector<PvdEntry> pvd = ReadPvd(out / "strands" / "strands.pvd");
+  ASSERT_EQ(pvd.size(), static_cast<size_t>(kFrames));
+  std::vector<PolyData> whole;
+  for (int f = 0; f < kFrames; ++f) {
+    whole.push_back(ReadPolyData(out / "strands" / ("strands_" + FrameFileName(f, ".vtp"))));
+    EXPECT_EQ(pvd[f].file, "strands_" + FrameFileName(f, ".vtp"));
+  }
+  ASSERT_GT(whole[0].lines.size(), 0u) << "no strands traced";
+  // A strand of frame 0 is the same cell, with the same point count, in every frame.
+  for (int f = 1; f < kFrames; ++f) {
+    ASSERT_GE(whole[f].lines.size(), whole[0].lines.size());
+    const PointArray* ids = whole[f].FindCellArray("strand_id");
+    ASSERT_NE(ids, nullptr);
+    for (size_t c = 0; c < whole[0].lines.size(); ++c) {
+      EXPECT_EQ(ids->values[c], whole[0].FindCellArray("strand_id")->values[c]);
+      EXPECT_EQ(whole[f].lines[c].size(), whole[0].lines[c].size());
+    }
+  }
+  // Stopped after frame 1: frame 3's file gone, frame 2's written but not recorded.
+  fs::remove(out / "strands" / ("strands_" + FrameFileName(3, ".vtp")));
+  nlohmann::json journal = nlohmann::json::parse(ReadFile(out / "strands.json"));
+  journal["frames"].erase("2");
+  journal["frames"].erase("3");
+  WriteFileAtomically(out / "strands.json", journal.dump());
+  r = RunCommand(Hair4d("strands --quiet --out " + out.string() + radius));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("2 frames written now"), std::string::npos) << r.output;
+  for (int f = 0; f < kFrames; ++f) {
+    const PolyData again = ReadPolyData(out / "strands" / ("strands_" + FrameFileName(f, ".vtp")));
+    EXPECT_EQ(again.points, whole[f].points) << f;
+    EXPECT_EQ(again.lines, whole[f].lines) << f;
+  }
+  EXPECT_EQ(ReadPvd(out / "strands" / "strands.pvd").size(), static_cast<size_t>(kFrames));
+}
+
+TEST_F(Pipeline, StrandsOfAFolderWithoutOrientedPointsIsAClearError) {
+  const fs::path out = local_.path() / "recon";
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --no-directions --frames 0:1 --capture " +
+                              capture_.string() + " --out " + out.string()))
+                .exit_code,
+            0);
+  ExpectError(RunCommand(Hair4d("strands --out " + out.string())), "no oriented points");
+  ExpectError(RunCommand(Hair4d("strands --out " + (local_.path() / "nothing").string())),
+              "run.json");
 }
 
 TEST_F(Pipeline, ImageTrackAnchorMovesOnlyWhenItStopsReTracking) {

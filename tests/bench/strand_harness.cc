@@ -88,6 +88,7 @@ int Main(int argc, char** argv) {
   const PolyData truth = ReadPolyData(fs::path(argv[1]) / "groundtruth" / "strands" / name);
   const StrandDistance distance(truth.points, truth.lines);
   double length = 0, good = 0, near = 0, any = 0;
+  std::vector<double> histogram(6, 0.0);  // length at distance <1, 1-2, 2-3, 3-5, 5-10, >10 mm
   // "Within 2 mm and 20° of a true strand": some true sample within 2 mm has a tangent
   // within 20° (not only the nearest one).
   const StrandSamples& ts = distance.samples();
@@ -124,6 +125,8 @@ int Main(int argc, char** argv) {
       const double seg = (s[k + 1] - s[k]).norm();
       length += seg;
       if (hits[k].distance_m <= 0.002) near += seg;
+      const double mm = hits[k].distance_m * 1e3;
+      histogram[mm < 1 ? 0 : mm < 2 ? 1 : mm < 3 ? 2 : mm < 5 ? 3 : mm < 10 ? 4 : 5] += seg;
       if (near_and_aligned(mids[k], dirs[k])) any += seg;
       if (hits[k].distance_m <= 0.002 &&
           std::abs(hits[k].tangent.dot(dirs[k])) >= std::cos(20 * M_PI / 180))
@@ -149,6 +152,10 @@ int Main(int argc, char** argv) {
   std::printf("oriented points: within 2 mm %.1f%%, and 20 deg %.1f%%\n",
               100.0 * points_near / std::max(points.size(), 1),
               100.0 * points_good / std::max(points.size(), 1));
+  std::printf("distance histogram (share of length) <1 %.1f%% 1-2 %.1f%% 2-3 %.1f%% 3-5 %.1f%% "
+              "5-10 %.1f%% >10 mm %.1f%%\n",
+              100 * histogram[0] / length, 100 * histogram[1] / length, 100 * histogram[2] / length,
+              100 * histogram[3] / length, 100 * histogram[4] / length, 100 * histogram[5] / length);
   std::printf("stops: support %d turn %d covered %d stalled %d\n", summary.stops_support,
               summary.stops_turn, summary.stops_covered, summary.stops_stalled);
   std::printf(

@@ -99,6 +99,30 @@ void PrintSequence(const json& s) {
               Get(s, "depth_flicker_mean_mm"));
 }
 
+void PrintStrands(const json& s) {
+  std::printf(
+      "\nstrands, %d frames (mean over frames): %.0f strands, %.0f active; length median "
+      "%.1f mm, p90 %.1f mm; %d frames without active strands\n",
+      s["frames"].get<int>(), Get(s, "strands"), Get(s, "active_strands"),
+      Get(s, "length_median_mm"), Get(s, "length_p90_mm"), s["empty_frames"].get<int>());
+  std::printf(
+      "  within %.0f mm and %.0f deg: precision %.1f%% of the strand length, recall %.1f%% of "
+      "the visible true length (visible: %.1f%% of %.0f mm), F %.1f%%\n",
+      Get(s, "match_distance_mm"), Get(s, "match_angle_deg"), 100 * Get(s, "precision_2mm_20deg"),
+      100 * Get(s, "recall_2mm_20deg"), 100 * Get(s, "truth_visible_share"),
+      Get(s, "truth_length_mm"), 100 * Get(s, "f_score_2mm_20deg"));
+  std::printf(
+      "  displacement error at frame %.0f: median %.2f mm, p90 %.2f mm (true motion median "
+      "%.2f mm); jitter %.3f mm, truth %.3f mm\n",
+      Get(s, "last_frame"), Get(s, "displacement_error_last_median_mm"),
+      Get(s, "displacement_error_last_p90_mm"), Get(s, "true_motion_last_median_mm"),
+      Get(s, "jitter_mm"), Get(s, "jitter_truth_mm"));
+  std::printf("  ids constant: %s (%d ids, %d new, %d dropped, %d point-count changes)\n",
+              s["ids_constant"].get<bool>() ? "yes" : "no", s["strand_ids"].get<int>(),
+              s["new_strands"].get<int>(), s["dropped_ids"].get<int>(),
+              s["point_count_changes"].get<int>());
+}
+
 int RunEval(const EvalArgs& args) {
   std::map<std::string, std::unique_ptr<Progress>> bars;
   const EvalResult result =
@@ -115,6 +139,7 @@ int RunEval(const EvalArgs& args) {
       PrintReference(ref, scores["summary"]);
   }
   if (report.contains("fused_points")) PrintFusedPoints(report["fused_points"]["summary"]);
+  if (report.contains("strands")) PrintStrands(report["strands"]["summary"]);
   if (report.contains("sequence")) PrintSequence(report["sequence"]);
   const fs::path json_path =
       args.json_path.empty() ? args.request.out / "eval.json" : fs::path(args.json_path);
@@ -149,6 +174,9 @@ void AddEvalCommand(CLI::App& root, CommandRun* run) {
                 "Write error images of every scored frame (default: the first of each view)");
   app->add_flag("--sequence-only", args->request.sequence_only,
                 "Score only the tracked sequence (no depth maps, points or error images)");
+  app->add_flag_callback(
+      "--no-strands", [args] { args->request.score_strands = false; },
+      "Do not score OUT/strands/ (default: scored when it exists)");
   app->add_flag("--quiet", args->quiet, "No progress output");
   app->footer(
       "Figures: accuracy = distance from each reconstructed point to the nearest true strand\n"
@@ -159,7 +187,12 @@ void AddEvalCommand(CLI::App& root, CommandRun* run) {
       "OUT/orientation/ exists, the 3D direction error (angle to the nearest true strand's\n"
       "tangent) when OUT/direction/ exists; OUT/points/ (fused oriented points) is scored against\n"
       "the true hair points of every camera. Error images (depth 0-10 mm, direction 0-90 deg) go\n"
-      "to eval/<camera>/ beside the report. When\n"
+      "to eval/<camera>/ beside the report. When OUT/strands/ exists: per frame, the active\n"
+      "strands' counts and lengths, precision (share of their length within 2 mm and 20 deg of\n"
+      "a true strand) and recall (share of the true strands' visible length within 2 mm and 20\n"
+      "deg of them), displacement error and jitter of strand points beside the truth's, and\n"
+      "pictures of the strands over each camera's image (eval/<camera>/NNNNNN_strands.png).\n"
+      "When\n"
       "OUT/sequence/hair.pvd exists: constant topology, displacement error (each vertex matched\n"
       "to the nearest true strand point in the first frame), jitter (mean |second difference| of\n"
       "vertex paths, beside the truth's and the independent per-frame meshes'), mesh accuracy\n"

@@ -3,10 +3,15 @@
 #include <cmath>
 #include <map>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+#include <set>
 
 #include "core/eval/depth_eval.h"
 #include "core/eval/error_image.h"
+#include "core/eval/strand_eval.h"
+#include "core/eval/strand_image.h"
 #include "core/geometry/nearest_neighbors.h"
+#include "core/io/capture_reader.h"
 #include "core/io/exr_map.h"
 #include "core/io/image_io.h"
 #include "core/io/rig_json.h"
@@ -314,6 +319,167 @@ json ScoreFusedPoints(const OutputFolder& out, const fs::path& truth_dir, const 
   return {{"summary", summary}, {"frames", frames}};
 }
 
+// ---- hair strands (OUT/strands/)
+
+// The active strands of a frame's strand set, as the strand scores take them.
+std::vector<ScoredStrand> ActiveStrands(const StrandSet& set) {
+  std::vector<ScoredStrand> active;
+  for (const Strand& strand : set.strands) {
+    if (strand.active) active.push_back({strand.id, strand.points});
+  }
+  return active;
+}
+
+// What the rig's cameras see at their pixel centres in frame `f`: every valid pixel of every
+// camera's true depth map, back-projected.
+SeenPoints SeenByTheRig(const fs::path& truth_dir, const Rig& rig, int f) {
+  SeenPoints seen;
+  for (const Camera& camera : rig.cameras) {
+    const fs::path path = truth_dir / "depth" / camera.name / FrameFileName(f, ".exr");
+    AddSeenPoints(camera, ReadDepthMap(path).depth_m, &seen);
+  }
+  return seen;
+}
+
+json StrandScoresJson(const StrandFrameScores& s) {
+  return {{"length_total_mm", Num(s.length_total_mm)},
+          {"length_median_mm", Num(s.length_median_mm)},
+          {"length_p90_mm", Num(s.length_p90_mm)},
+          {"precision_2mm_20deg", Num(s.precision)},
+          {"truth_length_mm", Num(s.truth_length_mm)},
+          {"truth_visible_length_mm", Num(s.truth_visible_length_mm)},
+          {"truth_visible_share", Num(s.truth_visible_share)},
+          {"recall_2mm_20deg", Num(s.recall)},
+          {"f_score_2mm_20deg", Num(s.f_score)}};
+}
+
+// The strands' figures over time, frame after frame: ids, displacement error, jitter.
+struct StrandTimeline {
+  StrandFollower follower;
+  std::set<int> ids;  // every id of the files so far
+  double jitter_sum_m = 0, truth_jitter_sum_m = 0;
+  long jitter_points = 0;
+
+  json Add(const StrandSet& set, const std::vector<ScoredStrand>& active,
+           const StrandTruth& truth) {
+    std::set<int> ids_now;
+    for (const Strand& strand : set.strands) ids_now.insert(strand.id);
+    int dropped = 0;
+    for (int id : ids) dropped += ids_now.count(id) == 0 ? 1 : 0;
+    ids.insert(ids_now.begin(), ids_now.end());
+
+    const StrandFollower::Frame followed = follower.Add(set.frame, active, truth);
+    if (!followed.window.empty()) {
+      // MeanJitter of the frame's window, weighted by its points: over the whole sequence,
+      // the mean |second difference| of every strand point path, as for mesh vertices.
+      const long n = static_cast<long>(followed.window[1].size());
+      jitter_sum_m += MeanJitter(followed.window) * n;
+      truth_jitter_sum_m += MeanJitter(followed.truth_window) * n;
+      jitter_points += n;
+    }
+    json row = {{"new_strands", followed.new_strands},
+                {"dropped_ids", dropped},
+                {"point_count_changes", followed.point_count_changes},
+                {"displacement_points", followed.first.size()}};
+    if (!followed.first.empty()) {
+      const DisplacementScores d = ScoreDisplacement(followed.first, followed.current,
+                                                     followed.first_truth, followed.current_truth);
+      row["displacement_error_median_mm"] = Num(d.median_error_mm);
+      row["displacement_error_p90_mm"] = Num(d.p90_error_mm);
+      row["true_motion_median_mm"] = Num(d.median_true_motion_mm);
+    }
+    return row;
+  }
+
+  json Jitter(double sum_m) const {
+    return jitter_points > 0 ? json(sum_m / jitter_points * 1e3) : json(nullptr);
+  }
+};
+
+// Pictures of frame `f`'s active strands over each camera's input image.
+void AddStrandImages(CaptureReader& capture, const Rig& rig, int f,
+                     const std::vector<ScoredStrand>& active, std::vector<EvalImage>& images) {
+  const FrameSet input = capture.Read(f);
+  for (size_t c = 0; c < rig.cameras.size(); ++c) {
+    images.push_back({rig.cameras[c].name, f, "strands",
+                      RenderStrandImage(rig.cameras[c], input.images[c], active)});
+  }
+}
+
+// The summary of the strand frames `rows`: means over frames of each figure, the id facts
+// summed, the last frame's displacement error, the jitter over the whole sequence.
+json StrandSummary(const json& rows, const StrandTimeline& timeline) {
+  MeanOf mean;
+  int empty_frames = 0, new_strands = 0, dropped = 0, changes = 0;
+  for (const json& row : rows) {
+    json figures = row;
+    figures.erase("frame");
+    mean.Add(figures);
+    empty_frames += row["active_strands"].get<int>() == 0 ? 1 : 0;
+    new_strands += row["new_strands"].get<int>();
+    dropped += row["dropped_ids"].get<int>();
+    changes += row["point_count_changes"].get<int>();
+  }
+  json summary = mean.Mean();
+  summary["frames"] = rows.size();
+  summary["empty_frames"] = empty_frames;
+  summary["strand_ids"] = timeline.ids.size();
+  summary["new_strands"] = new_strands;
+  summary["dropped_ids"] = dropped;
+  summary["point_count_changes"] = changes;
+  summary["ids_constant"] = dropped == 0 && changes == 0;
+  if (!rows.empty()) {
+    const json& last = rows.back();
+    summary["last_frame"] = last["frame"];
+    summary["displacement_error_last_median_mm"] =
+        last.value("displacement_error_median_mm", json());
+    summary["displacement_error_last_p90_mm"] = last.value("displacement_error_p90_mm", json());
+    summary["true_motion_last_median_mm"] = last.value("true_motion_median_mm", json());
+  }
+  summary["jitter_mm"] = timeline.Jitter(timeline.jitter_sum_m);
+  summary["jitter_truth_mm"] = timeline.Jitter(timeline.truth_jitter_sum_m);
+  summary["match_distance_mm"] = kStrandMatchDistance_m * 1e3;
+  summary["match_angle_deg"] = kStrandMatchAngle_deg;
+  return summary;
+}
+
+// The strands OUT/strands/strands_NNNNNN.vtp of each frame of `range` that has them, and
+// their pictures (the first and last frame, or every frame when asked).
+json ScoreStrands(const EvalRequest& args, const OutputFolder& folder, const FrameRange& range,
+                  const ProgressFn& progress, EvalResult* result) {
+  const fs::path truth_dir = args.capture / "groundtruth";
+  std::vector<int> frames;
+  for (int f : folder.StrandFramesOnDisk()) {
+    if (f >= range.first && f < range.last) frames.push_back(f);
+  }
+  std::optional<CaptureReader> input;  // the capture's images, opened for the first picture
+  StrandTimeline timeline;
+  json rows = json::array();
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (progress) progress("eval strands", static_cast<int>(i), static_cast<int>(frames.size()));
+    const int f = frames[i];
+    const StrandSet set = folder.ReadStrands(f);
+    const std::vector<ScoredStrand> active = ActiveStrands(set);
+    const PolyData strands = ReadPolyData(truth_dir / "strands" / FrameFileName(f, ".vtp"));
+    const StrandTruth truth =
+        MakeStrandTruth(strands.points, strands.lines, SeenByTheRig(truth_dir, folder.rig(), f));
+    json row = {{"frame", f}, {"strands", set.strands.size()}, {"active_strands", active.size()}};
+    row.update(StrandScoresJson(ScoreStrandFrame(active, truth)));
+    row.update(timeline.Add(set, active, truth));
+    rows.push_back(row);
+    if (i == 0 || i + 1 == frames.size() || args.error_images_every_frame) {
+      if (!input) input = CaptureReader::Open(args.capture);
+      AddStrandImages(*input, folder.rig(), f, active, result->images);
+    }
+  }
+  const int missing = range.size() - static_cast<int>(frames.size());
+  if (missing > 0) {
+    result->report["warnings"].push_back("strands: " + std::to_string(missing) +
+                                         " frames have no strand file");
+  }
+  return {{"summary", StrandSummary(rows, timeline)}, {"frames", rows}};
+}
+
 }  // namespace
 
 EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
@@ -453,6 +619,11 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
     std::vector<std::string> warnings;
     report["fused_points"] = ScoreFusedPoints(folder, truth_dir, rig, range, progress, warnings);
     for (const std::string& w : warnings) report["warnings"].push_back(w);
+  }
+  if (args.score_strands && !args.sequence_only &&
+      fs::is_directory(folder.StrandsPvdPath().parent_path())) {
+    json strands = ScoreStrands(args, folder, range, progress, &result);
+    report["strands"] = std::move(strands);
   }
   if (fs::exists(folder.PvdPath())) {
     report["sequence"] =

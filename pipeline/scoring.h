@@ -13,6 +13,10 @@
 //   the tracked sequence (OUT/sequence/hair.pvd): constant topology, displacement error
 //   after the first segment, jitter beside the truth's and the independent per-frame
 //   meshes', mesh accuracy, depth flicker.
+//   the hair strands (OUT/strands/, core/eval/strand_eval.h), per frame: strand counts and
+//   lengths, precision and recall at 2 mm and 20°, over the true strands' visible length;
+//   over time: displacement error and jitter of the strand points beside the truth's, point
+//   counts kept by ids; a picture of the strands over each camera's input image.
 // ScoreReconstruction reads files and writes nothing: the caller stores the report.
 #pragma once
 
@@ -34,19 +38,20 @@ struct EvalRequest {
   bool error_images_every_frame = false;  // error images of every scored frame, not the first
   // Only the tracked sequence (OUT/sequence/hair.pvd): no depth maps, points or images.
   bool sequence_only = false;
+  bool score_strands = true;  // score OUT/strands/ when it exists (not with sequence_only)
 };
 
 // A false-colour error map of one reference view and frame (core/eval/error_image.h).
 struct EvalImage {
   std::string camera;
   int frame = 0;
-  std::string name;  // "depth_error" (0-10 mm) or "direction_error" (0-90 deg)
+  std::string name;  // "depth_error" (0-10 mm), "direction_error" (0-90 deg) or "strands"
   cv::Mat image;     // CV_8UC3
 };
 
 struct EvalResult {
   // What eval.json holds: "references": {cam: {"summary", "frames"}}, "fused_points",
-  // "sequence".
+  // "strands", "sequence".
   nlohmann::json report;
   std::vector<EvalImage> images;
 };

@@ -57,6 +57,9 @@ class StrandDistance {
 
   const StrandSamples& samples() const { return samples_; }
   const NearestNeighbors3d& index() const { return index_; }
+  // The strands as given: LocateSamples of samples() in them gives the samples again.
+  const std::vector<Eigen::Vector3d>& points() const { return points_; }
+  const std::vector<std::vector<int>>& lines() const { return lines_; }
 
  private:
   std::vector<Eigen::Vector3d> points_;

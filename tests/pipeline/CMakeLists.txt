@@ -8,3 +8,4 @@ hair4d_add_test(NAME pipeline_sequence_runner_test SRCS sequence_runner_test.cc
 hair4d_add_test(NAME pipeline_masks_test SRCS masks_test.cc DEPS hair4d_pipeline hair4d_synth)
 hair4d_add_test(NAME pipeline_scoring_test SRCS scoring_test.cc DEPS hair4d_pipeline)
 hair4d_add_test(NAME pipeline_output_folder_test SRCS output_folder_test.cc DEPS hair4d_pipeline)
+hair4d_add_test(NAME pipeline_strand_scoring_test SRCS strand_scoring_test.cc DEPS hair4d_pipeline)

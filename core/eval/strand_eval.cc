@@ -15,25 +15,52 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool ValidDepth(float z) { return std::isfinite(z) && z > 0.0f; }
 
-// A piece of strand at `hit` (the other side's nearest segment) whose direction is `angle_deg`
-// from that segment's tangent; NaN angles (no direction, no strands) never match.
-bool Matches(const StrandHit& hit, double angle_deg) {
-  return hit.distance_m <= kStrandMatchDistance_m && angle_deg <= kStrandMatchAngle_deg;
+// Unit tangent of the segment each sample of `strands` lies on.
+std::vector<Eigen::Vector3f> SampleTangents(const StrandDistance& strands) {
+  const StrandSamples& samples = strands.samples();
+  std::vector<Eigen::Vector3f> tangents(samples.points.size(), Eigen::Vector3f::Zero());
+  for (size_t i = 0; i < samples.samples.size(); ++i) {
+    const StrandSample& s = samples.samples[i];
+    const std::vector<int>& line = strands.lines()[s.line];
+    if (s.segment + 1 >= static_cast<int>(line.size())) continue;
+    const Eigen::Vector3d d =
+        strands.points()[line[s.segment + 1]] - strands.points()[line[s.segment]];
+    if (d.norm() > 0) tangents[i] = d.normalized().cast<float>();
+  }
+  return tangents;
 }
 
-// The share of the weights of the pieces that match; NaN when the weights sum to 0.
-double MatchedShare(const std::vector<StrandHit>& hits, const std::vector<double>& angles_deg,
+// The share of the weights of the pieces (`queries` with unit `directions`) that match
+// `strands`: some sample among their kStrandMatchCandidates nearest lies within 2 mm and has a
+// tangent within 20° (sign-free). NaN when the weights sum to 0.
+double MatchedShare(const StrandDistance& strands, const std::vector<Eigen::Vector3f>& tangents,
+                    const std::vector<Eigen::Vector3f>& queries,
+                    const std::vector<Eigen::Vector3f>& directions,
                     const std::vector<double>& weights) {
-  double matched = 0, total = 0;
-  for (size_t i = 0; i < hits.size(); ++i) {
-    total += weights[i];
-    if (Matches(hits[i], angles_deg[i])) matched += weights[i];
+  double total = 0;
+  for (double w : weights) total += w;
+  if (!(total > 0)) return kNaN;
+  if (strands.samples().points.empty()) return 0.0;
+  const int k = std::min<int>(kStrandMatchCandidates,
+                              static_cast<int>(strands.samples().points.size()));
+  const auto hits = strands.index().KNearest(queries, k);
+  const float cos_max = static_cast<float>(std::cos(kStrandMatchAngle_deg * M_PI / 180.0));
+  double matched = 0;
+  for (size_t q = 0; q < queries.size(); ++q) {
+    for (int i = 0; i < k; ++i) {
+      const auto& hit = hits[q * k + i];
+      if (hit.index < 0 || hit.distance_m > kStrandMatchDistance_m) break;
+      if (std::abs(tangents[hit.index].dot(directions[q])) >= cos_max) {
+        matched += weights[q];
+        break;
+      }
+    }
   }
-  return total > 0 ? matched / total : kNaN;
+  return matched / total;
 }
 
 // Precision: each segment of positive length at its midpoint, weighted by its length.
-double StrandPrecision(const std::vector<ScoredStrand>& strands, const StrandDistance& truth) {
+double StrandPrecision(const std::vector<ScoredStrand>& strands, const StrandTruth& truth) {
   std::vector<Eigen::Vector3f> midpoints, directions;
   std::vector<double> lengths;
   for (const ScoredStrand& strand : strands) {
@@ -41,12 +68,11 @@ double StrandPrecision(const std::vector<ScoredStrand>& strands, const StrandDis
       const Eigen::Vector3f d = strand.points[k] - strand.points[k - 1];
       if (!(d.norm() > 0)) continue;
       midpoints.push_back(0.5f * (strand.points[k] + strand.points[k - 1]));
-      directions.push_back(d);
+      directions.push_back(d.normalized());
       lengths.push_back(d.norm());
     }
   }
-  const std::vector<StrandHit> hits = truth.Nearest(midpoints);
-  return MatchedShare(hits, DirectionErrorsDeg(directions, hits), lengths);
+  return MatchedShare(truth.distance, truth.sample_tangents, midpoints, directions, lengths);
 }
 
 // Recall: each visible true piece against the reconstructed strands, weighted by its length.
@@ -70,8 +96,7 @@ double StrandRecall(const std::vector<ScoredStrand>& strands, const StrandTruth&
     tangents.push_back(truth.piece_tangents[k]);
     weights.push_back(truth.piece_length_m[k]);
   }
-  const std::vector<StrandHit> hits = reconstructed.Nearest(queries);
-  return MatchedShare(hits, DirectionErrorsDeg(tangents, hits), weights);
+  return MatchedShare(reconstructed, SampleTangents(reconstructed), queries, tangents, weights);
 }
 
 // The pieces between consecutive samples of each strand of `truth.distance`.
@@ -119,7 +144,8 @@ void AddSeenPoints(const Camera& camera, const cv::Mat& true_depth_m, SeenPoints
 
 StrandTruth MakeStrandTruth(const std::vector<Eigen::Vector3d>& points,
                             const std::vector<std::vector<int>>& lines, const SeenPoints& seen) {
-  StrandTruth truth{StrandDistance(points, lines, kStrandSpacing_m), {}, {}, {}, {}};
+  StrandTruth truth{StrandDistance(points, lines, kStrandSpacing_m), {}, {}, {}, {}, {}};
+  truth.sample_tangents = SampleTangents(truth.distance);
   AddPieces(&truth);
   truth.visible = Visible(truth.piece_midpoints, seen);
   return truth;
@@ -140,7 +166,7 @@ StrandFrameScores ScoreStrandFrame(const std::vector<ScoredStrand>& strands,
   }
   scores.length_p90_mm = Quantile(lengths_mm, 0.9);
   scores.length_median_mm = Quantile(lengths_mm, 0.5);
-  scores.precision = StrandPrecision(strands, truth.distance);
+  scores.precision = StrandPrecision(strands, truth);
 
   for (size_t k = 0; k < truth.piece_length_m.size(); ++k) {
     scores.truth_length_mm += truth.piece_length_m[k] * 1e3;

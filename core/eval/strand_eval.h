@@ -2,9 +2,13 @@
 // time (ALGORITHM.md §9 and §11; docs/FORMATS.md, eval.json "strands"). World frame, metres
 // in; millimetres and degrees out. Compute only; no file I/O.
 //
-// A piece of strand matches the other side's strands when it lies within
-// kStrandMatchDistance_m (2 mm) of them and its direction is within kStrandMatchAngle_deg
-// (20°), sign-free, of the tangent of the segment nearest to it (StrandDistance::Nearest).
+// A piece of strand matches the other side's strands when some strand lies within
+// kStrandMatchDistance_m (2 mm) of it with a tangent within kStrandMatchAngle_deg (20°) of its
+// direction, sign-free: among the kStrandMatchCandidates samples (0.5 mm apart) nearest to
+// it, one within 2 mm whose segment's tangent is within 20°. Not only the nearest segment: in
+// dense or curly hair the nearest strand within 2 mm often crosses the one seen (on the back
+// rig's curls, 31 % of the oriented points pass the nearest-segment test and 74 % of the
+// traced strand length the any-strand one; docs/notes/2026-12-20-strands.md).
 //   precision  the share of the reconstructed strands' length that matches the true strands:
 //              each segment is judged at its midpoint and weighs its length;
 //   recall     the share of the true strands' visible length that matches the reconstructed
@@ -42,8 +46,11 @@ namespace hair4d {
 
 // A piece of strand matches within this distance of the other side's strands, metres.
 constexpr double kStrandMatchDistance_m = 2e-3;
-// ... and within this angle of the nearest segment's tangent, degrees (sign-free).
+// ... and within this angle of that strand's tangent, degrees (sign-free).
 constexpr double kStrandMatchAngle_deg = 20.0;
+// Nearest samples of the other side searched for a match (64 at 0.5 mm: a few strands' worth
+// of the 2 mm ball in dense hair).
+constexpr int kStrandMatchCandidates = 64;
 
 // A reconstructed strand as scored: its id and its points (world frame, metres, ≥ 2 for a
 // length; fewer count as no length).
@@ -64,6 +71,7 @@ void AddSeenPoints(const Camera& camera, const cv::Mat& true_depth_m, SeenPoints
 // One frame's true strands as the strand scores use them.
 struct StrandTruth {
   StrandDistance distance;  // the strands; samples kStrandSpacing_m apart (material points)
+  std::vector<Eigen::Vector3f> sample_tangents;  // unit tangent of each sample's segment
   // The pieces between consecutive samples of each strand (see recall above).
   std::vector<Eigen::Vector3f> piece_midpoints;  // world frame, metres
   std::vector<Eigen::Vector3f> piece_tangents;   // unit tangent of the piece's segment

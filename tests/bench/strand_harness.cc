@@ -111,6 +111,44 @@ int Main(int argc, char** argv) {
   std::vector<double> lengths;
   PointGrid grid(0.002);
   int n = 0;
+  // Per strand: its length, its points' support stats, and its precise share, to see which
+  // strand-level figure predicts precision.
+  PointGrid cloud(0.002);
+  for (int i = 0; i < points.size(); ++i) cloud.Insert(i, points.positions[i]);
+  struct Row {
+    double length, good, confidence, spread, count;
+  };
+  std::vector<Row> rows;
+  for (const auto& s : strands) {
+    Row row{0, 0, 0, 0, 0};
+    int samples = 0;
+    for (size_t k = 0; k + 1 < s.size(); ++k) {
+      const Eigen::Vector3f t = (s[k + 1] - s[k]).normalized();
+      double c = 0, spread = 0;
+      int m = 0;
+      cloud.ForEachWithin(s[k], 0.002, [&](int i, const Eigen::Vector3f& q, float) {
+        if (std::abs(points.directions[i].dot(t)) < 0.866f) return;
+        Eigen::Vector3f a = q - s[k];
+        a -= a.dot(t) * t;
+        spread += a.squaredNorm();
+        c += points.confidence[i];
+        ++m;
+      });
+      if (m > 0) {
+        row.confidence += c / m;
+        row.spread += std::sqrt(spread / m);
+      }
+      row.count += m;
+      ++samples;
+    }
+    if (samples > 0) {
+      row.confidence /= samples;
+      row.spread /= samples;
+      row.count /= samples;
+    }
+    rows.push_back(row);
+  }
+  size_t strand_index = 0;
   for (const auto& s : strands) {
     std::vector<Eigen::Vector3f> mids, dirs;
     double l = 0;
@@ -127,12 +165,41 @@ int Main(int argc, char** argv) {
       if (hits[k].distance_m <= 0.002) near += seg;
       const double mm = hits[k].distance_m * 1e3;
       histogram[mm < 1 ? 0 : mm < 2 ? 1 : mm < 3 ? 2 : mm < 5 ? 3 : mm < 10 ? 4 : 5] += seg;
-      if (near_and_aligned(mids[k], dirs[k])) any += seg;
+      if (near_and_aligned(mids[k], dirs[k])) {
+        any += seg;
+        rows[strand_index].good += seg;
+      }
+      rows[strand_index].length += seg;
       if (hits[k].distance_m <= 0.002 &&
           std::abs(hits[k].tangent.dot(dirs[k])) >= std::cos(20 * M_PI / 180))
         good += seg;
     }
     for (const auto& p : s) grid.Insert(n++, p);
+    ++strand_index;
+  }
+  // Precision by quartile of each per-strand figure.
+  const auto by_quartile = [&](const char* name, auto key) {
+    std::vector<size_t> order(rows.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key(rows[a]) < key(rows[b]); });
+    std::printf("precision by %s quartile:", name);
+    for (int q = 0; q < 4; ++q) {
+      double l = 0, g = 0, lo = 1e9, hi = -1e9;
+      for (size_t i = q * order.size() / 4; i < (q + 1) * order.size() / 4; ++i) {
+        l += rows[order[i]].length;
+        g += rows[order[i]].good;
+        lo = std::min(lo, key(rows[order[i]]));
+        hi = std::max(hi, key(rows[order[i]]));
+      }
+      std::printf("  [%.3g, %.3g] %.1f%% of %.0f mm", lo, hi, 100 * g / std::max(l, 1e-12), l * 1e3);
+    }
+    std::printf("\n");
+  };
+  if (!rows.empty()) {
+    by_quartile("length", [](const Row& r) { return r.length; });
+    by_quartile("confidence", [](const Row& r) { return r.confidence; });
+    by_quartile("spread", [](const Row& r) { return r.spread; });
+    by_quartile("support count", [](const Row& r) { return r.count; });
   }
   int covered = 0;
   for (const auto& p : points.positions) {

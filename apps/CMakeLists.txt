@@ -9,3 +9,6 @@ target_link_libraries(hair4d PRIVATE hair4d_synth)
 # hair4d calibrate (core/calib)
 target_sources(hair4d PRIVATE calibrate_command.cc)
 target_link_libraries(hair4d PRIVATE hair4d_calib)
+
+# hair4d export-usd (pipeline/strands_usd.h; runs scripts/strands_usd.py)
+target_sources(hair4d PRIVATE export_usd_command.cc)

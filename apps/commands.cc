@@ -2,6 +2,7 @@
 
 #include "apps/calibrate_command.h"
 #include "apps/eval_command.h"
+#include "apps/export_usd_command.h"
 #include "apps/masks_command.h"
 #include "apps/reconstruct_command.h"
 #include "apps/synth_command.h"
@@ -17,6 +18,7 @@ void AddAllCommands(CLI::App& root, CommandRun* run) {
   AddTrackCommand(root, run);
   AddRunCommand(root, run);
   AddEvalCommand(root, run);
+  AddExportUsdCommand(root, run);
 }
 
 }  // namespace hair4d::apps

@@ -4,3 +4,4 @@ hair4d_add_test(NAME apps_walkthrough_test SRCS walkthrough_test.cc
                 DEPS hair4d_io nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 hair4d_add_test(NAME apps_figures_test SRCS figures_test.cc
                 DEPS hair4d_util nlohmann_json::nlohmann_json)
+hair4d_add_test(NAME apps_export_usd_test SRCS export_usd_test.cc DEPS hair4d_pipeline)

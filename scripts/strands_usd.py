@@ -275,8 +275,9 @@ def main():
     try:
         import pxr.Usd  # noqa: F401  (checked before the stream is read)
     except ImportError:
+        requirements = os.path.join(os.path.dirname(os.path.abspath(__file__)), "requirements.txt")
         fail(f"{sys.executable}: has no module pxr (Pixar's USD); run scripts/setup.sh, or "
-             f"{sys.executable} -m pip install -r scripts/requirements.txt", EXIT_NO_PXR)
+             f"{sys.executable} -m pip install -r {requirements}", EXIT_NO_PXR)
     try:
         header = read_header(sys.stdin.buffer)
         frames = read_frames(sys.stdin.buffer, header)

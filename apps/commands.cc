@@ -2,6 +2,7 @@
 
 #include "apps/calibrate_command.h"
 #include "apps/eval_command.h"
+#include "apps/export_usd_command.h"
 #include "apps/masks_command.h"
 #include "apps/reconstruct_command.h"
 #include "apps/strands_command.h"
@@ -19,6 +20,7 @@ void AddAllCommands(CLI::App& root, CommandRun* run) {
   AddRunCommand(root, run);
   AddStrandsCommand(root, run);
   AddEvalCommand(root, run);
+  AddExportUsdCommand(root, run);
 }
 
 }  // namespace hair4d::apps

@@ -39,6 +39,10 @@ void PrintStrandSummary(const std::string& out, const StrandPassReport& report) 
       out.c_str(), report.strands, report.active, report.empty_frames);
   std::printf("  time series  %s  (ParaView: File > Open, then Play; colour by strand_id)\n",
               report.pvd.c_str());
+  if (!report.usd.empty()) {
+    std::printf("  USD          %s  (Blender: File > Import > Universal Scene Description)\n",
+                report.usd.c_str());
+  }
 }
 
 void AddStrandsCommand(CLI::App& root, CommandRun* run) {

@@ -124,19 +124,10 @@ RunReport Track(const fs::path& recon, const std::string& frames, const Pipeline
                 const RunCallbacks& callbacks) {
   ValidateOptions(options, PipelineKnobs::kTrack);
   const fs::path run_path = recon / "run.json";
-  if (!fs::exists(run_path)) {
-    throw IoError(run_path.string(),
-                  "not a reconstruction folder (run `hair4d reconstruct` first)");
-  }
-  json run;
-  try {
-    run = json::parse(ReadFile(run_path));
-  } catch (const json::parse_error&) {
-    throw FormatError(run_path.string(), "malformed JSON");
-  }
-  const std::string capture_dir = run["options"].value("capture", "");
-  if (capture_dir.empty()) throw FormatError(run_path.string(), "names no capture folder");
-  const OutputFolder folder(recon, ReadRigJson(fs::path(capture_dir) / "rig.json"));
+  const fs::path capture_dir =
+      CaptureOfOutput(recon, "not a reconstruction folder (run `hair4d reconstruct` first)");
+  json run = json::parse(ReadFile(run_path));
+  const OutputFolder folder(recon, ReadRigJson(capture_dir / "rig.json"));
   int frame_count = 0;
   for (auto it = run["frames"].begin(); it != run["frames"].end(); ++it) {
     frame_count = std::max(frame_count, std::stoi(it.key()) + 1);

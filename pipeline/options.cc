@@ -348,6 +348,8 @@ void AddStrandOptions(PipelineOptions* options, OptionTable* t, bool with_switch
     t->NegatedFlag("strands", &options->strands,
                    "No strands/ (hair4d strands OUT adds them later)");
   }
+  t->NegatedFlag("usd", &options->strands_usd,
+                 "No strands/strands.usd at the end (hair4d export-usd OUT writes it later)");
   t->Double("strand_support_radius_m", &r.support_radius_m, "StrandTracingOptions.support_radius_m",
             "Radius of the oriented points that support a tracing step, m, (0, 0.02]");
   t->Double("strand_spacing_m", &r.cover_radius_m, "StrandTracingOptions.cover_radius_m",

@@ -97,7 +97,8 @@ struct PipelineOptions {
   TrackOptions track;
   bool strands = true;  // `hair4d run`: trace and carry strands after the frames (strand_pass.h)
   StrandTrackerOptions strand_tracker;
-  int num_threads = 2;  // worker threads of every stage; [1, 64]
+  bool strands_usd = true;  // the strand pass ends by writing strands/strands.usd (strands_usd.h)
+  int num_threads = 2;      // worker threads of every stage; [1, 64]
 
   // The options as the stages run them: num_threads in every stage's struct.
   ReconstructOptions ReconstructWithThreads() const;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "core/io/exr_map.h"
 #include "core/io/image_io.h"
@@ -320,6 +321,21 @@ std::optional<std::string> OutputFolder::ReadSequenceState() const {
 
 void OutputFolder::WriteSequenceState(const std::string& bytes) const {
   WriteFileAtomically(SequenceStatePath(), bytes);
+}
+
+fs::path CaptureOfOutput(const fs::path& out, const std::string& missing_hint) {
+  const fs::path run_path = out / "run.json";
+  if (!fs::exists(run_path)) throw IoError(run_path.string(), missing_hint);
+  nlohmann::json run;
+  try {
+    run = nlohmann::json::parse(ReadFile(run_path));
+  } catch (const nlohmann::json::parse_error&) {
+    throw FormatError(run_path.string(), "malformed JSON");
+  }
+  const nlohmann::json options = run.value("options", nlohmann::json::object());
+  const std::string capture = options.is_object() ? options.value("capture", "") : "";
+  if (capture.empty()) throw FormatError(run_path.string(), "names no capture folder");
+  return capture;
 }
 
 DepthMap ReadDepthMapForCamera(const fs::path& path, const Camera& camera) {

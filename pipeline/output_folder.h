@@ -105,6 +105,12 @@ class OutputFolder {
   Rig rig_;
 };
 
+// The capture folder that OUT/run.json (written by `hair4d reconstruct` or `run`) names.
+// Throws IoError naming run.json when it is missing (`missing_hint` says what to do then),
+// FormatError when it is malformed or names no capture.
+std::filesystem::path CaptureOfOutput(const std::filesystem::path& out,
+                                      const std::string& missing_hint);
+
 // Reads a depth map that hair4d wrote for `camera`: the camera from the rig, the label
 // range from the header. Throws MismatchError naming `path` when the sizes differ.
 DepthMap ReadDepthMapForCamera(const std::filesystem::path& path, const Camera& camera);

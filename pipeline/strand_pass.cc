@@ -8,7 +8,9 @@
 #include "core/util/timer.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/output_folder.h"
+#include "pipeline/python_env.h"
 #include "pipeline/run_journal.h"
+#include "pipeline/strands_usd.h"
 
 namespace hair4d {
 namespace {
@@ -17,19 +19,8 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 Rig RigOfOutput(const fs::path& out) {
-  const fs::path run_path = out / "run.json";
-  if (!fs::exists(run_path)) {
-    throw IoError(run_path.string(), "not an output folder of `hair4d run` or `reconstruct`");
-  }
-  json run;
-  try {
-    run = json::parse(ReadFile(run_path));
-  } catch (const json::parse_error&) {
-    throw FormatError(run_path.string(), "malformed JSON");
-  }
-  const std::string capture = run["options"].value("capture", "");
-  if (capture.empty()) throw FormatError(run_path.string(), "names no capture folder");
-  return ReadRigJson(fs::path(capture) / "rig.json");
+  return ReadRigJson(CaptureOfOutput(out, "not an output folder of `hair4d run` or `reconstruct`") /
+                     "rig.json");
 }
 
 // Frames with points/NNNNNN.vtp, ascending.
@@ -77,8 +68,12 @@ StrandPassReport RunStrandPass(const fs::path& out, const std::string& frames,
                   "reconstruct` with 3D directions on (the default)");
   }
   const FrameRange range = ParseFrameRange(frames, point_frames.back() + 1);
-  RunJournal journal(out, "strands", OptionsJson(pipeline_options, PipelineKnobs::kStrands),
-                     "strands.json");
+  // The options the strand files depend on (not the USD switch or the thread count), so that
+  // a resumed pass may change those.
+  nlohmann::json journal_options = OptionsJson(pipeline_options, PipelineKnobs::kStrands);
+  journal_options.erase("usd");
+  journal_options.erase("threads");
+  RunJournal journal(out, "strands", journal_options, "strands.json");
   fs::create_directories(folder.StrandsPvdPath().parent_path());
 
   StrandPassReport report;
@@ -133,6 +128,19 @@ StrandPassReport RunStrandPass(const fs::path& out, const std::string& frames,
     if (!last || last->frame != on_disk.back()) last = folder.ReadStrands(on_disk.back());
     report.strands = static_cast<int>(last->strands.size());
     report.active = last->NumActive();
+  }
+  if (pipeline_options.strands_usd && !report.loop.stopped && !on_disk.empty()) {
+    UsdExportOptions usd;
+    usd.frame_rate_hz = folder.rig().frame_rate_hz;
+    if (UsdExporterAvailable(usd)) {
+      report.usd = ExportStrandsUsd(out, usd).usd;
+    } else if (callbacks.warn) {
+      try {
+        RequirePythonModule(FindPython(usd.python), "pxr.Usd", "usd-core");
+      } catch (const Error& e) {
+        callbacks.warn(std::string("strands/strands.usd not written: ") + e.what());
+      }
+    }
   }
   return report;
 }

@@ -5,6 +5,9 @@
 // reads only files (the previous frame's strands and the template at both frames, float32
 // as written), so a killed pass resumes, from the files on disk, to the same files as one
 // that never stopped. A frame with no oriented points gives an empty strand set, counted.
+// A pass that was not stopped ends by writing OUT/strands/strands.usd (strands_usd.h) when
+// options.strands_usd is on and the USD library is installed; else callbacks.warn says how
+// to install it.
 #pragma once
 
 #include <filesystem>
@@ -23,6 +26,7 @@ struct StrandPassReport {
   int active = 0;                 // active strands at the last frame
   std::filesystem::path journal;  // OUT/strands.json
   std::filesystem::path pvd;      // OUT/strands/strands.pvd
+  std::filesystem::path usd;      // OUT/strands/strands.usd when written, else empty
 };
 
 // `out` is a folder `hair4d run` or `hair4d reconstruct` wrote (its run.json names the

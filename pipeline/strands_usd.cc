@@ -42,22 +42,11 @@ std::string Number(double value) {
 
 // The frame rate of the capture that OUT/run.json names.
 double RunFrameRate(const fs::path& out) {
-  const fs::path run_path = out / "run.json";
-  if (!fs::exists(run_path)) {
-    throw IoError(run_path.string(),
-                  "missing, and the frame rate comes from the capture it names; pass the rate "
-                  "(--frame-rate-hz)");
-  }
-  json run;
-  try {
-    run = json::parse(ReadFile(run_path));
-  } catch (const json::parse_error&) {
-    throw FormatError(run_path.string(), "malformed JSON");
-  }
-  const json options = run.value("options", json::object());
-  const std::string capture = options.is_object() ? options.value("capture", "") : "";
-  if (capture.empty()) throw FormatError(run_path.string(), "names no capture folder");
-  return ReadRigJson(fs::path(capture) / "rig.json").frame_rate_hz;
+  const fs::path capture =
+      CaptureOfOutput(out,
+                      "missing, and the frame rate comes from the capture it names; pass the rate "
+                      "(--frame-rate-hz)");
+  return ReadRigJson(capture / "rig.json").frame_rate_hz;
 }
 
 // Keeps each strand's point count and the frame it was first seen in; FormatError naming

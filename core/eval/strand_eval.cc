@@ -41,8 +41,8 @@ double MatchedShare(const StrandDistance& strands, const std::vector<Eigen::Vect
   for (double w : weights) total += w;
   if (!(total > 0)) return kNaN;
   if (strands.samples().points.empty()) return 0.0;
-  const int k = std::min<int>(kStrandMatchCandidates,
-                              static_cast<int>(strands.samples().points.size()));
+  const int k =
+      std::min<int>(kStrandMatchCandidates, static_cast<int>(strands.samples().points.size()));
   const auto hits = strands.index().KNearest(queries, k);
   const float cos_max = static_cast<float>(std::cos(kStrandMatchAngle_deg * M_PI / 180.0));
   double matched = 0;

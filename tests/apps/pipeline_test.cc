@@ -652,6 +652,8 @@ TEST_F(Pipeline, StrandsKeepTheirIdsAndAStoppedPassResumesToTheSameFiles) {
       Hair4d("run --quiet --capture " + capture_.string() + " --out " + out.string() + radius));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("strands/strands.pvd"), std::string::npos) << r.output;
+  // The pass ends with the USD stage (setup.sh installs the library).
+  EXPECT_TRUE(fs::exists(out / "strands" / "strands.usd")) << r.output;
   const std::vector<PvdEntry> pvd = ReadPvd(out / "strands" / "strands.pvd");
   ASSERT_EQ(pvd.size(), static_cast<size_t>(kFrames));
   std::vector<PolyData> whole;
@@ -676,7 +678,8 @@ TEST_F(Pipeline, StrandsKeepTheirIdsAndAStoppedPassResumesToTheSameFiles) {
   journal["frames"].erase("2");
   journal["frames"].erase("3");
   WriteFileAtomically(out / "strands.json", journal.dump());
-  r = RunCommand(Hair4d("strands --quiet --out " + out.string() + radius));
+  fs::remove(out / "strands" / "strands.usd");
+  r = RunCommand(Hair4d("strands --quiet --no-usd --out " + out.string() + radius));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("2 frames written now"), std::string::npos) << r.output;
   for (int f = 0; f < kFrames; ++f) {
@@ -685,6 +688,7 @@ TEST_F(Pipeline, StrandsKeepTheirIdsAndAStoppedPassResumesToTheSameFiles) {
     EXPECT_EQ(again.lines, whole[f].lines) << f;
   }
   EXPECT_EQ(ReadPvd(out / "strands" / "strands.pvd").size(), static_cast<size_t>(kFrames));
+  EXPECT_FALSE(fs::exists(out / "strands" / "strands.usd")) << "--no-usd wrote it";
 }
 
 TEST_F(Pipeline, StrandsOfAFolderWithoutOrientedPointsIsAClearError) {

@@ -181,7 +181,8 @@ int Main(int argc, char** argv) {
   const auto by_quartile = [&](const char* name, auto key) {
     std::vector<size_t> order(rows.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key(rows[a]) < key(rows[b]); });
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return key(rows[a]) < key(rows[b]); });
     std::printf("precision by %s quartile:", name);
     for (int q = 0; q < 4; ++q) {
       double l = 0, g = 0, lo = 1e9, hi = -1e9;
@@ -191,7 +192,8 @@ int Main(int argc, char** argv) {
         lo = std::min(lo, key(rows[order[i]]));
         hi = std::max(hi, key(rows[order[i]]));
       }
-      std::printf("  [%.3g, %.3g] %.1f%% of %.0f mm", lo, hi, 100 * g / std::max(l, 1e-12), l * 1e3);
+      std::printf("  [%.3g, %.3g] %.1f%% of %.0f mm", lo, hi, 100 * g / std::max(l, 1e-12),
+                  l * 1e3);
     }
     std::printf("\n");
   };
@@ -219,10 +221,11 @@ int Main(int argc, char** argv) {
   std::printf("oriented points: within 2 mm %.1f%%, and 20 deg %.1f%%\n",
               100.0 * points_near / std::max(points.size(), 1),
               100.0 * points_good / std::max(points.size(), 1));
-  std::printf("distance histogram (share of length) <1 %.1f%% 1-2 %.1f%% 2-3 %.1f%% 3-5 %.1f%% "
-              "5-10 %.1f%% >10 mm %.1f%%\n",
-              100 * histogram[0] / length, 100 * histogram[1] / length, 100 * histogram[2] / length,
-              100 * histogram[3] / length, 100 * histogram[4] / length, 100 * histogram[5] / length);
+  std::printf(
+      "distance histogram (share of length) <1 %.1f%% 1-2 %.1f%% 2-3 %.1f%% 3-5 %.1f%% "
+      "5-10 %.1f%% >10 mm %.1f%%\n",
+      100 * histogram[0] / length, 100 * histogram[1] / length, 100 * histogram[2] / length,
+      100 * histogram[3] / length, 100 * histogram[4] / length, 100 * histogram[5] / length);
   std::printf("stops: support %d turn %d covered %d stalled %d\n", summary.stops_support,
               summary.stops_turn, summary.stops_covered, summary.stops_stalled);
   std::printf(

@@ -314,19 +314,22 @@ TEST(StrandEval, MatchesAParallelStrandWithinTwoMillimetresNotOnlyTheNearest) {
     truth.points.emplace_back(0.0, 1e-3 * (j - 20), kPlaneDepth_m - 0.5e-3 - 1.5e-3);
   }
   truth.lines.push_back(crossing);
-  const StrandTruth scored =
-      MakeStrandTruth(truth.points, truth.lines, SeenEverywhere(truth));
+  const StrandTruth scored = MakeStrandTruth(truth.points, truth.lines, SeenEverywhere(truth));
   // Along strand 0, 1.5 mm nearer the camera; only its middle (|x| ≤ 2 mm) is nearer the
   // crossing strand than the parallel one.
   const std::vector<ScoredStrand> strands = {AsReconstruction(
       {{truth.points.begin(), truth.points.begin() + kPointsPerStrand}, {truth.lines[0]}},
-      [](const Eigen::Vector3d& p) { return Eigen::Vector3d(p + Eigen::Vector3d(0, 0, -1.5e-3)); })[0]};
+      [](const Eigen::Vector3d& p) {
+        return Eigen::Vector3d(p + Eigen::Vector3d(0, 0, -1.5e-3));
+      })[0]};
   EXPECT_NEAR(ScoreStrandFrame(strands, scored).precision, 1.0, kTolerance);
   // 2.5 mm beside it: no true strand within 2 mm runs its way (the crossing one is 2 mm off
   // only near x = 0, at right angles).
   const std::vector<ScoredStrand> far = {AsReconstruction(
       {{truth.points.begin(), truth.points.begin() + kPointsPerStrand}, {truth.lines[0]}},
-      [](const Eigen::Vector3d& p) { return Eigen::Vector3d(p + Eigen::Vector3d(0, 0, -2.5e-3)); })[0]};
+      [](const Eigen::Vector3d& p) {
+        return Eigen::Vector3d(p + Eigen::Vector3d(0, 0, -2.5e-3));
+      })[0]};
   EXPECT_NEAR(ScoreStrandFrame(far, scored).precision, 0.0, kTolerance);
 }
 

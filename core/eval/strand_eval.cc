@@ -31,12 +31,12 @@ std::vector<Eigen::Vector3f> SampleTangents(const StrandDistance& strands) {
 }
 
 // The share of the weights of the pieces (`queries` with unit `directions`) that match
-// `strands`: some sample among their kStrandMatchCandidates nearest lies within 2 mm and has a
-// tangent within 20° (sign-free). NaN when the weights sum to 0.
+// `strands`: some sample among their `candidates` nearest lies within 2 mm and has a tangent
+// within 20° (sign-free). NaN when the weights sum to 0.
 double MatchedShare(const StrandDistance& strands, const std::vector<Eigen::Vector3f>& tangents,
                     const std::vector<Eigen::Vector3f>& queries,
                     const std::vector<Eigen::Vector3f>& directions,
-                    const std::vector<double>& weights) {
+                    const std::vector<double>& weights, int candidates) {
   double total = 0;
   for (double w : weights) total += w;
   if (!(total > 0)) return kNaN;
@@ -72,7 +72,8 @@ double StrandPrecision(const std::vector<ScoredStrand>& strands, const StrandTru
       lengths.push_back(d.norm());
     }
   }
-  return MatchedShare(truth.distance, truth.sample_tangents, midpoints, directions, lengths);
+  return MatchedShare(truth.distance, truth.sample_tangents, midpoints, directions, lengths,
+                      kStrandMatchCandidates);
 }
 
 // Recall: each visible true piece against the reconstructed strands, weighted by its length.
@@ -96,7 +97,8 @@ double StrandRecall(const std::vector<ScoredStrand>& strands, const StrandTruth&
     tangents.push_back(truth.piece_tangents[k]);
     weights.push_back(truth.piece_length_m[k]);
   }
-  return MatchedShare(reconstructed, SampleTangents(reconstructed), queries, tangents, weights);
+  return MatchedShare(reconstructed, SampleTangents(reconstructed), queries, tangents, weights,
+                      kReconstructedMatchCandidates);
 }
 
 // The pieces between consecutive samples of each strand of `truth.distance`.

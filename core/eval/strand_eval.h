@@ -48,9 +48,11 @@ namespace hair4d {
 constexpr double kStrandMatchDistance_m = 2e-3;
 // ... and within this angle of that strand's tangent, degrees (sign-free).
 constexpr double kStrandMatchAngle_deg = 20.0;
-// Nearest samples of the other side searched for a match (64 at 0.5 mm: a few strands' worth
-// of the 2 mm ball in dense hair).
+// Nearest samples of the other side searched for a match: of the true strands, 64 (0.5 mm
+// apart: a few strands' worth of the 2 mm ball in dense hair); of the reconstructed strands,
+// which run at least 1.5 mm apart, 16.
 constexpr int kStrandMatchCandidates = 64;
+constexpr int kReconstructedMatchCandidates = 16;
 
 // A reconstructed strand as scored: its id and its points (world frame, metres, ≥ 2 for a
 // length; fewer count as no length).

@@ -367,6 +367,8 @@ void AddStrandOptions(PipelineOptions* options, OptionTable* t, bool with_switch
             "Supported share of its points below which a strand turns inactive, [0, 1]");
   t->Int("strand_retire_frames", &o.retire_after_frames, "StrandTrackerOptions.retire_after_frames",
          "Frames in a row without support after which a strand turns inactive for good, >= 1");
+  t->Int("strand_forget_frames", &o.forget_after_frames, "StrandTrackerOptions.forget_after_frames",
+         "Frames a retired strand stays in the files before it leaves; 0 = for ever, >= 0");
   t->Int("strand_keyframe_interval", &o.keyframe_interval, "StrandTrackerOptions.keyframe_interval",
          "Frames between searches for new strands; 0 = first frame only, >= 0");
 }

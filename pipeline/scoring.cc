@@ -356,16 +356,22 @@ json StrandScoresJson(const StrandFrameScores& s) {
 // The strands' figures over time, frame after frame: ids, displacement error, jitter.
 struct StrandTimeline {
   StrandFollower follower;
-  std::set<int> ids;  // every id of the files so far
+  std::set<int> ids;         // every id of the files so far
+  std::set<int> active_ids;  // the active strands' ids of the last frame
   double jitter_sum_m = 0, truth_jitter_sum_m = 0;
   long jitter_points = 0;
 
   json Add(const StrandSet& set, const std::vector<ScoredStrand>& active,
            const StrandTruth& truth) {
-    std::set<int> ids_now;
-    for (const Strand& strand : set.strands) ids_now.insert(strand.id);
+    // A strand may leave the files once retired (inactive), never while active.
+    std::set<int> ids_now, active_now;
+    for (const Strand& strand : set.strands) {
+      ids_now.insert(strand.id);
+      if (strand.active) active_now.insert(strand.id);
+    }
     int dropped = 0;
-    for (int id : ids) dropped += ids_now.count(id) == 0 ? 1 : 0;
+    for (int id : active_ids) dropped += ids_now.count(id) == 0 ? 1 : 0;
+    active_ids = std::move(active_now);
     ids.insert(ids_now.begin(), ids_now.end());
 
     const StrandFollower::Frame followed = follower.Add(set.frame, active, truth);

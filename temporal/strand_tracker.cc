@@ -141,6 +141,8 @@ void StrandTrackerOptions::Validate() const {
                 min_support_share, "must be in [0, 1]");
   RequireOption(retire_after_frames >= 1, kName, "retire_after_frames", retire_after_frames,
                 "must be >= 1");
+  RequireOption(forget_after_frames >= 0, kName, "forget_after_frames", forget_after_frames,
+                "must be >= 0");
   RequireOption(keyframe_interval >= 0, kName, "keyframe_interval", keyframe_interval,
                 "must be >= 0");
 }
@@ -194,6 +196,7 @@ StrandSet StepStrands(const StrandSet* previous, int frame, double time_s,
         }
       } else {
         std::fill(s.confidence.begin(), s.confidence.end(), 0.0f);
+        ++s.unsupported_frames;
       }
       s.directions = PolylineTangents(s.points);
       for (size_t k = 0; k < s.points.size(); ++k) {
@@ -201,6 +204,14 @@ StrandSet StepStrands(const StrandSet* previous, int frame, double time_s,
             dt > 0 ? Eigen::Vector3f((s.points[k] - before[k]) / dt) : Eigen::Vector3f::Zero();
       }
     }
+  }
+  if (options.forget_after_frames > 0) {
+    const int limit = options.retire_after_frames + options.forget_after_frames;
+    const auto gone = [&](const Strand& s) { return !s.active && s.unsupported_frames >= limit; };
+    const size_t before = set.strands.size();
+    set.strands.erase(std::remove_if(set.strands.begin(), set.strands.end(), gone),
+                      set.strands.end());
+    sum.forgotten = static_cast<int>(before - set.strands.size());
   }
   sum.key_frame = previous == nullptr || tracker_key_frame ||
                   (options.keyframe_interval > 0 && frame % options.keyframe_interval == 0);

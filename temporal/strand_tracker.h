@@ -17,7 +17,8 @@
 //      retire_after_frames frames in a row becomes inactive, for good: it is still carried
 //      (step 1) and written, so ids never shift, but no longer refined, and its hair can get
 //      a new strand. (Each frame's points cover a different part of the hair, so one frame
-//      without support is not enough.)
+//      without support is not enough.) forget_after_frames frames later it leaves the set
+//      (its id is never given again), so that the set stays bounded over long sequences.
 //   4. Key-frames (the first frame, every keyframe_interval-th frame, and the tracker's own
 //      key-frames): strands are traced (core/strands/strand_tracing.h) where no active
 //      strand runs, and get new ids.
@@ -46,6 +47,7 @@ struct StrandTrackerOptions {
   double max_stretch = 0.1;        // segment length bound around the tracing spacing; (0, 1)
   double min_support_share = 0.3;  // supported share below which a frame does not support; [0, 1]
   int retire_after_frames = 5;     // frames in a row without support that retire a strand; ≥ 1
+  int forget_after_frames = 20;    // frames a retired strand stays in the set; 0 = for ever; ≥ 0
   int keyframe_interval = 10;      // frames between searches for new strands, 0 = first only; ≥ 0
 
   // Throws OptionsError naming the field, its value and the rule.
@@ -59,6 +61,7 @@ struct StrandStepSummary {
   int born = 0;                // new strands (new ids) in this frame
   int retired = 0;             // strands that turned inactive in this frame
   int unsupported = 0;         // active strands without support in this frame
+  int forgotten = 0;           // retired strands that left the set in this frame
   double supported_share = 0;  // supported share of the active strands' points
   StrandTracingSummary tracing;
 };

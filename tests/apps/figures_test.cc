@@ -59,6 +59,17 @@ constexpr double kMaxDirectionErrorMedian_deg = 21.0;
 constexpr double kMaxDisplacementErrorMedian_mm = 3.2;
 constexpr double kMaxMeshAccuracyMedian_mm = 2.6;
 
+// Strands (issue 19), traced with a 4 mm support radius (the default 2 mm is for 640×480;
+// at 320×240 the points are half as dense): precision 45.2 %, recall 4.1 % of the visible
+// true length, median length 11.9 mm, displacement error after 7 frames 2.35 mm, ids
+// constant. Limits at 2/3 (shares, length) and 2x (displacement); no linking and no length
+// floor score precision 41.4 % but median length 3.3 mm (docs/notes/2026-12-20-strands.md).
+const char* const kStrandArgs = " --strand-support-radius-m 0.004";
+constexpr double kMinStrandPrecision = 0.30;
+constexpr double kMinStrandRecall = 0.027;
+constexpr double kMinStrandLengthMedian_mm = 7.9;
+constexpr double kMaxStrandDisplacement_mm = 4.7;
+
 std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
 
 // `object[key]` as a number; a missing or null figure (eval writes null for
@@ -78,7 +89,8 @@ TEST(Figures, DefaultPipelineOnASmallCaptureStaysWithinTheLimits) {
   CommandResult r = RunCommand(Hair4d("synth --out " + capture.string() + " --frames " +
                                       std::to_string(kFrames) + kSynthArgs));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = RunCommand(Hair4d("run --quiet --capture " + capture.string() + " --out " + out.string()));
+  r = RunCommand(
+      Hair4d("run --quiet --capture " + capture.string() + " --out " + out.string() + kStrandArgs));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = RunCommand(Hair4d("eval --quiet --capture " + capture.string() + " --out " + out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -107,6 +119,14 @@ TEST(Figures, DefaultPipelineOnASmallCaptureStaysWithinTheLimits) {
   EXPECT_EQ(Figure(sequence, "first_segment_frames"), kFrames);
   EXPECT_LT(Figure(sequence, "displacement_error_median_mm"), kMaxDisplacementErrorMedian_mm);
   EXPECT_LT(Figure(sequence, "mesh_accuracy_median_mm"), kMaxMeshAccuracyMedian_mm);
+  ASSERT_TRUE(eval.contains("strands") && eval["strands"].contains("summary")) << eval.dump();
+  const nlohmann::json& strands = eval["strands"]["summary"];
+  EXPECT_GT(Figure(strands, "precision_2mm_20deg"), kMinStrandPrecision);
+  EXPECT_GT(Figure(strands, "recall_2mm_20deg"), kMinStrandRecall);
+  EXPECT_GT(Figure(strands, "length_median_mm"), kMinStrandLengthMedian_mm);
+  EXPECT_LT(Figure(strands, "displacement_error_last_median_mm"), kMaxStrandDisplacement_mm);
+  ASSERT_TRUE(strands["ids_constant"].is_boolean());
+  EXPECT_TRUE(strands["ids_constant"].get<bool>());
   // eval's table, so that a failure shows every figure at once.
   if (HasFailure()) std::printf("hair4d eval:\n%s", r.output.c_str());
 }

@@ -167,6 +167,28 @@ TEST(StrandTracker, StrandsWithoutSupportTurnInactiveAndKeepTheirIds) {
   }
 }
 
+TEST(StrandTracker, RetiredStrandsLeaveTheSetAfterForgetAfterFrames) {
+  const Motion still = [](const Eigen::Vector3f& p, int) { return p; };
+  StrandTrackerOptions options;
+  options.keyframe_interval = 0;
+  options.retire_after_frames = 2;
+  options.forget_after_frames = 3;
+  StrandSet set = StepStrands(nullptr, 0, 0, Cloud(still, 0, 1), {}, {}, false, options);
+  const size_t n = set.strands.size();
+  ASSERT_GT(n, 0u);
+  StrandStepSummary summary;
+  for (int f = 1; f <= 5; ++f) {
+    set = StepStrands(&set, f, 0.01 * f, OrientedPoints{}, {}, {}, false, options, &summary);
+    // Retired at frame 2; in the set up to frame 4, gone at frame 5 (2 + 3 unsupported).
+    EXPECT_EQ(set.strands.size(), f < 5 ? n : 0u) << f;
+  }
+  EXPECT_EQ(summary.forgotten, static_cast<int>(n));
+  // Ids are not given again.
+  set = StepStrands(&set, 6, 0.06, Cloud(still, 6, 1), {}, {}, true, options);
+  ASSERT_FALSE(set.strands.empty());
+  EXPECT_GE(set.strands.front().id, static_cast<int>(n));
+}
+
 TEST(StrandTracker, KeyFramesAddStrandsOnlyWhereNoneRuns) {
   const Motion still = [](const Eigen::Vector3f& p, int) { return p; };
   StrandTrackerOptions options;

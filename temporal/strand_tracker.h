@@ -42,7 +42,7 @@ struct StrandTrackerOptions {
   double refine_radius_m = 0.002;    // radius of the points that pull a strand point, m; (0, 0.02]
   double refine_max_angle_deg = 30;  // largest tangent difference of a pulling point; (0, 90)
   int refine_min_support = 3;      // pulling points for a strand point to count as supported; ≥ 1
-  double refine_rate = 0.3;        // share of the pull applied in one frame; (0, 1]
+  double refine_rate = 0.1;        // share of the pull applied in one frame; (0, 1]
   int smoothing_iterations = 2;    // Laplacian passes along a strand after the pull; [0, 100]
   double max_stretch = 0.1;        // segment length bound around the tracing spacing; (0, 1)
   double min_support_share = 0.3;  // supported share below which a frame does not support; [0, 1]

@@ -60,8 +60,8 @@ constexpr double kMaxDisplacementErrorMedian_mm = 3.2;
 constexpr double kMaxMeshAccuracyMedian_mm = 2.6;
 
 // Strands (issue 19), traced with a 4 mm support radius (the default 2 mm is for 640×480;
-// at 320×240 the points are half as dense): precision 45.2 %, recall 4.1 % of the visible
-// true length, median length 11.9 mm, displacement error after 7 frames 2.35 mm, ids
+// at 320×240 the points are half as dense): precision 45.1 %, recall 4.1 % of the visible
+// true length, median length 11.7 mm, displacement error after 7 frames 2.25 mm, ids
 // constant. Limits at 2/3 (shares, length) and 2x (displacement); no linking and no length
 // floor score precision 41.4 % but median length 3.3 mm (docs/notes/2026-12-20-strands.md).
 const char* const kStrandArgs = " --strand-support-radius-m 0.004";

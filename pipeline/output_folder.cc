@@ -104,20 +104,33 @@ fs::path OutputFolder::StrandsPvdPath() const { return out_ / "strands" / "stran
 
 fs::path OutputFolder::StrandsUsdPath() const { return out_ / "strands" / "strands.usd"; }
 
-std::vector<int> OutputFolder::StrandFramesOnDisk() const {
+namespace {
+
+// Frames (ascending) of the files `prefix`NNNNNN.vtp in `folder`.
+std::vector<int> FramesOnDisk(const fs::path& folder, const std::string& prefix) {
   std::vector<int> frames;
-  const fs::path folder = out_ / "strands";
   if (!fs::is_directory(folder)) return frames;
+  const size_t digits = prefix.size();
   for (const auto& entry : fs::directory_iterator(folder)) {
     const std::string name = entry.path().filename().string();
-    // strands_NNNNNN.vtp
-    if (name.size() == 18 && name.rfind("strands_", 0) == 0 && name.substr(14) == ".vtp" &&
-        name.find_first_not_of("0123456789", 8) == 14) {
-      frames.push_back(std::stoi(name.substr(8, 6)));
+    if (name.size() == digits + 10 && name.rfind(prefix, 0) == 0 &&
+        name.substr(digits + 6) == ".vtp" &&
+        name.find_first_not_of("0123456789", digits) == digits + 6) {
+      frames.push_back(std::stoi(name.substr(digits, 6)));
     }
   }
   std::sort(frames.begin(), frames.end());
   return frames;
+}
+
+}  // namespace
+
+std::vector<int> OutputFolder::PointFramesOnDisk() const {
+  return FramesOnDisk(out_ / "points", "");
+}
+
+std::vector<int> OutputFolder::StrandFramesOnDisk() const {
+  return FramesOnDisk(out_ / "strands", "strands_");
 }
 
 fs::path OutputFolder::SequenceFramePath(int frame) const {
@@ -191,16 +204,7 @@ double OutputFolder::WriteFrame(const FramePipeline& pipeline, const FrameResult
   if (pipeline.options().directions) {
     WritePoints(frame, result.points);
     // Every frame whose points are on disk, so that a resumed run lists the earlier ones.
-    std::vector<int> frames;
-    for (const auto& entry : fs::directory_iterator(PointsPath(frame).parent_path())) {
-      const std::string name = entry.path().filename().string();
-      if (name.size() == 10 && name.substr(6) == ".vtp" &&
-          name.find_first_not_of("0123456789") == 6) {
-        frames.push_back(std::stoi(name.substr(0, 6)));
-      }
-    }
-    std::sort(frames.begin(), frames.end());
-    WritePointsPvd(frames);
+    WritePointsPvd(PointFramesOnDisk());
   }
   WritePolyData(MeshPath(frame), result.mesh);
   return timer.ElapsedSeconds();

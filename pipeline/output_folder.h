@@ -50,6 +50,8 @@ class OutputFolder {
   std::filesystem::path StrandsPath(int frame) const;
   std::filesystem::path StrandsPvdPath() const;
   std::filesystem::path StrandsUsdPath() const;
+  // Frames (ascending) with a points/NNNNNN.vtp file.
+  std::vector<int> PointFramesOnDisk() const;
   // Frames (ascending) with a strands/strands_NNNNNN.vtp file.
   std::vector<int> StrandFramesOnDisk() const;
   std::filesystem::path SequenceFramePath(int frame) const;

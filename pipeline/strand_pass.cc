@@ -23,22 +23,6 @@ Rig RigOfOutput(const fs::path& out) {
                      "rig.json");
 }
 
-// Frames with points/NNNNNN.vtp, ascending.
-std::vector<int> PointFrames(const OutputFolder& folder) {
-  std::vector<int> frames;
-  const fs::path dir = folder.PointsPvdPath().parent_path();
-  if (!fs::is_directory(dir)) return frames;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    if (name.size() == 10 && name.substr(6) == ".vtp" &&
-        name.find_first_not_of("0123456789") == 6) {
-      frames.push_back(std::stoi(name.substr(0, 6)));
-    }
-  }
-  std::sort(frames.begin(), frames.end());
-  return frames;
-}
-
 std::vector<Eigen::Vector3f> TemplateAt(const OutputFolder& folder, int frame, bool* key_frame) {
   std::vector<Eigen::Vector3f> vertices;
   const fs::path path = folder.SequenceFramePath(frame);
@@ -61,7 +45,7 @@ StrandPassReport RunStrandPass(const fs::path& out, const std::string& frames,
   ValidateOptions(pipeline_options, PipelineKnobs::kStrands);
   const StrandTrackerOptions& options = pipeline_options.strand_tracker;
   const OutputFolder folder(out, RigOfOutput(out));
-  const std::vector<int> point_frames = PointFrames(folder);
+  const std::vector<int> point_frames = folder.PointFramesOnDisk();
   if (point_frames.empty()) {
     throw IoError(folder.PointsPvdPath().parent_path().string(),
                   "no oriented points (points/NNNNNN.vtp): run `hair4d run` or `hair4d "

@@ -74,13 +74,7 @@ int Refine(Strand* strand, const OrientedPoints& points, const PointGrid& grid,
       strand->confidence[k] = 0;
     }
   }
-  for (int it = 0; it < o.smoothing_iterations && n > 2; ++it) {
-    std::vector<Eigen::Vector3f> next = moved;
-    for (size_t k = 1; k + 1 < n; ++k) {
-      next[k] = 0.5f * moved[k] + 0.25f * (moved[k - 1] + moved[k + 1]);
-    }
-    moved.swap(next);
-  }
+  moved = SmoothPolyline(std::move(moved), o.smoothing_iterations);
   // Limited stretch: each segment back into its bounds, moving both ends half the way.
   const float lo = static_cast<float>((1 - o.max_stretch) * o.tracing.resample_m);
   const float hi = static_cast<float>((1 + o.max_stretch) * o.tracing.resample_m);

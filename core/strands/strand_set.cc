@@ -38,11 +38,13 @@ Eigen::Vector3f Vec(const std::vector<double>& values, size_t k) {
 
 }  // namespace
 
-double Strand::LengthM() const {
+double PolylineLength(const std::vector<Eigen::Vector3f>& points) {
   double length = 0;
   for (size_t k = 1; k < points.size(); ++k) length += (points[k] - points[k - 1]).norm();
   return length;
 }
+
+double Strand::LengthM() const { return PolylineLength(points); }
 
 int StrandSet::NumActive() const {
   int n = 0;

@@ -41,6 +41,9 @@ struct StrandSet {
   int NumActive() const;
 };
 
+// Sum of the segment lengths, metres.
+double PolylineLength(const std::vector<Eigen::Vector3f>& points);
+
 // Unit tangents of a polyline: central differences inside, one-sided at the ends.
 std::vector<Eigen::Vector3f> PolylineTangents(const std::vector<Eigen::Vector3f>& points);
 

@@ -5,6 +5,7 @@
 #include <numeric>
 
 #include "core/strands/point_grid.h"
+#include "core/strands/strand_set.h"
 #include "core/util/error.h"
 
 namespace hair4d {
@@ -132,12 +133,6 @@ class Tracer {
   mutable int stops_[5] = {0, 0, 0, 0, 0};  // support, turn, covered, stalled, steps
 };
 
-double Length(const std::vector<Eigen::Vector3f>& points) {
-  double length = 0;
-  for (size_t k = 1; k < points.size(); ++k) length += (points[k] - points[k - 1]).norm();
-  return length;
-}
-
 // Unit tangent leaving the polyline at its first point (front = true) or last point, pointing
 // out of the strand; from the point `reach` samples in.
 Eigen::Vector3f EndTangent(const std::vector<Eigen::Vector3f>& s, bool front) {
@@ -145,27 +140,6 @@ Eigen::Vector3f EndTangent(const std::vector<Eigen::Vector3f>& s, bool front) {
   const Eigen::Vector3f d = front ? s[0] - s[reach] : s.back() - s[s.size() - 1 - reach];
   const float n = d.norm();
   return n > 0 ? Eigen::Vector3f(d / n) : Eigen::Vector3f::Zero();
-}
-
-std::vector<Eigen::Vector3f> Smooth(std::vector<Eigen::Vector3f> points, int iterations) {
-  for (int it = 0; it < iterations && points.size() > 2; ++it) {
-    std::vector<Eigen::Vector3f> next = points;
-    for (size_t k = 1; k + 1 < points.size(); ++k) {
-      next[k] = 0.5f * points[k] + 0.25f * (points[k - 1] + points[k + 1]);
-    }
-    points.swap(next);
-  }
-  return points;
-}
-
-std::vector<Eigen::Vector3f> Tangents(const std::vector<Eigen::Vector3f>& points) {
-  std::vector<Eigen::Vector3f> t(points.size(), Eigen::Vector3f::Zero());
-  for (size_t k = 0; k < points.size(); ++k) {
-    const Eigen::Vector3f d =
-        points[std::min(k + 1, points.size() - 1)] - points[k == 0 ? 0 : k - 1];
-    if (d.norm() > 0) t[k] = d.normalized();
-  }
-  return t;
 }
 
 }  // namespace
@@ -199,10 +173,21 @@ void StrandTracingOptions::Validate() const {
                 "must be in (0, 0.01]");
 }
 
+std::vector<Eigen::Vector3f> SmoothPolyline(std::vector<Eigen::Vector3f> points, int iterations) {
+  for (int it = 0; it < iterations && points.size() > 2; ++it) {
+    std::vector<Eigen::Vector3f> next = points;
+    for (size_t k = 1; k + 1 < points.size(); ++k) {
+      next[k] = 0.5f * points[k] + 0.25f * (points[k - 1] + points[k + 1]);
+    }
+    points.swap(next);
+  }
+  return points;
+}
+
 std::vector<Eigen::Vector3f> ResamplePolyline(const std::vector<Eigen::Vector3f>& points,
                                               double spacing_m) {
   if (points.size() < 2) return points;
-  const double total = Length(points);
+  const double total = PolylineLength(points);
   const int segments = std::max(1, static_cast<int>(std::round(total / spacing_m)));
   const double spacing = total / segments;
   std::vector<Eigen::Vector3f> out = {points.front()};
@@ -349,12 +334,12 @@ std::vector<std::vector<Eigen::Vector3f>> TraceStrands(
     std::reverse(back.begin(), back.end());
     back.push_back(start);
     back.insert(back.end(), forward.begin(), forward.end());
-    if (back.size() < 2 || Length(back) < options.min_length_m) {
+    if (back.size() < 2 || PolylineLength(back) < options.min_length_m) {
       ++sum.dropped_short;
       continue;
     }
     ++sum.traced;
-    tracer.Cover(back, Tangents(back));
+    tracer.Cover(back, PolylineTangents(back));
     traced.push_back(std::move(back));
   }
 
@@ -364,7 +349,7 @@ std::vector<std::vector<Eigen::Vector3f>> TraceStrands(
   out.reserve(linked.size());
   for (auto& strand : linked) {
     std::vector<Eigen::Vector3f> resampled = ResamplePolyline(
-        Smooth(std::move(strand), options.smoothing_iterations), options.resample_m);
+        SmoothPolyline(std::move(strand), options.smoothing_iterations), options.resample_m);
     if (resampled.size() >= 2) out.push_back(std::move(resampled));
   }
   sum.strands = static_cast<int>(out.size());

@@ -71,6 +71,10 @@ std::vector<std::vector<Eigen::Vector3f>> LinkStrands(
     std::vector<std::vector<Eigen::Vector3f>> strands, const StrandTracingOptions& options,
     int* links = nullptr);
 
+// `iterations` passes of p_k ← p_k/2 + (p_{k−1} + p_{k+1})/4 over the inner points (the ends
+// stay).
+std::vector<Eigen::Vector3f> SmoothPolyline(std::vector<Eigen::Vector3f> points, int iterations);
+
 // Points every `spacing_m` along the polyline from its first point to its last (which is
 // kept); a polyline shorter than spacing_m gives its two ends.
 std::vector<Eigen::Vector3f> ResamplePolyline(const std::vector<Eigen::Vector3f>& points,

@@ -16,6 +16,7 @@
 #include <vtkXMLPolyDataReader.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <algorithm>
 #include <functional>
 #include <random>
 
@@ -70,6 +71,21 @@ PolyData RandomCloud(int n, unsigned seed) {
   return data;
 }
 
+void ExpectSameArrays(const std::vector<PointArray>& a, const std::vector<PointArray>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (const PointArray& array : a) {
+    const auto other =
+        std::find_if(b.begin(), b.end(), [&](const PointArray& x) { return x.name == array.name; });
+    ASSERT_NE(other, b.end()) << array.name;
+    EXPECT_EQ(other->type, array.type) << array.name;
+    EXPECT_EQ(other->components, array.components) << array.name;
+    ASSERT_EQ(other->values.size(), array.values.size()) << array.name;
+    for (size_t i = 0; i < array.values.size(); ++i) {
+      EXPECT_NEAR(other->values[i], array.values[i], kFloat32Tolerance) << array.name << i;
+    }
+  }
+}
+
 void ExpectSamePolyData(const PolyData& a, const PolyData& b) {
   ASSERT_EQ(a.points.size(), b.points.size());
   for (size_t i = 0; i < a.points.size(); ++i) {
@@ -79,28 +95,8 @@ void ExpectSamePolyData(const PolyData& a, const PolyData& b) {
   }
   EXPECT_EQ(a.triangles, b.triangles);
   EXPECT_EQ(a.lines, b.lines);
-  ASSERT_EQ(a.point_arrays.size(), b.point_arrays.size());
-  for (const PointArray& array : a.point_arrays) {
-    const PointArray* other = b.FindArray(array.name);
-    ASSERT_NE(other, nullptr) << array.name;
-    EXPECT_EQ(other->type, array.type) << array.name;
-    EXPECT_EQ(other->components, array.components) << array.name;
-    ASSERT_EQ(other->values.size(), array.values.size()) << array.name;
-    for (size_t i = 0; i < array.values.size(); ++i) {
-      EXPECT_NEAR(other->values[i], array.values[i], kFloat32Tolerance) << array.name << i;
-    }
-  }
-  ASSERT_EQ(a.cell_arrays.size(), b.cell_arrays.size());
-  for (const PointArray& array : a.cell_arrays) {
-    const PointArray* other = b.FindCellArray(array.name);
-    ASSERT_NE(other, nullptr) << array.name;
-    EXPECT_EQ(other->type, array.type) << array.name;
-    EXPECT_EQ(other->components, array.components) << array.name;
-    ASSERT_EQ(other->values.size(), array.values.size()) << array.name;
-    for (size_t i = 0; i < array.values.size(); ++i) {
-      EXPECT_NEAR(other->values[i], array.values[i], kFloat32Tolerance) << array.name << i;
-    }
-  }
+  ExpectSameArrays(a.point_arrays, b.point_arrays);
+  ExpectSameArrays(a.cell_arrays, b.cell_arrays);
   EXPECT_EQ(a.field_values, b.field_values);
 }
 

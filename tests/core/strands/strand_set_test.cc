@@ -2,22 +2,12 @@
 
 #include <gtest/gtest.h>
 
-#include <functional>
-
 #include "core/util/error.h"
 #include "tests/support/temp_dir.h"
+#include "tests/support/thrown.h"
 
 namespace hair4d {
 namespace {
-
-std::string ThrownMessage(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no exception)";
-}
 
 Strand MakeStrand(int id, int n, float x0, bool active) {
   Strand strand;
@@ -85,28 +75,32 @@ TEST(StrandSet, BadSetsAndFilesGiveMessagesNamingTheSource) {
   set.strands[1].directions.pop_back();
   set.strands[1].confidence.pop_back();
   set.strands[1].velocity.pop_back();
-  EXPECT_EQ(ThrownMessage([&] { ValidateStrandSet(set, "x.vtp"); }),
+  EXPECT_EQ(testing::Thrown<FormatError>([&] { ValidateStrandSet(set, "x.vtp"); }),
             "x.vtp: strand 11 has fewer than 2 points");
   set = SampleSet();
   set.strands[2].id = 3;
-  EXPECT_EQ(ThrownMessage([&] { ValidateStrandSet(set, "x.vtp"); }),
+  EXPECT_EQ(testing::Thrown<FormatError>([&] { ValidateStrandSet(set, "x.vtp"); }),
             "x.vtp: strand 3 appears twice");
   set = SampleSet();
   set.next_id = 11;
-  EXPECT_NE(ThrownMessage([&] { ValidateStrandSet(set, "x.vtp"); }).find("next_strand_id 11"),
+  EXPECT_NE(testing::Thrown<FormatError>([&] {
+              ValidateStrandSet(set, "x.vtp");
+            }).find("next_strand_id 11"),
             std::string::npos);
 
   PolyData data = StrandSetToPolyData(SampleSet());
   data.cell_arrays.erase(data.cell_arrays.begin() + 1);
-  EXPECT_EQ(ThrownMessage([&] { StrandSetFromPolyData(data, "s.vtp"); }),
+  EXPECT_EQ(testing::Thrown<FormatError>([&] { StrandSetFromPolyData(data, "s.vtp"); }),
             "s.vtp: cell array 'active' is missing");
   data = StrandSetToPolyData(SampleSet());
   data.field_values.pop_back();
-  EXPECT_EQ(ThrownMessage([&] { StrandSetFromPolyData(data, "s.vtp"); }),
+  EXPECT_EQ(testing::Thrown<FormatError>([&] { StrandSetFromPolyData(data, "s.vtp"); }),
             "s.vtp: field value 'next_strand_id' is missing");
   data = StrandSetToPolyData(SampleSet());
   data.point_arrays[0].values[0] = 5;
-  EXPECT_NE(ThrownMessage([&] { StrandSetFromPolyData(data, "s.vtp"); }).find("has strand_id 5"),
+  EXPECT_NE(testing::Thrown<FormatError>([&] {
+              StrandSetFromPolyData(data, "s.vtp");
+            }).find("has strand_id 5"),
             std::string::npos);
 }
 

@@ -101,7 +101,7 @@ setup_python_env() {
   pins_met "$requirements" || status=$?
   if [ "$status" -eq 2 ]; then exit 1; fi
   if [ "$status" -ne 0 ]; then
-    echo "setup: installing $(grep -v '^#' "$requirements" | xargs) into $venv"
+    echo "setup: installing the $(grep -cv "^#" "$requirements") pinned packages of $requirements into $venv"
     "$venv/bin/python3" -m pip install --quiet --disable-pip-version-check -r "$requirements"
     pins_met "$requirements"
   fi

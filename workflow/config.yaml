@@ -27,7 +27,8 @@ template_frame: 0
 # Worker threads of each template, chunk and strands job (hair4d --threads), >= 1.
 threads: 2
 
-# Extra arguments of every `hair4d run` chunk, e.g. [--no-image-tracks, --mrf-lambda, "0.2"].
+# Extra arguments of `hair4d template` and of every `hair4d run` chunk: one set of options for
+# the whole take (`hair4d merge` refuses chunks of different ones), e.g. [--no-image-tracks].
 run_args: []
 
 # Trace strands over each merged take (`hair4d strands`), with these extra arguments, e.g.

@@ -1,6 +1,7 @@
 #include "apps/commands.h"
 
 #include "apps/calibrate_command.h"
+#include "apps/chunk_commands.h"
 #include "apps/eval_command.h"
 #include "apps/export_usd_command.h"
 #include "apps/masks_command.h"
@@ -18,6 +19,9 @@ void AddAllCommands(CLI::App& root, CommandRun* run) {
   AddReconstructCommand(root, run);
   AddTrackCommand(root, run);
   AddRunCommand(root, run);
+  AddInfoCommand(root, run);
+  AddTemplateCommand(root, run);
+  AddMergeCommand(root, run);
   AddStrandsCommand(root, run);
   AddEvalCommand(root, run);
   AddExportUsdCommand(root, run);

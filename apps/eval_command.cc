@@ -97,6 +97,14 @@ void PrintSequence(const json& s) {
               Get(s, "mesh_accuracy_median_mm"), Get(s, "independent_mesh_accuracy_median_mm"));
   std::printf("  depth flicker (%s): %.2f mm mean |dz| between frames\n", ref.c_str(),
               Get(s, "depth_flicker_mean_mm"));
+  if (!s.contains("chunk_boundaries")) return;
+  for (const json& b : s["chunk_boundaries"]) {
+    std::printf(
+        "  chunk boundary at frame %d: jump %.2f mm median, %.1fx the median frame-to-frame "
+        "motion (%.2f mm); truth moved %.2f mm\n",
+        b["frame"].get<int>(), Get(b, "jump_median_mm"), Get(b, "ratio"),
+        Get(b, "frame_motion_median_mm"), Get(b, "true_motion_median_mm"));
+  }
 }
 
 void PrintStrands(const json& s) {

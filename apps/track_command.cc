@@ -77,6 +77,12 @@ void AddCommonOptions(CLI::App* app, std::string* frames, bool* quiet) {
   app->add_flag("--quiet", *quiet, "No progress output");
 }
 
+void AddTemplateOption(CLI::App* app, PipelineOptions* options) {
+  app->add_option("--template", options->template_file,
+                  "Track this template file (hair4d template) instead of one built on the first "
+                  "frame; for chunks of one take");
+}
+
 }  // namespace
 
 void AddTrackCommand(CLI::App& root, CommandRun* run) {
@@ -86,6 +92,7 @@ void AddTrackCommand(CLI::App& root, CommandRun* run) {
   app->add_option("--recon", args->recon, "Reconstruction folder written by `hair4d reconstruct`")
       ->required();
   AddCommonOptions(app, &args->frames, &args->quiet);
+  AddTemplateOption(app, &args->options);
   auto table =
       std::make_shared<OptionTable>(MakeOptionTable(&args->options, PipelineKnobs::kTrack));
   BindOptionTable(app, table);
@@ -106,6 +113,7 @@ void AddRunCommand(CLI::App& root, CommandRun* run) {
   app->add_option("--out", args->out, "Output folder; a killed run resumes without redoing frames")
       ->required();
   AddCommonOptions(app, &args->frames, &args->quiet);
+  AddTemplateOption(app, &args->options);
   auto table = std::make_shared<OptionTable>(MakeOptionTable(&args->options, PipelineKnobs::kRun));
   BindOptionTable(app, table);
   app->footer(

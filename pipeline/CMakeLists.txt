@@ -5,6 +5,7 @@ hair4d_add_library(
     frame_pipeline.cc
     frame_range.cc
     masks.cc
+    merge.cc
     option_table.cc
     options.cc
     output_folder.cc
@@ -15,6 +16,7 @@ hair4d_add_library(
     sequence_runner.cc
     strand_pass.cc
     strands_usd.cc
+    template_file.cc
   PUBLIC_DEPS hair4d_temporal hair4d_strands hair4d_stereo hair4d_mesh hair4d_io hair4d_eval hair4d_masks
               nlohmann_json::nlohmann_json)
 # The helper scripts (scripts/*.py) and their Python environment are found in the source tree.

@@ -10,6 +10,7 @@
 #include "pipeline/frame_pipeline.h"
 #include "pipeline/output_folder.h"
 #include "pipeline/sequence_pipeline.h"
+#include "pipeline/template_file.h"
 
 namespace hair4d {
 namespace fs = std::filesystem;
@@ -53,6 +54,13 @@ std::unique_ptr<SequencePipeline> OpenSequence(const OutputFolder& folder,
                                                      std::move(reader));
   if (const std::optional<std::string> bytes = folder.ReadSequenceState()) {
     sequence->LoadState(*bytes, folder.SequenceStatePath().string());
+  } else if (!options.template_file.empty()) {
+    const fs::path path = options.template_file;
+    try {
+      sequence->StartFrom(ReadTemplateFile(path));
+    } catch (const OptionsError& e) {
+      throw FormatError(path.string(), e.what());
+    }
   }
   return sequence;
 }
@@ -86,8 +94,20 @@ json TrackFrame(int f, const std::vector<DepthMap>& depths, const PolyData& mesh
   return step.figures;
 }
 
-json CaptureOptions(const PipelineOptions& options, PipelineKnobs knobs, const fs::path& capture) {
+// The options run.json / track.json record: the knobs, and the template file when one is given
+// (its digest too, so that a resume or a merge tells two templates apart).
+json JournalOptions(const PipelineOptions& options, PipelineKnobs knobs) {
   json out = OptionsJson(options, knobs);
+  if (!options.template_file.empty()) {
+    ReadTemplateFile(options.template_file);  // a clear error before any work
+    out["template"] = {{"file", fs::absolute(options.template_file).string()},
+                       {"digest", FileDigest(options.template_file)}};
+  }
+  return out;
+}
+
+json CaptureOptions(const PipelineOptions& options, PipelineKnobs knobs, const fs::path& capture) {
+  json out = JournalOptions(options, knobs);
   out["capture"] = fs::absolute(capture).string();
   return out;
 }
@@ -140,7 +160,7 @@ RunReport Track(const fs::path& recon, const std::string& frames, const Pipeline
   }
 
   RunReport report;
-  RunJournal journal(recon, "track", OptionsJson(options, PipelineKnobs::kTrack), "track.json");
+  RunJournal journal(recon, "track", JournalOptions(options, PipelineKnobs::kTrack), "track.json");
   // Image tracks need the capture's images; without them the fit uses the depth only.
   std::optional<CaptureReader> capture;
   if (options.track.image_tracks) {
@@ -170,6 +190,35 @@ RunReport Track(const fs::path& recon, const std::string& frames, const Pipeline
   };
   report.loop = RunFrameLoop(range, loop, &journal, callbacks);
   FinishSequence(folder, sequence.get(), journal, &report);
+  return report;
+}
+
+TemplateReport WriteTemplate(const fs::path& capture_dir, int frame, const fs::path& file,
+                             const PipelineOptions& options, const RunCallbacks& callbacks) {
+  ValidateOptions(options, PipelineKnobs::kRun);
+  Timer timer;
+  CaptureReader capture = CaptureReader::Open(capture_dir);
+  if (frame < 0 || frame >= capture.frame_count()) {
+    throw OptionsError("--frame", std::to_string(frame) + " is outside the capture's frames 0:" +
+                                      std::to_string(capture.frame_count()));
+  }
+  if (callbacks.info) callbacks.info(capture.Describe());
+  FramePipeline pipeline(capture.rig(), options.ReconstructWithThreads());
+  FrameResult result = pipeline.Process(capture.Read(frame), FrameState{});
+  const SequencePipeline sequence(options.TrackWithThreads(), capture.rig(), nullptr);
+  const TemplateMesh mesh = sequence.BuildTemplateFor(result.depth, result.mesh);
+  if (mesh.vertices.empty()) {
+    throw IoError((capture_dir / capture.rig().cameras[pipeline.references()[0]].name /
+                   FrameFileName(frame, ""))
+                      .string(),
+                  "no hair surface in this frame to build a template on; choose another --frame");
+  }
+  WriteTemplateFile(file, mesh, frame);
+  TemplateReport report;
+  report.frame = frame;
+  report.vertices = static_cast<int>(mesh.vertices.size());
+  report.triangles = static_cast<int>(mesh.triangles.size());
+  report.seconds = timer.ElapsedSeconds();
   return report;
 }
 

@@ -5,6 +5,8 @@
 //   Track:        a reconstruction folder → sequence/ and RECON/track.json
 //   Run:          capture → both, frame by frame, in one pass; then the strands
 //                 (strand_pass.h) unless options.strands is off
+//   WriteTemplate: one frame of a capture → the template file a run starting there builds
+//                 (template_file.h), for runs over chunks of one take (options.template_file)
 // `frames` is a range "A:B" (frame_range.h); empty = all. Errors are hair4d::Error
 // naming the file or option; expected trouble (no hair in a frame, no images for the
 // image tracks) goes to callbacks.warn and the journal's warnings.
@@ -39,6 +41,20 @@ RunReport Reconstruct(const std::filesystem::path& capture, const std::filesyste
 // images give the image tracks (without them, the fit uses the depth only).
 RunReport Track(const std::filesystem::path& recon, const std::string& frames,
                 const PipelineOptions& options, const RunCallbacks& callbacks);
+
+struct TemplateReport {
+  int frame = 0;
+  int vertices = 0;
+  int triangles = 0;
+  double seconds = 0.0;
+};
+// Reconstructs `frame` of the capture cold (as the first frame of a run) with `options` and
+// writes the template a run starting there would build to `file`. OptionsError naming
+// --frame outside the capture; IoError naming the capture's frame when it has no hair
+// surface to build a template on.
+TemplateReport WriteTemplate(const std::filesystem::path& capture, int frame,
+                             const std::filesystem::path& file, const PipelineOptions& options,
+                             const RunCallbacks& callbacks);
 
 RunReport Run(const std::filesystem::path& capture, const std::filesystem::path& out,
               const std::string& frames, const PipelineOptions& options,

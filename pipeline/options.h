@@ -98,7 +98,10 @@ struct PipelineOptions {
   bool strands = true;  // `hair4d run`: trace and carry strands after the frames (strand_pass.h)
   StrandTrackerOptions strand_tracker;
   bool strands_usd = true;  // the strand pass ends by writing strands/strands.usd (strands_usd.h)
-  int num_threads = 2;      // worker threads of every stage; [1, 64]
+  // `run`, `track`: the template file to track (template_file.h); empty = build one on the first
+  // frame. run.json records its path and digest.
+  std::string template_file;
+  int num_threads = 2;  // worker threads of every stage; [1, 64]
 
   // The options as the stages run them: num_threads in every stage's struct.
   ReconstructOptions ReconstructWithThreads() const;

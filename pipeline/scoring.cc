@@ -138,6 +138,56 @@ std::vector<Eigen::Vector3f> ToFloat(const std::vector<Eigen::Vector3d>& points)
 
 double MedianOf(std::vector<double> values) { return Quantile(values, 0.5); }
 
+// Median over the vertices of how far each moved from frame i − 1 to frame i of `paths`.
+double MedianStep_mm(const std::vector<std::vector<Eigen::Vector3f>>& paths, size_t i) {
+  std::vector<double> steps;
+  for (size_t v = 0; v < paths[i].size() && v < paths[i - 1].size(); ++v) {
+    steps.push_back((paths[i][v] - paths[i - 1][v]).norm() * 1e3);
+  }
+  return steps.empty() ? NAN : MedianOf(steps);
+}
+
+// For an output that `hair4d merge` joined from chunks (OUT/run.json "chunks"): at each
+// chunk's first frame b, the jump of the tracked vertices from frame b − 1 (median over the
+// vertices), the truth's motion there, and the median of the same per-frame motion over every
+// other pair of consecutive frames; null when OUT has no chunks.
+json ChunkBoundaries(const OutputFolder& out, const std::vector<int>& frames,
+                     const std::vector<std::vector<Eigen::Vector3f>>& vertex_paths,
+                     const std::vector<std::vector<Eigen::Vector3f>>& truth_paths) {
+  const fs::path run_path = out.path() / "run.json";
+  if (!fs::exists(run_path)) return nullptr;
+  json run;
+  try {
+    run = json::parse(ReadFile(run_path));
+  } catch (const json::parse_error&) {
+    throw FormatError(run_path.string(), "malformed JSON");
+  }
+  if (!run.contains("chunks") || run["chunks"].size() < 2) return nullptr;
+  std::set<int> starts;
+  for (const json& c : run["chunks"]) starts.insert(c.value("first_frame", 0));
+  std::vector<double> motion;
+  std::vector<size_t> at;
+  for (size_t i = 1; i < frames.size(); ++i) {
+    if (frames[i] != frames[i - 1] + 1) continue;
+    if (starts.count(frames[i])) {
+      at.push_back(i);
+    } else {
+      motion.push_back(MedianStep_mm(vertex_paths, i));
+    }
+  }
+  const double typical = motion.empty() ? NAN : MedianOf(motion);
+  json list = json::array();
+  for (size_t i : at) {
+    const double jump = MedianStep_mm(vertex_paths, i);
+    list.push_back({{"frame", frames[i]},
+                    {"jump_median_mm", jump},
+                    {"true_motion_median_mm", MedianStep_mm(truth_paths, i)},
+                    {"frame_motion_median_mm", typical},
+                    {"ratio", jump / typical}});
+  }
+  return list;
+}
+
 // Temporal figures of OUT/sequence (issue "Temporal module"): constant topology,
 // mesh accuracy beside the independent per-frame meshes, displacement error,
 // jitter beside the truth's and the per-frame meshes', depth flicker.
@@ -269,6 +319,10 @@ json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig
                  {"independent_mesh_accuracy_median_mm", mean(independent_accuracy)},
                  {"depth_flicker_mean_mm", mean(flicker)},
                  {"flicker_reference", ref}};
+  std::vector<int> tracked_frames;
+  for (size_t i = 0; i < segment_end; ++i) tracked_frames.push_back(frames[i].first);
+  const json boundaries = ChunkBoundaries(out, tracked_frames, vertex_paths, truth_paths);
+  if (!boundaries.is_null()) result["chunk_boundaries"] = boundaries;
   return result;
 }
 

@@ -130,6 +130,20 @@ SequenceFrame SequencePipeline::Release(const TrackedFrame& frame) {
   return out;
 }
 
+PolyData SequencePipeline::TemplateSurface(const std::vector<DepthMap>& depths,
+                                           const PolyData& mesh) const {
+  if (depths.size() > 1 && !options_.template_all_views) {
+    return DepthMapToMesh(DepthMeshOptions{}, depths[0]);
+  }
+  return mesh;
+}
+
+TemplateMesh SequencePipeline::BuildTemplateFor(const std::vector<DepthMap>& depths,
+                                                const PolyData& mesh) const {
+  const PolyData surface = TemplateSurface(depths, mesh);
+  return BuildTemplate(surface.points, surface.triangles, options_.tracker.template_options);
+}
+
 SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<DepthMap>& depths,
                                                  const PolyData& mesh, const FrameSet* frames) {
   Step step;
@@ -143,12 +157,10 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
     target.points.insert(target.points.end(), s.points.begin(), s.points.end());
     target.normals.insert(target.normals.end(), s.normals.begin(), s.normals.end());
   }
-  PolyData first_view;
-  const bool one_view =
-      tracker_.last_vertices().empty() && depths.size() > 1 && !options_.template_all_views;
-  if (one_view) first_view = DepthMapToMesh(DepthMeshOptions{}, depths[0]);
-  const PolyData& surface = one_view ? first_view : mesh;
-  TrackedFrame tracked = tracker_.Track(frame, surface.points, surface.triangles, target, rays);
+  PolyData surface;  // only the first frame builds a template from it
+  if (tracker_.last_vertices().empty()) surface = TemplateSurface(depths, mesh);
+  const PolyData& from = tracker_.last_vertices().empty() ? surface : mesh;
+  TrackedFrame tracked = tracker_.Track(frame, from.points, from.triangles, target, rays);
   step.figures = {{"tracked", !tracked.vertices.empty()},
                   {"vertices", tracked.vertices.size()},
                   {"key_frame", tracked.key_frame},

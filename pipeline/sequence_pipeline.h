@@ -44,6 +44,14 @@ class SequencePipeline {
   // fit uses the depth only.
   SequencePipeline(const TrackOptions& options, const Rig& rig, FrameReader read_frame);
 
+  // Tracks `given` (read by ReadTemplateFile) instead of a template built on the first frame,
+  // which registers it (SequenceTracker::StartFrom). Call before the first Process, and not
+  // after LoadState of a state that tracked a frame (that state holds the template).
+  void StartFrom(const TemplateMesh& given) { tracker_.StartFrom(given); }
+  // The template the first frame of a run would build from its depth maps and surface (what
+  // `hair4d template` writes); empty when the frame has no surface.
+  TemplateMesh BuildTemplateFor(const std::vector<DepthMap>& depths, const PolyData& mesh) const;
+
   // Last frame fed to the tracker (by this run or the one whose state was loaded).
   std::optional<int> last_frame() const { return last_frame_; }
   // Frames released so far, in order (what sequence/hair.pvd lists).
@@ -76,6 +84,9 @@ class SequencePipeline {
   std::vector<RayConstraint> ImageTracks(int frame, const FrameSet* frames, nlohmann::json* figures,
                                          ImageTrackSummary* summary);
   SequenceFrame Release(const TrackedFrame& frame);
+  // The surface a template is built from: the first reference view's mesh unless
+  // template_all_views (then `mesh`, over every view).
+  PolyData TemplateSurface(const std::vector<DepthMap>& depths, const PolyData& mesh) const;
 
   TrackOptions options_;
   Rig rig_;

@@ -77,6 +77,22 @@ void SequenceTracker::SetRest(const std::vector<Eigen::Vector3d>& rest) {
   previous_ = rest;
 }
 
+void SequenceTracker::StartFrom(const TemplateMesh& given) {
+  if (key_frames_ > 0) throw OptionsError("template", "given after the first tracked frame");
+  if (given.vertices.empty() || given.triangles.empty()) {
+    throw OptionsError("template", "has no vertices or triangles");
+  }
+  if (given.vertex_ids.size() != given.vertices.size()) {
+    throw OptionsError("template", std::to_string(given.vertex_ids.size()) + " ids for " +
+                                       std::to_string(given.vertices.size()) + " vertices");
+  }
+  template_ = given;
+  SetRest(template_.vertices);
+  rest_unmatched_share_ = 0.0;
+  detail_m_.assign(template_.vertices.size(), 0.0);
+  segment_ = 0;
+}
+
 TrackedFrame SequenceTracker::StartTemplate(
     int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
     const std::vector<std::array<int, 3>>& surface_triangles) {
@@ -171,6 +187,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
                                     const std::vector<RayConstraint>& rays) {
   if (surface_triangles.empty() || target.points.empty()) return TrackedFrame{};
   if (template_.vertices.empty()) return StartTemplate(frame, surface_vertices, surface_triangles);
+  if (key_frames_ == 0) return ReRegister(frame, target, rays, "given template registered");
   std::vector<NodeParameters> initial = params_;
   if (options_.constant_velocity && previous_params_.size() == params_.size()) {
     for (size_t j = 0; j < initial.size(); ++j) {

@@ -84,6 +84,13 @@ class SequenceTracker {
  public:
   explicit SequenceTracker(const SequenceTrackerOptions& options);
 
+  // Tracks `given` (a template built on another run's frame, e.g. by `hair4d template`)
+  // instead of building one from the first frame: the first Track() registers it there as a
+  // key-frame does (rigid alignment, then a fresh non-rigid fit). Its vertex count, triangles
+  // and ids are kept, so runs over different frame ranges share them. Before the first frame
+  // only; throws OptionsError for an empty template or one whose ids do not match its vertices.
+  void StartFrom(const TemplateMesh& given);
+
   // Processes the next frame: `surface_*` is its per-frame mesh (templates are
   // built from it), `target` its oriented samples, `rays` (optional) image
   // tracks of last_vertices() into this frame (temporal/image_tracks.h). A
@@ -123,7 +130,7 @@ class SequenceTracker {
   std::unique_ptr<DeformationGraph> graph_;               // built on template_.vertices
   std::vector<NodeParameters> params_, previous_params_;  // last two frames' graph parameters
   std::vector<Eigen::Vector3d> previous_;  // last frame's smooth (graph-only) vertices
-  int key_frames_ = 0;
+  int key_frames_ = 0;                     // 0 with a template: StartFrom's, not registered yet
   int segment_ = -1;
   double rest_unmatched_share_ = 0.0;  // unmatched share of the last key-frame's fit
   std::vector<double> detail_m_;       // running detail offset per vertex, metres

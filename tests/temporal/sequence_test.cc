@@ -123,6 +123,44 @@ TEST(SequenceTracker, AJumpMakesAKeyFrameThatKeepsTopologyAndIdsAndReRegisters) 
   EXPECT_EQ(tracker.key_frames(), 2);
 }
 
+TEST(SequenceTracker, AGivenTemplateIsRegisteredAtTheFirstFrameWithItsIdsKept) {
+  constexpr double kMaxMedianError_m = 1e-3;
+  // The template of frame 0, as another run built it; this run starts at frame 6.
+  SequenceTracker builder{SequenceTrackerOptions{}};
+  const Surface a = MovedSheet(MotionAt(0));
+  const TrackedFrame t0 = builder.Track(0, a.vertices, a.triangles, a.samples);
+  TemplateMesh given{t0.vertices, t0.triangles, t0.vertex_ids};
+  for (int& id : given.vertex_ids) id += 1000;  // ids are the file's, not renumbered
+
+  SequenceTracker tracker{SequenceTrackerOptions{}};
+  tracker.StartFrom(given);
+  const Surface b = MovedSheet(MotionAt(6));
+  const TrackedFrame t6 = tracker.Track(6, b.vertices, b.triangles, b.samples);
+  EXPECT_TRUE(t6.key_frame);
+  EXPECT_EQ(t6.key_frame_reason, "given template registered");
+  EXPECT_EQ(t6.triangles, given.triangles);
+  EXPECT_EQ(t6.vertex_ids, given.vertex_ids);
+  const Eigen::Isometry3d motion = MotionAt(6) * MotionAt(0).inverse();
+  std::vector<double> errors;
+  for (size_t v = 0; v < given.vertices.size(); ++v) {
+    const Eigen::Vector3d expected = motion * given.vertices[v];
+    if (std::abs(expected.x()) > 0.02 || std::abs(expected.y()) > 0.02) continue;
+    errors.push_back((t6.vertices[v] - expected).norm());
+  }
+  ASSERT_GT(errors.size(), 100u);
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  EXPECT_LT(errors[errors.size() / 2], kMaxMedianError_m);
+  // Then it tracks as usual, and a template cannot be given any more.
+  const Surface c = MovedSheet(MotionAt(7));
+  const TrackedFrame t7 = tracker.Track(7, c.vertices, c.triangles, c.samples);
+  EXPECT_FALSE(t7.key_frame) << t7.key_frame_reason;
+  EXPECT_EQ(tracker.key_frames(), 1);
+  EXPECT_THROW(tracker.StartFrom(given), OptionsError);
+  SequenceTracker other{SequenceTrackerOptions{}};
+  given.vertex_ids.pop_back();
+  EXPECT_THROW(other.StartFrom(given), OptionsError);
+}
+
 // The samples of `s` with x < `max_x` only: depth covering part of the template.
 Surface Cropped(Surface s, double max_x) {
   SurfaceSamples kept;

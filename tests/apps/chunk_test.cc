@@ -139,10 +139,9 @@ TEST_F(Chunks, MergePlaysEveryFrameAndEvalMeasuresTheBoundary) {
   const PointArray* velocity = after.FindArray("velocity");
   ASSERT_NE(velocity, nullptr);
   EXPECT_NEAR(velocity->values[0], (after.points[0].x() - before.points[0].x()) * 100, 1e-3);
-  EXPECT_NE(ReadPolyData(Chunk("3:6") / "sequence" / "hair_000003.vtp")
-                .FindArray("velocity")
-                ->values[0],
-            velocity->values[0]);
+  EXPECT_NE(
+      ReadPolyData(Chunk("3:6") / "sequence" / "hair_000003.vtp").FindArray("velocity")->values[0],
+      velocity->values[0]);
 
   const json run = ReadJson(take / "run.json");
   EXPECT_EQ(run["command"], "merge");
@@ -157,8 +156,8 @@ TEST_F(Chunks, MergePlaysEveryFrameAndEvalMeasuresTheBoundary) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(ReadPvd(take / "sequence" / "hair.pvd").size(), static_cast<size_t>(kFrames));
 
-  r = RunCommand(Hair4d("eval --quiet --sequence-only --capture " + Capture().string() +
-                        " --out " + take.string()));
+  r = RunCommand(Hair4d("eval --quiet --sequence-only --capture " + Capture().string() + " --out " +
+                        take.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json sequence = ReadJson(take / "eval.json")["sequence"];
   EXPECT_TRUE(sequence["topology_constant"].get<bool>());
@@ -167,10 +166,10 @@ TEST_F(Chunks, MergePlaysEveryFrameAndEvalMeasuresTheBoundary) {
   EXPECT_EQ(boundary["frame"], 3);
   EXPECT_GT(boundary["jump_median_mm"].get<double>(), 0);
   EXPECT_GT(boundary["frame_motion_median_mm"].get<double>(), 0);
-  EXPECT_NEAR(boundary["ratio"].get<double>(),
-              boundary["jump_median_mm"].get<double>() /
-                  boundary["frame_motion_median_mm"].get<double>(),
-              1e-9);
+  EXPECT_NEAR(
+      boundary["ratio"].get<double>(),
+      boundary["jump_median_mm"].get<double>() / boundary["frame_motion_median_mm"].get<double>(),
+      1e-9);
   EXPECT_NE(r.output.find("chunk boundary"), std::string::npos) << r.output;
 }
 
@@ -219,17 +218,17 @@ TEST_F(Chunks, MergeRefusesChunksOfOtherTemplatesAndUnfinishedRuns) {
   EXPECT_FALSE(fs::exists(take / "run.json"));
   // One chunk, two merges: the first writes, a run into that folder is refused.
   Check(Merge(take, {Chunk("0:3")}, "--allow-partial"));
-  ExpectError(RunCommand(Hair4d("run --quiet --capture " + Capture().string() + " --out " +
-                                take.string())),
-              "belongs to another command");
+  ExpectError(
+      RunCommand(Hair4d("run --quiet --capture " + Capture().string() + " --out " + take.string())),
+      "belongs to another command");
 }
 
 TEST_F(Chunks, TemplateErrorsNameTheFile) {
   const fs::path out = local_.path() / "c";
   const fs::path missing = local_.path() / "missing.vtp";
-  CommandResult r = RunCommand(Hair4d("run --quiet --capture " + Capture().string() +
-                                      " --frames 0:1 --template " + missing.string() + " --out " +
-                                      out.string()));
+  CommandResult r =
+      RunCommand(Hair4d("run --quiet --capture " + Capture().string() +
+                        " --frames 0:1 --template " + missing.string() + " --out " + out.string()));
   ExpectError(r, missing.string());
   ExpectError(r, "hair4d template");
   // A mesh that is not a template (no template_format field).

@@ -1,13 +1,13 @@
-# The Snakemake workflow (workflow/Snakefile): its dry runs, its messages for a bad config, and
-# a small run that is killed and resumed. Python's unittest, run by the Python of the virtual
+# The Snakemake workflow (workflow/Snakefile): its dry runs, its messages for a bad config, the
+# SLURM profile's sbatch lines (stand-in SLURM commands), and a small run killed and resumed. Python's unittest, run by the Python of the virtual
 # environment scripts/setup.sh makes (it has the pinned Snakemake): <repo>/.venv, or
-# $HAIR4D_VENV at configure time. The local executor only; SLURM is not installed here.
+# $HAIR4D_VENV at configure time. Jobs run with the local executor; SLURM is not installed here.
 if(DEFINED ENV{HAIR4D_VENV})
   set(hair4d_workflow_python "$ENV{HAIR4D_VENV}/bin/python3")
 else()
   set(hair4d_workflow_python "${PROJECT_SOURCE_DIR}/.venv/bin/python3")
 endif()
-foreach(suite DryRun BadInput EndToEnd)
+foreach(suite DryRun BadInput SlurmProfile EndToEnd)
   string(REGEX REPLACE "([a-z])([A-Z])" "\\1_\\2" name "${suite}")
   string(TOLOWER "workflow_${name}" name)
   add_test(NAME ${name}

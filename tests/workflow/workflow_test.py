@@ -3,9 +3,10 @@
 Run by the Python of the virtual environment scripts/setup.sh makes (it has Snakemake):
     HAIR4D_BINARY=build/apps/hair4d .venv/bin/python3 tests/workflow/workflow_test.py -v DryRun
 Suites: DryRun (the jobs and frame ranges of two takes), BadInput (clear messages at parse time),
-EndToEnd (two tiny takes run, killed, resumed, merged; about a minute on 2 cores). Each test
-works in its own temporary folder (kept when HAIR4D_KEEP_TEST_DIRS is set). The local executor
-only: SLURM is a lab's own installation.
+SlurmProfile (the sbatch lines of workflow/profiles/slurm, against stand-in SLURM commands),
+EndToEnd (two tiny takes run, killed, resumed, merged; under a minute on 2 cores). Each test
+works in its own temporary folder (kept when HAIR4D_KEEP_TEST_DIRS is set). Jobs run with the
+local executor only: SLURM is a lab's own installation.
 """
 
 import json
@@ -24,7 +25,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 SNAKEFILE = os.path.join(REPO, "workflow", "Snakefile")
 SNAKEMAKE = os.path.join(os.path.dirname(sys.executable), "snakemake")
 LOCAL_PROFILE = os.path.join(REPO, "workflow", "profiles", "local")
-HAIR4D = os.environ.get("HAIR4D_BINARY", os.path.join(REPO, "build", "apps", "hair4d"))
+HAIR4D = os.path.abspath(os.environ.get("HAIR4D_BINARY", os.path.join(REPO, "build", "apps", "hair4d")))
 
 # Tiny captures: the dry runs need only frame counts; the end-to-end run real reconstructions.
 DRY_SYNTH = ["--preset", "demo", "--width", "64", "--height", "48", "--strands", "200", "--quiet"]
@@ -231,7 +232,7 @@ class BadInput(TempDirTest):
             if os.path.isdir(os.path.join(capture, name)):
                 shutil.rmtree(os.path.join(capture, name))
                 os.makedirs(os.path.join(capture, name))
-        self.Expect({"takes": {"empty": capture}}, "takes.empty", r"(?i)frames")
+        self.Expect({"takes": {"empty": capture}}, "takes.empty", "no frames")
 
     def test_unknown_key(self):
         self.Expect(
@@ -266,6 +267,16 @@ def PvdEntries(path):
     return [(float(d.get("timestep")), d.get("file")) for d in root.iter("DataSet")]
 
 
+def JournalFrames(folder):
+    """The frames a hair4d output folder's run.json records as finished (written atomically,
+    after each frame's outputs)."""
+    try:
+        with open(os.path.join(folder, "run.json")) as f:
+            return sorted(int(k) for k in json.load(f).get("frames", {}))
+    except (OSError, ValueError):
+        return []
+
+
 def HasSubcommand(name):
     """True when `hair4d --help` lists the subcommand."""
     listing = Run([HAIR4D, "--help"]).stdout
@@ -280,8 +291,8 @@ class EndToEnd(TempDirTest):
     CHUNK = 3
 
     def WaitForHalfDoneChunk(self, process, log_path, work, timeout_s=300):
-        """Chunk folders Snakemake reported finished, and the finished frames of one a job is
-        still working on, once both exist."""
+        """Chunk folders Snakemake reported finished, and the depth maps of the finished frames
+        (those run.json records) of a chunk a job is still working on, once both exist."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline and process.poll() is None:
             with open(log_path) as f:
@@ -293,9 +304,9 @@ class EndToEnd(TempDirTest):
             half = {}
             for jobid, path in outputs.items():
                 chunk = os.path.join(self.dir, path)
-                depth = os.path.join(chunk, "depth", "cam0")
-                if jobid not in done and os.path.isdir(depth) and os.listdir(depth):
-                    half[chunk] = [os.path.join(depth, f) for f in sorted(os.listdir(depth))]
+                frames = JournalFrames(chunk)
+                if jobid not in done and frames:
+                    half[chunk] = [os.path.join(chunk, "depth", "cam0", f"{i:06d}.exr") for i in frames]
             if finished and half:
                 return finished, half
             time.sleep(0.05)
@@ -348,14 +359,11 @@ class EndToEnd(TempDirTest):
         for frames in half.values():
             for path in frames:
                 kept[path] = Stat(path)
-        # Frames of the unfinished chunks done when the workflow stopped (hair4d finishes the
-        # frame in progress on Ctrl-C).
+        # Frames of the unfinished chunks finished when the workflow stopped (hair4d finishes
+        # the frame in progress on Ctrl-C).
         unfinished = {
-            c: len(os.listdir(os.path.join(c, "depth", "cam0")))
-            for c in half
-            if not os.path.exists(c + ".done")
+            c: len(JournalFrames(c)) for c in half if not os.path.exists(c + ".done")
         }
-
         self.assertTrue(unfinished, "no chunk was left unfinished by the kill")
 
         # 2. The same command again finishes the workflow.
@@ -402,6 +410,68 @@ class EndToEnd(TempDirTest):
         r = Snakemake(self.dir, config, "-n")
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         self.assertIn("Nothing to be done", r.stdout + r.stderr)
+
+
+class SlurmProfile(TempDirTest):
+    """workflow/profiles/slurm with the pinned executor plugin, against stand-ins for SLURM's
+    commands (no SLURM here): each job is one sbatch with its account, partition, threads,
+    memory and minutes. The jobs never run; the workflow is stopped after the submissions."""
+
+    FAKE_SBATCH = """#!/bin/sh
+echo "$*" >> "{log}"
+cat > /dev/null
+echo 4242
+"""
+
+    def test_each_job_is_one_sbatch_with_its_resources(self):
+        Synth(os.path.join(self.dir, "a"), 2, DRY_SYNTH)
+        Synth(os.path.join(self.dir, "b"), 2, DRY_SYNTH)
+        bin_dir = os.path.join(self.dir, "bin")
+        os.makedirs(bin_dir)
+        sbatch_log = os.path.join(self.dir, "sbatch.log")
+        scripts = {
+            "sbatch": self.FAKE_SBATCH.format(log=sbatch_log),
+            "sacctmgr": "#!/bin/sh\necho your_account\n",  # the profile's account is valid
+        }
+        for name in ("sacct", "squeue", "scontrol", "sinfo", "sshare"):
+            scripts[name] = "#!/bin/sh\nexit 0\n"
+        for name, text in scripts.items():
+            with open(os.path.join(bin_dir, name), "w") as f:
+                f.write(text)
+            os.chmod(os.path.join(bin_dir, name), 0o755)
+        config = WriteConfig(
+            os.path.join(self.dir, "config.yaml"),
+            {"takes": {"a": "a", "b": "b"}, "hair4d": HAIR4D, "chunk_frames": 1},
+        )
+        profile = os.path.join(REPO, "workflow", "profiles", "slurm")
+        env = dict(os.environ, PATH=bin_dir + os.pathsep + os.environ["PATH"])
+        with open(os.path.join(self.dir, "snakemake.log"), "w") as log:
+            process = subprocess.Popen(
+                [SNAKEMAKE, "-s", SNAKEFILE, "--configfile", config, "--profile", profile],
+                cwd=self.dir, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True,
+            )
+            try:
+                deadline = time.monotonic() + 120
+                lines = []
+                while time.monotonic() < deadline and len(lines) < 2 and process.poll() is None:
+                    time.sleep(0.2)
+                    if os.path.exists(sbatch_log):
+                        with open(sbatch_log) as f:
+                            lines = f.read().splitlines()
+            finally:
+                if process.poll() is None:
+                    os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+        with open(os.path.join(self.dir, "snakemake.log")) as f:
+            output = f.read()
+        self.assertEqual(len(lines), 2, output)  # the two templates; the rest wait for them
+        for take, line in zip(sorted("ab"), sorted(lines, key=lambda l: "wildcards_b" in l)):
+            self.assertIn(f"--comment rule_template_wildcards_{take}", line)
+            self.assertRegex(line, r"--job-name hair4d_")
+            self.assertIn("-A your_account -p your_partition", line)
+            self.assertIn("-t 5 --mem 1000", line)  # min_runtime_min; resources.mem_mb.template
+            self.assertIn("--cpus-per-task=2", line)  # threads
+            self.assertIn("--target-jobs 'template:take=" + take + "'", line)
 
 
 if __name__ == "__main__":

@@ -25,11 +25,14 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 SNAKEFILE = os.path.join(REPO, "workflow", "Snakefile")
 SNAKEMAKE = os.path.join(os.path.dirname(sys.executable), "snakemake")
 LOCAL_PROFILE = os.path.join(REPO, "workflow", "profiles", "local")
-HAIR4D = os.path.abspath(os.environ.get("HAIR4D_BINARY", os.path.join(REPO, "build", "apps", "hair4d")))
+HAIR4D = os.path.abspath(
+    os.environ.get("HAIR4D_BINARY", os.path.join(REPO, "build", "apps", "hair4d"))
+)
 
 # Tiny captures: the dry runs need only frame counts; the end-to-end run real reconstructions.
 DRY_SYNTH = ["--preset", "demo", "--width", "64", "--height", "48", "--strands", "200", "--quiet"]
-RUN_SYNTH = ["--preset", "demo", "--width", "160", "--height", "120", "--strands", "1500", "--quiet"]
+RUN_SYNTH = ["--preset", "demo", "--width", "160", "--height", "120", "--strands", "1500"]
+RUN_SYNTH.append("--quiet")
 FRAME_RATE_HZ = 100.0
 
 
@@ -77,7 +80,10 @@ def Summary(workdir, configfile):
 
 
 def ExpectedJobs(take, chunks, eval_=True, strands=True, report=True, out="results"):
-    jobs = {("template", f"{out}/work/{take}/template.vtp"), ("merge", f"{out}/work/{take}/merge.done")}
+    jobs = {
+        ("template", f"{out}/work/{take}/template.vtp"),
+        ("merge", f"{out}/work/{take}/merge.done"),
+    }
     jobs |= {("chunk", f"{out}/work/{take}/chunks/{a}_{b}.done") for a, b in chunks}
     if strands:
         jobs.add(("strands", f"{out}/work/{take}/strands.done"))
@@ -158,7 +164,9 @@ class DryRun(TempDirTest):
     def test_one_chunk_when_the_chunk_is_longer_than_the_take(self):
         rows = Summary(self.dir, self.Config(chunk_frames=50))
         chunks = sorted(path for rule, path, _ in rows if rule == "chunk")
-        self.assertEqual(chunks, ["results/work/a/chunks/0_7.done", "results/work/b/chunks/0_6.done"])
+        self.assertEqual(
+            chunks, ["results/work/a/chunks/0_7.done", "results/work/b/chunks/0_6.done"]
+        )
 
     def test_without_strands_eval_or_report(self):
         rows = Summary(self.dir, self.Config(strands=False, report=False))
@@ -208,7 +216,11 @@ class BadInput(TempDirTest):
 
     def test_capture_that_does_not_exist(self):
         missing = os.path.join(self.dir, "no_such_capture")
-        self.Expect({"takes": {"front": missing}}, "takes.front", f"capture folder {missing} does not exist")
+        self.Expect(
+            {"takes": {"front": missing}},
+            "takes.front",
+            f"capture folder {missing} does not exist",
+        )
 
     def test_chunk_size_zero(self):
         self.Expect(
@@ -297,8 +309,12 @@ class EndToEnd(TempDirTest):
         while time.monotonic() < deadline and process.poll() is None:
             with open(log_path) as f:
                 log = f.read()
-            outputs = {jobid: path for path, jobid in re.findall(
-                r"rule chunk:\n    input: .*\n    output: (\S+)\.done\n(?:    .*\n)*?    jobid: (\d+)", log)}
+            jobs = re.findall(
+                r"rule chunk:\n    input: .*\n    output: (\S+)\.done\n"
+                r"(?:    .*\n)*?    jobid: (\d+)",
+                log,
+            )
+            outputs = {jobid: path for path, jobid in jobs}
             done = set(re.findall(r"Finished jobid: (\d+) \(Rule: chunk\)", log))
             finished = [os.path.join(self.dir, outputs[j]) for j in done if j in outputs]
             half = {}
@@ -306,7 +322,8 @@ class EndToEnd(TempDirTest):
                 chunk = os.path.join(self.dir, path)
                 frames = JournalFrames(chunk)
                 if jobid not in done and frames:
-                    half[chunk] = [os.path.join(chunk, "depth", "cam0", f"{i:06d}.exr") for i in frames]
+                    depth = os.path.join(chunk, "depth", "cam0")
+                    half[chunk] = [os.path.join(depth, f"{i:06d}.exr") for i in frames]
             if finished and half:
                 return finished, half
             time.sleep(0.05)
@@ -372,7 +389,7 @@ class EndToEnd(TempDirTest):
             f.write(r.stdout + r.stderr)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         for path, before in kept.items():
-            self.assertEqual(Stat(path), before, f"{path} was rewritten: a finished frame or chunk redone")
+            self.assertEqual(Stat(path), before, f"{path} rewritten: finished work redone")
         # A chunk that was half done resumed: the rerun computed only its remaining frames.
         for chunk, done in unfinished.items():
             take, name = chunk.split(os.sep)[-3], os.path.basename(chunk)
@@ -397,8 +414,9 @@ class EndToEnd(TempDirTest):
             self.assertEqual(sorted(int(k) for k in run["frames"]), list(range(self.FRAMES)))
             self.assertIn("chunks", run)
             # The merged frames are the chunks' files, hard-linked (one filesystem: `out`).
-            merged = os.stat(os.path.join(out, "sequence", "hair_000004.vtp"))
-            chunk = os.stat(os.path.join(work, take, "chunks", "3_6", "sequence", "hair_000004.vtp"))
+            merged_name = "hair_000004.vtp"
+            merged = os.stat(os.path.join(out, "sequence", merged_name))
+            chunk = os.stat(os.path.join(work, take, "chunks", "3_6", "sequence", merged_name))
             self.assertEqual(merged.st_ino, chunk.st_ino)
             strands = PvdEntries(os.path.join(out, "strands", "strands.pvd"))
             self.assertEqual(len(strands), self.FRAMES, take)

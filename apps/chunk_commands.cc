@@ -19,16 +19,16 @@ int RunInfo(const std::string& capture_dir) {
   const Rig& rig = capture.rig();
   nlohmann::json cameras = nlohmann::json::array();
   for (const Camera& c : rig.cameras) cameras.push_back(c.name);
-  const nlohmann::json info = {{"capture", std::filesystem::absolute(capture_dir).string()},
-                               {"frames", capture.frame_count()},
-                               {"cameras", cameras},
-                               {"width", rig.cameras.empty() ? 0 : rig.cameras[0].width},
-                               {"height", rig.cameras.empty() ? 0 : rig.cameras[0].height},
-                               {"frame_rate_hz", rig.frame_rate_hz},
-                               {"masks", capture.has_masks()},
-                               {"groundtruth", std::filesystem::is_directory(
-                                                   std::filesystem::path(capture_dir) /
-                                                   "groundtruth")}};
+  const nlohmann::json info = {
+      {"capture", std::filesystem::absolute(capture_dir).string()},
+      {"frames", capture.frame_count()},
+      {"cameras", cameras},
+      {"width", rig.cameras.empty() ? 0 : rig.cameras[0].width},
+      {"height", rig.cameras.empty() ? 0 : rig.cameras[0].height},
+      {"frame_rate_hz", rig.frame_rate_hz},
+      {"masks", capture.has_masks()},
+      {"groundtruth",
+       std::filesystem::is_directory(std::filesystem::path(capture_dir) / "groundtruth")}};
   std::printf("%s\n", info.dump(2).c_str());
   return 0;
 }
@@ -116,6 +116,11 @@ void AddMergeCommand(CLI::App& root, CommandRun* run) {
       ->required();
   app->add_flag("--allow-partial", args->options.allow_partial,
                 "Accept chunks that cover only part of the capture's frames");
+  app->add_option("--overlap-frames", args->options.overlap_frames,
+                  "Frames each later chunk starts before the previous one ends, blended across "
+                  "the seam; >= 0")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app->add_flag("--quiet", args->quiet, "No progress output");
   app->footer(
       "Refuses, naming the folders: a chunk whose run did not finish, chunks of another capture,\n"

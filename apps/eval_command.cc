@@ -100,9 +100,9 @@ void PrintSequence(const json& s) {
   if (!s.contains("chunk_boundaries")) return;
   for (const json& b : s["chunk_boundaries"]) {
     std::printf(
-        "  chunk boundary at frame %d: jump %.2f mm median, %.1fx the median frame-to-frame "
-        "motion (%.2f mm); truth moved %.2f mm\n",
-        b["frame"].get<int>(), Get(b, "jump_median_mm"), Get(b, "ratio"),
+        "  chunk seam at frame %d (%d frame steps): largest step %.2f mm median, %.1fx the "
+        "median frame-to-frame motion (%.2f mm); truth moved %.2f mm there\n",
+        b["frame"].get<int>(), b.value("seam_frames", 1), Get(b, "jump_median_mm"), Get(b, "ratio"),
         Get(b, "frame_motion_median_mm"), Get(b, "true_motion_median_mm"));
   }
 }

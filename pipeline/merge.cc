@@ -82,8 +82,8 @@ Chunk ReadChunk(const fs::path& folder) {
   if (tracked != frames) {
     throw FormatError(pvd.string(), "lists " + std::to_string(tracked.size()) +
                                         " tracked frames of the chunk's " +
-                                        std::to_string(frames.size()) +
-                                        " (frames " + Range(chunk.first, chunk.end) +
+                                        std::to_string(frames.size()) + " (frames " +
+                                        Range(chunk.first, chunk.end) +
                                         "): the run stopped before the end of its sequence; "
                                         "rerun the same command to finish it");
   }
@@ -113,7 +113,8 @@ void CheckChunksBelongTogether(const std::vector<Chunk>& chunks) {
     if (other != options) {
       throw MismatchError(chunks[0].folder.string() + " and " + chunks[i].folder.string(),
                           "chunks run with different options (first: '" +
-                              FirstDifference(options, other) + "'); run every chunk of a "
+                              FirstDifference(options, other) +
+                              "'); run every chunk of a "
                               "take with the same options and --template");
     }
   }
@@ -125,22 +126,36 @@ void CheckChunksBelongTogether(const std::vector<Chunk>& chunks) {
   }
 }
 
-void CheckCoverage(const std::vector<Chunk>& chunks, int capture_frames, bool allow_partial,
-                   const fs::path& capture) {
+void CheckCoverage(const std::vector<Chunk>& chunks, int capture_frames,
+                   const MergeOptions& options, const fs::path& capture) {
+  const int w = options.overlap_frames;
+  const std::string expected =
+      w == 0 ? ""
+             : " (--overlap-frames " + std::to_string(w) + " expects " + std::to_string(w) + ")";
+  for (size_t i = 0; i < chunks.size(); ++i) {
+    if (i > 0 && chunks[i].end - chunks[i].first <= w) {
+      throw MismatchError(chunks[i].folder.string(), "frames " +
+                                                         Range(chunks[i].first, chunks[i].end) +
+                                                         ": a chunk must be longer than its " +
+                                                         std::to_string(w) + " overlap frames");
+    }
+  }
   for (size_t i = 1; i < chunks.size(); ++i) {
     const Chunk& a = chunks[i - 1];
     const Chunk& b = chunks[i];
     const std::string both = a.folder.string() + " and " + b.folder.string();
-    if (a.end > b.first) {
-      throw MismatchError(both, "chunks overlap: both hold frames " +
-                                    Range(b.first, std::min(a.end, b.end)));
+    const int shared = a.end - b.first;
+    if (shared < 0) {
+      throw MismatchError(
+          both, "gap between chunks: frames " + Range(a.end, b.first) + " are in no chunk");
     }
-    if (a.end < b.first) {
-      throw MismatchError(both, "gap between chunks: frames " + Range(a.end, b.first) +
-                                    " are in no chunk");
+    if (shared != w) {
+      throw MismatchError(both, "chunks overlap by " + std::to_string(shared) +
+                                    " frames: both hold frames " +
+                                    Range(b.first, std::min(a.end, b.end)) + expected);
     }
   }
-  if (allow_partial) return;
+  if (options.allow_partial) return;
   const int first = chunks.front().first, end = chunks.back().end;
   if (first != 0 || end != capture_frames) {
     throw MismatchError(capture.string(),
@@ -203,13 +218,58 @@ PolyData ReadTrackedFrame(const OutputFolder& chunk, int frame, const PolyData* 
   const PointArray* b = mesh.FindArray("vertex_id");
   if (mesh.points.size() != first->points.size() || mesh.triangles != first->triangles ||
       (a == nullptr) != (b == nullptr) || (a != nullptr && a->values != b->values)) {
-    throw MismatchError(path.string(),
-                        "tracked mesh of another topology than the first chunk's (" +
-                            std::to_string(mesh.points.size()) + " vertices, not " +
-                            std::to_string(first->points.size()) +
-                            "): chunks must track the same template");
+    throw MismatchError(path.string(), "tracked mesh of another topology than the first chunk's (" +
+                                           std::to_string(mesh.points.size()) + " vertices, not " +
+                                           std::to_string(first->points.size()) +
+                                           "): chunks must track the same template");
   }
   return mesh;
+}
+
+// The seam between chunk `a` and the later chunk `b`: the frames both hold blended from a's
+// meshes into b's, then the velocity of those frames and of b's first own frame from the
+// merged meshes, written over the links in `merged`.
+void WriteSeam(const Chunk& a, const Chunk& b, const Rig& rig, const PolyData& first,
+               const OutputFolder& merged) {
+  const OutputFolder from(a.folder, rig), to(b.folder, rig);
+  const int w = a.end - b.first;
+  PolyData previous = ReadTrackedFrame(from, b.first - 1, &first);
+  for (int f = b.first; f <= a.end && f < b.end; ++f) {
+    PolyData now = ReadTrackedFrame(to, f, &first);
+    if (f < a.end) {
+      const double t = static_cast<double>(f - b.first + 1) / (w + 1);
+      const PolyData earlier = ReadTrackedFrame(from, f, &first);
+      for (size_t v = 0; v < now.points.size(); ++v) {
+        now.points[v] = (1 - t) * earlier.points[v] + t * now.points[v];
+      }
+      for (PointArray& array : now.point_arrays) {
+        const PointArray* other = earlier.FindArray(array.name);
+        if (array.type != PointArray::Type::kFloat32 || other == nullptr ||
+            array.name == "velocity") {
+          continue;
+        }
+        for (size_t k = 0; k < array.values.size(); ++k) {
+          array.values[k] = (1 - t) * other->values[k] + t * array.values[k];
+        }
+        if (array.name == "normal" && array.components == 3) {
+          for (size_t k = 0; k + 2 < array.values.size(); k += 3) {
+            Eigen::Vector3d n(array.values[k], array.values[k + 1], array.values[k + 2]);
+            if (n.norm() > 0) n.normalize();
+            for (int c = 0; c < 3; ++c) array.values[k + c] = n[c];
+          }
+        }
+      }
+    }
+    for (PointArray& array : now.point_arrays) {
+      if (array.name != "velocity" || array.components != 3) continue;
+      for (size_t v = 0; v < now.points.size(); ++v) {
+        const Eigen::Vector3d vel = (now.points[v] - previous.points[v]) * rig.frame_rate_hz;
+        for (int c = 0; c < 3; ++c) array.values[3 * v + c] = vel[c];
+      }
+    }
+    merged.WriteSequenceFrame(f, now);
+    previous = std::move(now);
+  }
 }
 
 }  // namespace
@@ -217,13 +277,17 @@ PolyData ReadTrackedFrame(const OutputFolder& chunk, int frame, const PolyData* 
 MergeReport MergeChunks(const std::vector<fs::path>& chunk_folders, const fs::path& out,
                         const MergeOptions& options, const RunCallbacks& callbacks) {
   if (chunk_folders.empty()) throw OptionsError("CHUNKS", "no chunk folder given");
+  if (options.overlap_frames < 0) {
+    throw OptionsError("--overlap-frames", std::to_string(options.overlap_frames) + " < 0");
+  }
   Timer timer;
   std::vector<Chunk> chunks;
   for (const fs::path& folder : chunk_folders) {
     chunks.push_back(ReadChunk(folder));
     std::error_code ec;
     if (fs::equivalent(folder, out, ec)) {
-      throw OptionsError("--out", out.string() + " is one of the chunks; merge into another folder");
+      throw OptionsError("--out",
+                         out.string() + " is one of the chunks; merge into another folder");
     }
   }
   std::sort(chunks.begin(), chunks.end(),
@@ -231,7 +295,7 @@ MergeReport MergeChunks(const std::vector<fs::path>& chunk_folders, const fs::pa
   CheckChunksBelongTogether(chunks);
   const fs::path capture_dir = chunks[0].run["options"].value("capture", std::string());
   const CaptureReader capture = CaptureReader::Open(capture_dir);
-  CheckCoverage(chunks, capture.frame_count(), options.allow_partial, capture_dir);
+  CheckCoverage(chunks, capture.frame_count(), options, capture_dir);
   const Rig& rig = capture.rig();
 
   const fs::path journal_path = out / "run.json";
@@ -243,9 +307,9 @@ MergeReport MergeChunks(const std::vector<fs::path>& chunk_folders, const fs::pa
       throw FormatError(journal_path.string(), "malformed JSON; remove it to merge afresh");
     }
     if (existing.value("command", std::string("?")) != "merge") {
-      throw OptionsError(journal_path.string(),
-                         "belongs to `hair4d " + existing.value("command", std::string("?")) +
-                             "`; merge into another --out");
+      throw OptionsError(journal_path.string(), "belongs to `hair4d " +
+                                                    existing.value("command", std::string("?")) +
+                                                    "`; merge into another --out");
     }
   }
   EnsureWritableDirectory(out);
@@ -270,29 +334,19 @@ MergeReport MergeChunks(const std::vector<fs::path>& chunk_folders, const fs::pa
     if (callbacks.info) {
       callbacks.info("merge: frames " + Range(c.first, c.end) + " from " + c.folder.string());
     }
+    const int own_from = i == 0 ? c.first : chunks[i - 1].end;  // the earlier chunk's before
     for (const fs::path& rel : FrameFiles(c.folder)) {
+      const std::optional<int> f = FrameOfName(rel.filename().string());
+      if (f && *f < own_from) continue;
       if (LinkFile(c.folder / rel, out / rel)) {
         ++report.linked_files;
       } else {
         ++report.copied_files;
       }
     }
-    if (i > 0) {
-      // The velocity of the chunk's first frame, from the previous chunk's last.
-      const OutputFolder previous(chunks[i - 1].folder, rig);
-      const PolyData before = ReadTrackedFrame(previous, chunks[i - 1].end - 1, &starts[0]);
-      PolyData now = starts[i];
-      for (PointArray& a : now.point_arrays) {
-        if (a.name != "velocity" || a.components != 3) continue;
-        for (size_t v = 0; v < now.points.size(); ++v) {
-          const Eigen::Vector3d vel = (now.points[v] - before.points[v]) * rig.frame_rate_hz;
-          for (int k = 0; k < 3; ++k) a.values[3 * v + k] = vel[k];
-        }
-      }
-      merged.WriteSequenceFrame(c.first, now);
-    }
+    if (i > 0) WriteSeam(chunks[i - 1], c, rig, starts[0], merged);
     for (auto it = c.run["frames"].begin(); it != c.run["frames"].end(); ++it) {
-      frames[it.key()] = *it;
+      if (std::stoi(it.key()) >= own_from) frames[it.key()] = *it;
     }
     for (auto it = c.run["seconds_total"].begin(); it != c.run["seconds_total"].end(); ++it) {
       seconds[it.key()] = seconds.value(it.key(), 0.0) + it->get<double>();
@@ -316,6 +370,7 @@ MergeReport MergeChunks(const std::vector<fs::path>& chunk_folders, const fs::pa
                      {"version", "hair4d 0.1.0"},
                      {"options", chunks[0].run["options"]},
                      {"chunks", list},
+                     {"overlap_frames", options.overlap_frames},
                      {"frames", frames},
                      {"seconds_total", seconds},
                      {"peak_memory_bytes", peak},

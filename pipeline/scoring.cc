@@ -147,10 +147,12 @@ double MedianStep_mm(const std::vector<std::vector<Eigen::Vector3f>>& paths, siz
   return steps.empty() ? NAN : MedianOf(steps);
 }
 
-// For an output that `hair4d merge` joined from chunks (OUT/run.json "chunks"): at each
-// chunk's first frame b, the jump of the tracked vertices from frame b − 1 (median over the
-// vertices), the truth's motion there, and the median of the same per-frame motion over every
-// other pair of consecutive frames; null when OUT has no chunks.
+// For an output that `hair4d merge` joined from chunks (OUT/run.json "chunks"): at each seam
+// (a later chunk's first frame b, and with overlap_frames W the W frames blended after it),
+// the largest step of the tracked vertices over the seam's W + 1 frame steps (each step the
+// median over the vertices of |v(f) − v(f−1)|), the truth's motion at that step, and the
+// median of the same per-frame step over every frame step outside the seams; null when OUT
+// has no chunks.
 json ChunkBoundaries(const OutputFolder& out, const std::vector<int>& frames,
                      const std::vector<std::vector<Eigen::Vector3f>>& vertex_paths,
                      const std::vector<std::vector<Eigen::Vector3f>>& truth_paths) {
@@ -163,27 +165,33 @@ json ChunkBoundaries(const OutputFolder& out, const std::vector<int>& frames,
     throw FormatError(run_path.string(), "malformed JSON");
   }
   if (!run.contains("chunks") || run["chunks"].size() < 2) return nullptr;
-  std::set<int> starts;
-  for (const json& c : run["chunks"]) starts.insert(c.value("first_frame", 0));
+  const int w = run.value("overlap_frames", 0);
+  std::map<int, int> seam_of;  // frame → the first frame of its seam
+  for (size_t c = 1; c < run["chunks"].size(); ++c) {
+    const int b = run["chunks"][c].value("first_frame", 0);
+    for (int f = b; f <= b + w; ++f) seam_of[f] = b;
+  }
   std::vector<double> motion;
-  std::vector<size_t> at;
+  std::map<int, std::pair<double, double>> worst;  // seam → (largest step, truth's there)
   for (size_t i = 1; i < frames.size(); ++i) {
     if (frames[i] != frames[i - 1] + 1) continue;
-    if (starts.count(frames[i])) {
-      at.push_back(i);
-    } else {
-      motion.push_back(MedianStep_mm(vertex_paths, i));
+    const double step = MedianStep_mm(vertex_paths, i);
+    const auto seam = seam_of.find(frames[i]);
+    if (seam == seam_of.end()) {
+      motion.push_back(step);
+    } else if (!worst.count(seam->second) || step > worst[seam->second].first) {
+      worst[seam->second] = {step, MedianStep_mm(truth_paths, i)};
     }
   }
   const double typical = motion.empty() ? NAN : MedianOf(motion);
   json list = json::array();
-  for (size_t i : at) {
-    const double jump = MedianStep_mm(vertex_paths, i);
-    list.push_back({{"frame", frames[i]},
-                    {"jump_median_mm", jump},
-                    {"true_motion_median_mm", MedianStep_mm(truth_paths, i)},
+  for (const auto& [b, step] : worst) {
+    list.push_back({{"frame", b},
+                    {"seam_frames", w + 1},
+                    {"jump_median_mm", step.first},
+                    {"true_motion_median_mm", step.second},
                     {"frame_motion_median_mm", typical},
-                    {"ratio", jump / typical}});
+                    {"ratio", step.first / typical}});
   }
   return list;
 }

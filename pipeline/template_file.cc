@@ -53,8 +53,8 @@ TemplateMesh ReadTemplateFile(const fs::path& path) {
   for (double id : ids->values) {
     mesh.vertex_ids.push_back(static_cast<int>(id));
     if (!seen.insert(mesh.vertex_ids.back()).second) {
-      throw FormatError(path.string(), "vertex_id " + std::to_string(mesh.vertex_ids.back()) +
-                                           " appears twice");
+      throw FormatError(path.string(),
+                        "vertex_id " + std::to_string(mesh.vertex_ids.back()) + " appears twice");
     }
   }
   return mesh;

@@ -139,10 +139,9 @@ TEST_F(Chunks, MergePlaysEveryFrameAndEvalMeasuresTheBoundary) {
   const PointArray* velocity = after.FindArray("velocity");
   ASSERT_NE(velocity, nullptr);
   EXPECT_NEAR(velocity->values[0], (after.points[0].x() - before.points[0].x()) * 100, 1e-3);
-  EXPECT_NE(ReadPolyData(Chunk("3:6") / "sequence" / "hair_000003.vtp")
-                .FindArray("velocity")
-                ->values[0],
-            velocity->values[0]);
+  EXPECT_NE(
+      ReadPolyData(Chunk("3:6") / "sequence" / "hair_000003.vtp").FindArray("velocity")->values[0],
+      velocity->values[0]);
 
   const json run = ReadJson(take / "run.json");
   EXPECT_EQ(run["command"], "merge");
@@ -157,8 +156,8 @@ TEST_F(Chunks, MergePlaysEveryFrameAndEvalMeasuresTheBoundary) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(ReadPvd(take / "sequence" / "hair.pvd").size(), static_cast<size_t>(kFrames));
 
-  r = RunCommand(Hair4d("eval --quiet --sequence-only --capture " + Capture().string() +
-                        " --out " + take.string()));
+  r = RunCommand(Hair4d("eval --quiet --sequence-only --capture " + Capture().string() + " --out " +
+                        take.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const json sequence = ReadJson(take / "eval.json")["sequence"];
   EXPECT_TRUE(sequence["topology_constant"].get<bool>());
@@ -167,11 +166,44 @@ TEST_F(Chunks, MergePlaysEveryFrameAndEvalMeasuresTheBoundary) {
   EXPECT_EQ(boundary["frame"], 3);
   EXPECT_GT(boundary["jump_median_mm"].get<double>(), 0);
   EXPECT_GT(boundary["frame_motion_median_mm"].get<double>(), 0);
-  EXPECT_NEAR(boundary["ratio"].get<double>(),
-              boundary["jump_median_mm"].get<double>() /
-                  boundary["frame_motion_median_mm"].get<double>(),
-              1e-9);
-  EXPECT_NE(r.output.find("chunk boundary"), std::string::npos) << r.output;
+  EXPECT_NEAR(
+      boundary["ratio"].get<double>(),
+      boundary["jump_median_mm"].get<double>() / boundary["frame_motion_median_mm"].get<double>(),
+      1e-9);
+  EXPECT_NE(r.output.find("chunk seam at frame 3"), std::string::npos) << r.output;
+}
+
+TEST_F(Chunks, OverlappingChunksAreBlendedAcrossTheSeam) {
+  const fs::path take = local_.path() / "take";
+  Check(RunChunk("1:6", Template()));  // starts 2 frames before chunk 0:3 ends
+  ExpectError(RunCommand(Merge(take, {Chunk("0:3"), Chunk("1:6")})),
+              "chunks overlap by 2 frames: both hold frames 1:3");
+  ExpectError(RunCommand(Merge(take, {Chunk("0:3"), Chunk("1:6")}, "--overlap-frames 1")),
+              "--overlap-frames 1 expects 1");
+  const CommandResult r =
+      RunCommand(Merge(take, {Chunk("0:3"), Chunk("1:6")}, "--overlap-frames 2"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(ReadPvd(take / "sequence" / "hair.pvd").size(), static_cast<size_t>(kFrames));
+  // Frames 1 and 2 move from the first chunk's meshes to the second's: weights 1/3, 2/3.
+  for (int f : {1, 2}) {
+    const std::string name = "hair_" + FrameFileName(f, ".vtp");
+    const PolyData a = ReadPolyData(Chunk("0:3") / "sequence" / name);
+    const PolyData b = ReadPolyData(Chunk("1:6") / "sequence" / name);
+    const PolyData m = ReadPolyData(take / "sequence" / name);
+    const double t = f / 3.0;
+    for (size_t v = 0; v < m.points.size(); v += 97) {
+      EXPECT_LT((m.points[v] - ((1 - t) * a.points[v] + t * b.points[v])).norm(), 1e-6) << f;
+    }
+  }
+  // The other files of the overlap frames are the first chunk's.
+  EXPECT_TRUE(fs::equivalent(take / "depth" / "cam0" / "000002.exr",
+                             Chunk("0:3") / "depth" / "cam0" / "000002.exr"));
+  EXPECT_TRUE(fs::equivalent(take / "depth" / "cam0" / "000003.exr",
+                             Chunk("1:6") / "depth" / "cam0" / "000003.exr"));
+  const json run = ReadJson(take / "run.json");
+  EXPECT_EQ(run["overlap_frames"], 2);
+  EXPECT_EQ(run["frames"].size(), static_cast<size_t>(kFrames));
+  EXPECT_TRUE(run["frames"]["2"]["track"]["key_frame_reason"] != "given template registered");
 }
 
 TEST_F(Chunks, MergeRefusesGapsOverlapsAndMissingFramesByName) {
@@ -219,17 +251,17 @@ TEST_F(Chunks, MergeRefusesChunksOfOtherTemplatesAndUnfinishedRuns) {
   EXPECT_FALSE(fs::exists(take / "run.json"));
   // One chunk, two merges: the first writes, a run into that folder is refused.
   Check(Merge(take, {Chunk("0:3")}, "--allow-partial"));
-  ExpectError(RunCommand(Hair4d("run --quiet --capture " + Capture().string() + " --out " +
-                                take.string())),
-              "belongs to another command");
+  ExpectError(
+      RunCommand(Hair4d("run --quiet --capture " + Capture().string() + " --out " + take.string())),
+      "belongs to another command");
 }
 
 TEST_F(Chunks, TemplateErrorsNameTheFile) {
   const fs::path out = local_.path() / "c";
   const fs::path missing = local_.path() / "missing.vtp";
-  CommandResult r = RunCommand(Hair4d("run --quiet --capture " + Capture().string() +
-                                      " --frames 0:1 --template " + missing.string() + " --out " +
-                                      out.string()));
+  CommandResult r =
+      RunCommand(Hair4d("run --quiet --capture " + Capture().string() +
+                        " --frames 0:1 --template " + missing.string() + " --out " + out.string()));
   ExpectError(r, missing.string());
   ExpectError(r, "hair4d template");
   // A mesh that is not a template (no template_format field).

@@ -12,3 +12,6 @@ target_link_libraries(hair4d PRIVATE hair4d_calib)
 
 # hair4d export-usd (pipeline/strands_usd.h; runs scripts/strands_usd.py)
 target_sources(hair4d PRIVATE export_usd_command.cc)
+
+# hair4d report (pipeline/run_report.h; runs scripts/run_report.py)
+target_sources(hair4d PRIVATE report_command.cc)

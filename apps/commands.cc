@@ -5,6 +5,7 @@
 #include "apps/export_usd_command.h"
 #include "apps/masks_command.h"
 #include "apps/reconstruct_command.h"
+#include "apps/report_command.h"
 #include "apps/strands_command.h"
 #include "apps/synth_command.h"
 #include "apps/track_command.h"
@@ -21,6 +22,7 @@ void AddAllCommands(CLI::App& root, CommandRun* run) {
   AddStrandsCommand(root, run);
   AddEvalCommand(root, run);
   AddExportUsdCommand(root, run);
+  AddReportCommand(root, run);
 }
 
 }  // namespace hair4d::apps

@@ -10,6 +10,7 @@ hair4d_add_library(
     output_folder.cc
     python_env.cc
     run_journal.cc
+    run_report.cc
     scoring.cc
     sequence_pipeline.cc
     sequence_runner.cc

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <sstream>
+#include <vector>
 
 #include "core/util/error.h"
 #include "core/util/file_util.h"
@@ -71,6 +72,21 @@ void RequirePythonModule(const std::string& python, const std::string& module,
   throw IoError(python, "cannot import " + module + " (Python package " + package +
                             "); install it with scripts/setup.sh, or " + python +
                             " -m pip install " + PinnedRequirement(package));
+}
+
+std::string ScriptFailure(const ProcessResult& result) {
+  std::istringstream lines(result.output);
+  std::string error_line;
+  std::vector<std::string> tail;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("error: ", 0) == 0) error_line = line.substr(7);
+    tail.push_back(line);
+    if (tail.size() > 12) tail.erase(tail.begin());
+  }
+  if (!error_line.empty()) return error_line;
+  std::string text = "failed with exit code " + std::to_string(result.exit_code);
+  for (const std::string& line : tail) text += "\n  " + line;
+  return text;
 }
 
 }  // namespace hair4d

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <string>
 
+#include "core/util/subprocess.h"
+
 namespace hair4d {
 
 // <repo>/<relative>.
@@ -29,5 +31,9 @@ std::string PinnedRequirement(const std::string& package);
 // `<python> -m pip install <pinned requirement>`.
 void RequirePythonModule(const std::string& python, const std::string& module,
                          const std::string& package);
+
+// Why a helper script failed, for an error naming the script: its last line
+// "error: <subject>: <reason>" without "error: ", else its exit code and the end of its output.
+std::string ScriptFailure(const ProcessResult& result);
 
 }  // namespace hair4d

@@ -77,22 +77,6 @@ class PointCountCheck {
   std::map<int, Seen> seen_;
 };
 
-// The exporter's error line ("error: <subject>: <reason>") or the end of its output.
-std::string ExporterFailure(const ProcessResult& result) {
-  std::istringstream lines(result.output);
-  std::string error_line;
-  std::vector<std::string> tail;
-  for (std::string line; std::getline(lines, line);) {
-    if (line.rfind("error: ", 0) == 0) error_line = line.substr(7);
-    tail.push_back(line);
-    if (tail.size() > 12) tail.erase(tail.begin());
-  }
-  if (!error_line.empty()) return error_line;
-  std::string text = "failed with exit code " + std::to_string(result.exit_code);
-  for (const std::string& line : tail) text += "\n  " + line;
-  return text;
-}
-
 std::vector<std::string> ExporterCommand(const std::string& python, const fs::path& usd,
                                          const UsdExportOptions& options) {
   return {python, ExporterScript().string(), "--out", usd.string(), "--width-m",
@@ -137,7 +121,7 @@ std::string RunExporter(const std::string& python, const fs::path& usd,
   try {
     const ProcessResult result = RunProcess(ExporterCommand(python, tmp, options), feed);
     if (result.exit_code != 0) {
-      throw FormatError(ExporterScript().string(), ExporterFailure(result));
+      throw FormatError(ExporterScript().string(), ScriptFailure(result));
     }
     if (!fs::exists(tmp)) throw IoError(usd.string(), "the exporter wrote no file");
     std::error_code ec;

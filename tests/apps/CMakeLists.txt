@@ -7,3 +7,5 @@ hair4d_add_test(NAME apps_figures_test SRCS figures_test.cc
 hair4d_add_test(NAME apps_eval_strands_test SRCS eval_strands_test.cc
                 DEPS hair4d_strands hair4d_io nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 hair4d_add_test(NAME apps_export_usd_test SRCS export_usd_test.cc DEPS hair4d_pipeline)
+hair4d_add_test(NAME apps_report_test SRCS report_test.cc
+                DEPS hair4d_pipeline nlohmann_json::nlohmann_json ${OpenCV_LIBS})

@@ -11,3 +11,4 @@ hair4d_add_test(NAME pipeline_output_folder_test SRCS output_folder_test.cc DEPS
 hair4d_add_test(NAME pipeline_strand_scoring_test SRCS strand_scoring_test.cc DEPS hair4d_pipeline)
 hair4d_add_test(NAME pipeline_python_env_test SRCS python_env_test.cc DEPS hair4d_pipeline)
 hair4d_add_test(NAME pipeline_strands_usd_test SRCS strands_usd_test.cc DEPS hair4d_pipeline)
+hair4d_add_test(NAME pipeline_run_report_test SRCS run_report_test.cc DEPS hair4d_pipeline)

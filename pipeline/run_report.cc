@@ -51,8 +51,8 @@ std::vector<int> RecordedFrames(const json& run, const fs::path& path) {
   if (it == run.end()) return frames;
   if (!it->is_object()) throw FormatError(path.string(), "`frames` is not an object");
   for (const auto& [key, record] : it->items()) {
-    const bool digits = !key.empty() && key.size() <= 9 &&
-                        key.find_first_not_of("0123456789") == std::string::npos;
+    const bool digits =
+        !key.empty() && key.size() <= 9 && key.find_first_not_of("0123456789") == std::string::npos;
     if (!digits) {
       throw FormatError(path.string(), "`frames` has the key \"" + key + "\", not a frame number");
     }
@@ -107,8 +107,8 @@ cv::Mat Downscaled(const cv::Mat& image) {
   const double scale = static_cast<double>(kReportThumbnailWidth_px) / image.cols;
   cv::Mat small;
   cv::resize(image, small,
-             cv::Size(kReportThumbnailWidth_px, std::max(1, static_cast<int>(std::lround(
-                                                                image.rows * scale)))),
+             cv::Size(kReportThumbnailWidth_px,
+                      std::max(1, static_cast<int>(std::lround(image.rows * scale)))),
              0, 0, cv::INTER_AREA);
   return small;
 }
@@ -198,8 +198,7 @@ std::vector<ReportThumbnail> WriteThumbnails(const OutputFolder& folder,
   return thumbnails;
 }
 
-void WriteThumbnailList(const fs::path& path, const fs::path& out,
-                        const std::vector<int>& frames,
+void WriteThumbnailList(const fs::path& path, const fs::path& out, const std::vector<int>& frames,
                         const std::vector<ReportThumbnail>& thumbnails) {
   json list = json::array();
   for (const ReportThumbnail& t : thumbnails) list.push_back(ThumbnailJson(t));
@@ -215,8 +214,8 @@ void WriteThumbnailList(const fs::path& path, const fs::path& out,
 }  // namespace
 
 void ReportOptions::Validate() const {
-  RequireOption(thumbnail_frames >= 1 && thumbnail_frames <= kMaxThumbnailFrames,
-                "ReportOptions", "thumbnail_frames", thumbnail_frames, "in [1, 100]");
+  RequireOption(thumbnail_frames >= 1 && thumbnail_frames <= kMaxThumbnailFrames, "ReportOptions",
+                "thumbnail_frames", thumbnail_frames, "in [1, 100]");
 }
 
 std::vector<int> ChooseReportFrames(const std::vector<int>& frames, int count) {
@@ -281,8 +280,8 @@ ReportSummary WriteRunReport(const fs::path& out, const ReportOptions& options,
   if (!fs::exists(ReportScript())) throw IoError(ReportScript().string(), "missing");
 
   summary.html = options.html.empty() ? out / "report" / "index.html" : options.html;
-  const fs::path dir = summary.html.parent_path().empty() ? fs::path(".")
-                                                          : summary.html.parent_path();
+  const fs::path dir =
+      summary.html.parent_path().empty() ? fs::path(".") : summary.html.parent_path();
   EnsureWritableDirectory(dir);
   RemoveTemporaryLeftovers(dir);
   const OutputFolder folder(out, RigOfNames(CameraFolders(out)));

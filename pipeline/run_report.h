@@ -35,9 +35,9 @@ struct ReportThumbnail {
   std::string file;    // name in the page's folder, e.g. "depth_cam0_000000.png"
   std::string camera;  // camera name
   int frame = 0;
-  std::string kind;  // "depth", "orientation" or "eval"
-  std::string name;  // for "eval": what the image shows ("depth_error", "strands", ...)
-  std::filesystem::path source;       // the file under OUT it was made from
+  std::string kind;              // "depth", "orientation" or "eval"
+  std::string name;              // for "eval": what the image shows ("depth_error", "strands", ...)
+  std::filesystem::path source;  // the file under OUT it was made from
   std::optional<double> depth_min_mm;  // for "depth": the colour map's range; none without
   std::optional<double> depth_max_mm;  // a valid pixel
 };

@@ -357,7 +357,8 @@ def timing_section(figures, run, track, strands):
     stages = stage_seconds(run, track, strands)
     if not stages:
         return "<p>run.json has no per-frame seconds.</p>"
-    body = image(plot_seconds(figures, stages), "seconds per frame by stage")
+    body = "<h3>Seconds per frame by stage</h3>" + image(plot_seconds(figures, stages),
+                                                          "seconds per frame by stage")
     rows = [(stage, fmt(sum(v.values()) / len(v)), len(v))
             for stage, v in sorted(stages.items(), key=lambda item: -sum(item[1].values()))]
     totals = [record["seconds"]["total"] for _, record in frame_records(run)
@@ -448,18 +449,22 @@ def caption(thumb):
 
 
 def thumbnails_section(thumbnails, folder):
-    items = []
+    """The pictures in a grid, one per frame (the list is in frame order)."""
+    groups = []
     for thumb in thumbnails:
         file = thumb.get("file")
         if not isinstance(file, str) or os.path.basename(file) != file:
             raise InputError(f"thumbnails: {file!r} is not a file name in the report folder")
         if not os.path.exists(os.path.join(folder, file)):
             raise InputError(f"{os.path.join(folder, file)}: missing")
-        items.append(f'<figure><img src="{esc(file)}" alt="{esc(caption(thumb))}">'
-                     f"<figcaption>{esc(caption(thumb))}</figcaption></figure>")
-    if not items:
+        if not groups or groups[-1][0] != thumb.get("frame"):
+            groups.append((thumb.get("frame"), []))
+        groups[-1][1].append(f'<figure><img src="{esc(file)}" alt="{esc(caption(thumb))}">'
+                             f"<figcaption>{esc(caption(thumb))}</figcaption></figure>")
+    if not groups:
         return "<p>No depth maps, orientation previews or error images to show.</p>"
-    return '<div class="grid">' + "".join(items) + "</div>"
+    return "".join(f'<h3>Frame {esc(frame)}</h3><div class="grid">' + "".join(items) + "</div>"
+                   for frame, items in groups)
 
 
 STYLE = """

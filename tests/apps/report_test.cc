@@ -37,9 +37,7 @@ constexpr double kDepthRangeTolerance_mm = 1e-3;
 
 std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
 
-void WriteJson(const fs::path& path, const json& value) {
-  std::ofstream(path) << value.dump(2);
-}
+void WriteJson(const fs::path& path, const json& value) { std::ofstream(path) << value.dump(2); }
 
 // Every src="..." and href="..." of the page.
 std::vector<std::string> References(const std::string& page) {
@@ -52,15 +50,14 @@ std::vector<std::string> References(const std::string& page) {
   return found;
 }
 
-class Report : public ::testing::Test {
+class ReportCommand : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir();
     capture_ = dir_->path() / "capture";
     out_ = dir_->path() / "out";
     for (const std::string& command :
-         {"synth --out " + capture_.string() + " --frames " + std::to_string(kFrames) +
-              kSynthArgs,
+         {"synth --out " + capture_.string() + " --frames " + std::to_string(kFrames) + kSynthArgs,
           "run --capture " + capture_.string() + " --out " + out_.string() + kRunArgs,
           "eval --capture " + capture_.string() + " --out " + out_.string() + " --quiet"}) {
       const CommandResult r = RunCommand(Hair4d(command));
@@ -80,7 +77,7 @@ class Report : public ::testing::Test {
     return copy;
   }
 
-  static CommandResult Report(const fs::path& out, const std::string& options = "") {
+  static CommandResult MakeReport(const fs::path& out, const std::string& options = "") {
     return RunCommand(Hair4d("report " + out.string() + " --quiet" + options));
   }
 
@@ -114,10 +111,10 @@ class Report : public ::testing::Test {
   testing::TempDir local_;
 };
 
-testing::TempDir* Report::dir_ = nullptr;
-fs::path Report::capture_, Report::out_;
+testing::TempDir* ReportCommand::dir_ = nullptr;
+fs::path ReportCommand::capture_, ReportCommand::out_;
 
-TEST_F(Report, AnswersHelpWithItsOptions) {
+TEST(ReportCommandLine, AnswersHelpWithItsOptions) {
   const CommandResult r = RunCommand(Hair4d("report --help"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   for (const char* option : {"OUT", "--html", "--python", "--thumbnail-frames", "--quiet"}) {
@@ -126,9 +123,9 @@ TEST_F(Report, AnswersHelpWithItsOptions) {
   EXPECT_NE(RunCommand(Hair4d("--help")).output.find("report"), std::string::npos);
 }
 
-TEST_F(Report, WritesASelfContainedPageOfARunWithEval) {
+TEST_F(ReportCommand, WritesASelfContainedPageOfARunWithEval) {
   const fs::path out = CopyRun();
-  const CommandResult r = Report(out);
+  const CommandResult r = MakeReport(out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const fs::path html = out / "report" / "index.html";
   EXPECT_NE(r.output.find("report: wrote " + html.string()), std::string::npos) << r.output;
@@ -142,8 +139,8 @@ TEST_F(Report, WritesASelfContainedPageOfARunWithEval) {
   }
   const std::vector<std::string> references = References(page);
   const std::set<std::string> referenced(references.begin(), references.end());
-  for (const char* figure : {"report_seconds.png", "report_accuracy.png", "report_sequence.png",
-                             "report_strands.png"}) {
+  for (const char* figure :
+       {"report_seconds.png", "report_accuracy.png", "report_sequence.png", "report_strands.png"}) {
     EXPECT_EQ(referenced.count(figure), 1u) << figure;
   }
   // Every frame (3 <= --thumbnail-frames' default) has the depth map and orientation preview
@@ -179,11 +176,11 @@ TEST_F(Report, WritesASelfContainedPageOfARunWithEval) {
   EXPECT_TRUE(found);
 }
 
-TEST_F(Report, WithoutEvalJsonSaysHowToScoreTheRun) {
+TEST_F(ReportCommand, WithoutEvalJsonSaysHowToScoreTheRun) {
   const fs::path out = CopyRun();
   fs::remove(out / "eval.json");
   fs::remove_all(out / "eval");
-  const CommandResult r = Report(out);
+  const CommandResult r = MakeReport(out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("no eval.json"), std::string::npos) << r.output;
   const std::string page = SelfContainedPage(out / "report" / "index.html");
@@ -196,26 +193,23 @@ TEST_F(Report, WithoutEvalJsonSaysHowToScoreTheRun) {
   EXPECT_NE(page.find("report_seconds.png"), std::string::npos);
 }
 
-TEST_F(Report, ChunksOfAMergedRunShowAsBoundaries) {
+TEST_F(ReportCommand, ChunksOfAMergedRunShowAsBoundaries) {
   const fs::path out = CopyRun();
-  ASSERT_EQ(Report(out, " --html " + (local_ / "plain" / "index.html").string()).exit_code, 0);
+  ASSERT_EQ(MakeReport(out, " --html " + (local_ / "plain" / "index.html").string()).exit_code, 0);
   json run = json::parse(ReadFile(out / "run.json"));
   run["chunks"] = {{{"folder", "chunk_a"}, {"first_frame", 0}, {"end_frame", 2}},
                    {{"folder", "chunk_b"}, {"first_frame", 2}, {"end_frame", kFrames}}};
   WriteJson(out / "run.json", run);
   json eval = json::parse(ReadFile(out / "eval.json"));
-  eval["sequence"]["chunk_boundaries"] = {{{"frame", 2},
-                                           {"jump_median_mm", 0.75},
-                                           {"frame_motion_median_mm", 1.5},
-                                           {"ratio", 0.5}}};
+  eval["sequence"]["chunk_boundaries"] = {
+      {{"frame", 2}, {"jump_median_mm", 0.75}, {"frame_motion_median_mm", 1.5}, {"ratio", 0.5}}};
   WriteJson(out / "eval.json", eval);
-  const CommandResult r = Report(out);
+  const CommandResult r = MakeReport(out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string page = SelfContainedPage(out / "report" / "index.html");
   EXPECT_NE(page.find("<td>chunk_a</td><td>0:2</td>"), std::string::npos);
   EXPECT_NE(page.find("<td>chunk_b</td><td>2:3</td>"), std::string::npos);
-  EXPECT_NE(page.find("dashed lines in the plots over frames: before frame 2."),
-            std::string::npos);
+  EXPECT_NE(page.find("dashed lines in the plots over frames: before frame 2."), std::string::npos);
   EXPECT_NE(page.find("<h3>Chunk boundaries</h3>"), std::string::npos);
   EXPECT_NE(page.find("<td>2</td><td>0.75</td><td>1.5</td><td>0.5</td>"), std::string::npos);
   // The boundary is drawn into every plot over frames.
@@ -228,10 +222,10 @@ TEST_F(Report, ChunksOfAMergedRunShowAsBoundaries) {
   }
 }
 
-TEST_F(Report, ThumbnailFramesAndHtmlChooseFramesAndFolder) {
+TEST_F(ReportCommand, ThumbnailFramesAndHtmlChooseFramesAndFolder) {
   const fs::path out = CopyRun();
   const fs::path html = local_ / "elsewhere" / "run.html";
-  const CommandResult r = Report(out, " --thumbnail-frames 1 --html " + html.string());
+  const CommandResult r = MakeReport(out, " --thumbnail-frames 1 --html " + html.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(fs::exists(out / "report"));
   const std::string page = SelfContainedPage(html);
@@ -240,49 +234,76 @@ TEST_F(Report, ThumbnailFramesAndHtmlChooseFramesAndFolder) {
   EXPECT_EQ(page.find("depth_cam0_000002.png"), std::string::npos);
 }
 
-TEST_F(Report, FolderWithoutRunJsonNamesItAndTheCommandsThatWriteIt) {
-  const CommandResult r = Report(local_.path());
+// The error cases need no real run: a run.json that records no frame will do.
+void WriteMinimalRun(const fs::path& out) {
+  fs::create_directories(out);
+  WriteJson(out / "run.json", {{"command", "run"}, {"frames", json::object()}});
+}
+
+TEST(ReportCommandLine, RunWithoutFramesStillGetsAPageSayingSo) {
+  testing::TempDir dir;
+  WriteMinimalRun(dir.path());
+  const CommandResult r = RunCommand(Hair4d("report " + dir.path().string() + " --quiet"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("(0 pictures of 0 frames; no eval.json)"), std::string::npos) << r.output;
+  const std::string page = ReadFile(dir / "report" / "index.html");
+  EXPECT_NE(page.find("run.json has no per-frame seconds."), std::string::npos);
+  EXPECT_NE(page.find("No depth maps, orientation previews or error images to show."),
+            std::string::npos);
+  EXPECT_NE(page.find("No eval.json"), std::string::npos);
+  EXPECT_TRUE(References(page).empty());
+}
+
+TEST(ReportErrors, FolderWithoutRunJsonNamesItAndTheCommandsThatWriteIt) {
+  testing::TempDir dir;
+  const CommandResult r = RunCommand(Hair4d("report " + dir.path().string()));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.output, "error: " + (local_ / "run.json").string() +
+  EXPECT_EQ(r.output, "error: " + (dir / "run.json").string() +
                           ": missing: `hair4d run` (or `hair4d reconstruct`) writes it; make the "
                           "report of the folder such a command wrote (its --out)\n");
 }
 
-TEST_F(Report, CorruptJsonIsNamed) {
-  for (const char* name : {"run.json", "eval.json", "strands.json"}) {
-    const fs::path out = CopyRun();
-    std::ofstream(out / name) << "{\"frames\": ";
-    const CommandResult r = Report(out);
+TEST(ReportErrors, CorruptJsonIsNamed) {
+  for (const char* name : {"run.json", "eval.json", "strands.json", "track.json"}) {
+    testing::TempDir dir;
+    WriteMinimalRun(dir.path());
+    std::ofstream(dir / name) << "{\"frames\": ";
+    const CommandResult r = RunCommand(Hair4d("report " + dir.path().string()));
     EXPECT_EQ(r.exit_code, 2) << name;
-    EXPECT_EQ(r.output.rfind("error: " + (out / name).string() + ": not valid JSON: ", 0), 0u)
+    EXPECT_EQ(r.output.rfind("error: " + (dir / name).string() + ": not valid JSON: ", 0), 0u)
         << r.output;
-    fs::remove_all(out);
+    EXPECT_FALSE(fs::exists(dir / "report" / "index.html")) << name;
   }
 }
 
-TEST_F(Report, PythonWithoutMatplotlibSaysHowToInstallIt) {
+TEST(ReportErrors, PythonWithoutMatplotlibSaysHowToInstallIt) {
+  testing::TempDir dir;
+  WriteMinimalRun(dir.path());
   // A Python that sees no site packages, so no matplotlib, whatever this machine has.
-  const fs::path python = local_ / "bare_python";
+  const fs::path python = dir / "bare_python";
   std::ofstream(python) << "#!/bin/sh\nexec python3 -I -S \"$@\"\n";
   fs::permissions(python, fs::perms::owner_all);
-  const fs::path out = CopyRun();
-  const CommandResult r = Report(out, " --python " + python.string());
+  const CommandResult r =
+      RunCommand(Hair4d("report " + dir.path().string() + " --python " + python.string()));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.output, "error: " + python.string() +
                           ": cannot import matplotlib (Python package matplotlib); install it "
                           "with scripts/setup.sh, or " +
-                          python.string() + " -m pip install " +
-                          PinnedRequirement("matplotlib") + "\n");
-  EXPECT_FALSE(fs::exists(out / "report" / "index.html"));
+                          python.string() + " -m pip install " + PinnedRequirement("matplotlib") +
+                          "\n");
+  EXPECT_FALSE(fs::exists(dir / "report" / "index.html"));
 }
 
-TEST_F(Report, PythonThatDoesNotRunIsAClearError) {
-  const CommandResult r = Report(CopyRun(), " --python /nonexistent/python3");
+TEST(ReportErrors, PythonThatDoesNotRunIsAClearError) {
+  testing::TempDir dir;
+  WriteMinimalRun(dir.path());
+  const CommandResult r =
+      RunCommand(Hair4d("report " + dir.path().string() + " --python /nonexistent/python3"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.output, "error: /nonexistent/python3: cannot run: No such file or directory\n");
 }
 
-TEST_F(Report, BadThumbnailFramesIsRefusedByTheCommandLine) {
+TEST(ReportCommandLine, BadThumbnailFramesIsRefused) {
   const CommandResult r = RunCommand(Hair4d("report /tmp --thumbnail-frames 0"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("--thumbnail-frames"), std::string::npos) << r.output;

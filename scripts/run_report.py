@@ -194,9 +194,9 @@ def accuracy_series(evaluation):
             rows = reference.get("frames") if isinstance(reference, dict) else None
             if not isinstance(rows, list):
                 continue
-            for block, label, style in (("reconstruction", f"{camera} depth map", "-"),
-                                        ("smoothed_truth_5x5", f"{camera} truth, 5×5 smoothed",
-                                         ":")):
+            blocks = (("reconstruction", f"{camera} depth map", "-"),
+                      ("smoothed_truth_5x5", f"{camera} yardstick: truth, 5×5 smoothed", ":"))
+            for block, label, style in blocks:
                 points = [(row["frame"], row[block]) for row in rows
                           if isinstance(row, dict) and is_number(row.get("frame"))
                           and isinstance(row.get(block), dict)]

@@ -371,6 +371,8 @@ def timing_section(figures, run, track, strands):
     for name, report in (("track.json", track), ("strands.json", strands)):
         if report and is_number(report.get("peak_memory_bytes")):
             memory.append((name, memory_text(report["peak_memory_bytes"])))
+    if is_number(run.get("merge_seconds")):
+        body += f"<p>Merging the chunks (hair4d merge): {esc(fmt(run['merge_seconds']))} s.</p>"
     body += "<p>Peak memory: " + ", ".join(f"{esc(v)} ({esc(k)})" for k, v in memory) + "</p>"
     return body
 
@@ -403,11 +405,14 @@ def evaluation_section(figures, evaluation, out, capture):
                       [(k, fmt(sequence[k])) for k in keys if k in sequence])
         boundaries = sequence.get("chunk_boundaries")
         if isinstance(boundaries, list) and boundaries:
-            body += "<h3>Chunk boundaries</h3>" + table(
-                ["frame", "jump median, mm", "frame motion median, mm", "ratio"],
+            body += ("<h3>Chunk boundaries</h3><p>The tracked vertices' jump from the last "
+                     "frame of a chunk to the first of the next, beside the truth's and the "
+                     "median motion between other frames.</p>") + table(
+                ["frame", "jump median, mm", "true motion median, mm",
+                 "frame motion median, mm", "ratio (jump / frame motion)"],
                 [(fmt(b.get("frame")), fmt(b.get("jump_median_mm")),
-                  fmt(b.get("frame_motion_median_mm")), fmt(b.get("ratio")))
-                 for b in boundaries if isinstance(b, dict)])
+                  fmt(b.get("true_motion_median_mm")), fmt(b.get("frame_motion_median_mm")),
+                  fmt(b.get("ratio"))) for b in boundaries if isinstance(b, dict)])
     strands = evaluation.get("strands")
     rows = strands.get("frames") if isinstance(strands, dict) else None
     if isinstance(rows, list) and rows:

@@ -197,12 +197,16 @@ TEST_F(ReportCommand, ChunksOfAMergedRunShowAsBoundaries) {
   const fs::path out = CopyRun();
   ASSERT_EQ(MakeReport(out, " --html " + (local_ / "plain" / "index.html").string()).exit_code, 0);
   json run = json::parse(ReadFile(out / "run.json"));
+  run["merge_seconds"] = 0.25;
   run["chunks"] = {{{"folder", "chunk_a"}, {"first_frame", 0}, {"end_frame", 2}},
                    {{"folder", "chunk_b"}, {"first_frame", 2}, {"end_frame", kFrames}}};
   WriteJson(out / "run.json", run);
   json eval = json::parse(ReadFile(out / "eval.json"));
-  eval["sequence"]["chunk_boundaries"] = {
-      {{"frame", 2}, {"jump_median_mm", 0.75}, {"frame_motion_median_mm", 1.5}, {"ratio", 0.5}}};
+  eval["sequence"]["chunk_boundaries"] = {{{"frame", 2},
+                                           {"jump_median_mm", 0.75},
+                                           {"true_motion_median_mm", 0.7},
+                                           {"frame_motion_median_mm", 1.5},
+                                           {"ratio", 0.5}}};
   WriteJson(out / "eval.json", eval);
   const CommandResult r = MakeReport(out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -211,7 +215,9 @@ TEST_F(ReportCommand, ChunksOfAMergedRunShowAsBoundaries) {
   EXPECT_NE(page.find("<td>chunk_b</td><td>2:3</td>"), std::string::npos);
   EXPECT_NE(page.find("dashed lines in the plots over frames: before frame 2."), std::string::npos);
   EXPECT_NE(page.find("<h3>Chunk boundaries</h3>"), std::string::npos);
-  EXPECT_NE(page.find("<td>2</td><td>0.75</td><td>1.5</td><td>0.5</td>"), std::string::npos);
+  EXPECT_NE(page.find("Merging the chunks (hair4d merge): 0.25 s."), std::string::npos);
+  EXPECT_NE(page.find("<td>2</td><td>0.75</td><td>0.7</td><td>1.5</td><td>0.5</td>"),
+            std::string::npos);
   // The boundary is drawn into every plot over frames.
   for (const char* figure : {"report_seconds.png", "report_accuracy.png", "report_strands.png"}) {
     const cv::Mat with = cv::imread((out / "report" / figure).string());

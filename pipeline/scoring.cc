@@ -329,6 +329,26 @@ json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig
                  {"flicker_reference", ref}};
   std::vector<int> tracked_frames;
   for (size_t i = 0; i < segment_end; ++i) tracked_frames.push_back(frames[i].first);
+  // Over time: the displacement error since the first frame, and the jitter of the window
+  // of three frames centred on each frame (null at the ends), beside the truth's.
+  json per_frame = json::array();
+  for (size_t i = 0; i < segment_end; ++i) {
+    const DisplacementScores di =
+        ScoreDisplacement(first_vertices, vertex_paths[i], truth_paths.front(), truth_paths[i]);
+    json row = {{"frame", frames[i].first},
+                {"displacement_error_median_mm", di.median_error_mm},
+                {"true_motion_median_mm", di.median_true_motion_mm},
+                {"jitter_mm", nullptr},
+                {"jitter_truth_mm", nullptr}};
+    if (i > 0 && i + 1 < segment_end) {
+      row["jitter_mm"] =
+          MeanJitter({vertex_paths[i - 1], vertex_paths[i], vertex_paths[i + 1]}) * 1e3;
+      row["jitter_truth_mm"] =
+          MeanJitter({truth_paths[i - 1], truth_paths[i], truth_paths[i + 1]}) * 1e3;
+    }
+    per_frame.push_back(row);
+  }
+  result["frames_over_time"] = per_frame;
   const json boundaries = ChunkBoundaries(out, tracked_frames, vertex_paths, truth_paths);
   if (!boundaries.is_null()) result["chunk_boundaries"] = boundaries;
   return result;

@@ -84,16 +84,16 @@ def frame_records(report):
 
 
 def chunk_boundaries(run):
-    """Frames B where one chunk of run.json's `chunks` ends and the next begins (ascending)."""
+    """Frames where a later chunk of run.json's `chunks` begins (ascending): the seams."""
     chunks = run.get("chunks")
     if not isinstance(chunks, list):
         return []
-    ends = []
+    starts = []
     for chunk in chunks:
-        if isinstance(chunk, dict) and is_number(chunk.get("end_frame")):
-            ends.append(int(chunk["end_frame"]))
-    ends.sort()
-    return ends[:-1]  # the last chunk's end is the end of the sequence
+        if isinstance(chunk, dict) and is_number(chunk.get("first_frame")):
+            starts.append(int(chunk["first_frame"]))
+    starts.sort()
+    return starts[1:]  # the first chunk's start is the start of the sequence
 
 
 # ---- figures
@@ -229,6 +229,29 @@ def plot_accuracy(figures, series):
                   fontsize="small")
     figure.suptitle("Reconstruction against the ground truth, per frame")
     return figures.save(figure, "accuracy")
+
+
+def plot_sequence_over_time(figures, rows):
+    """The tracked sequence per frame: displacement error since the first frame beside the
+    true motion, and the jitter of each three-frame window beside the truth's."""
+    figure, (left, right) = figures.plt.subplots(1, 2, figsize=(10, 3.6), layout="constrained")
+    frames = [row["frame"] for row in rows]
+    for axes, lines, title, unit in (
+            (left, (("displacement error, median", "displacement_error_median_mm", "tab:red"),
+                    ("true motion, median", "true_motion_median_mm", "tab:green")),
+             "Displacement since the first frame", "mm"),
+            (right, (("tracked", "jitter_mm", "tab:blue"),
+                     ("truth", "jitter_truth_mm", "tab:green")),
+             "Jitter (three-frame windows)", "mm, mean |second difference|")):
+        for label, key, colour in lines:
+            axes.plot(frames, [number_or_nan(row.get(key)) for row in rows], color=colour,
+                      label=label)
+        figures.mark_chunks(axes)
+        frame_axis(axes, frames)
+        axes.set_title(title)
+        axes.set_ylabel(unit)
+        axes.legend(fontsize="small")
+    return figures.save(figure, "sequence_over_time")
 
 
 def plot_sequence(figures, sequence):
@@ -397,6 +420,11 @@ def evaluation_section(figures, evaluation, out, capture):
     if isinstance(sequence, dict):
         body += "<h3>Tracked sequence</h3>" + image(plot_sequence(figures, sequence),
                                                      "tracked sequence against the truth")
+        over_time = sequence.get("frames_over_time")
+        if isinstance(over_time, list) and len(over_time) > 1 and all(
+                isinstance(row, dict) and is_number(row.get("frame")) for row in over_time):
+            body += image(plot_sequence_over_time(figures, over_time),
+                          "tracked sequence over time")
         keys = ["frames", "segments", "topology_constant", "displacement_error_median_mm",
                 "displacement_error_p90_mm", "jitter_mm", "jitter_truth_mm",
                 "jitter_independent_mm", "mesh_accuracy_median_mm", "depth_flicker_mean_mm",
@@ -405,10 +433,11 @@ def evaluation_section(figures, evaluation, out, capture):
                       [(k, fmt(sequence[k])) for k in keys if k in sequence])
         boundaries = sequence.get("chunk_boundaries")
         if isinstance(boundaries, list) and boundaries:
-            body += ("<h3>Chunk boundaries</h3><p>The tracked vertices' jump from the last "
-                     "frame of a chunk to the first of the next, beside the truth's and the "
+            body += ("<h3>Chunk boundaries</h3><p>At each seam (a later chunk's first frame, "
+                     "and the frames blended after it with --overlap-frames), the tracked "
+                     "vertices' largest step between two frames, beside the truth's and the "
                      "median motion between other frames.</p>") + table(
-                ["frame", "jump median, mm", "true motion median, mm",
+                ["seam frame", "largest step median, mm", "true motion median, mm",
                  "frame motion median, mm", "ratio (jump / frame motion)"],
                 [(fmt(b.get("frame")), fmt(b.get("jump_median_mm")),
                   fmt(b.get("true_motion_median_mm")), fmt(b.get("frame_motion_median_mm")),

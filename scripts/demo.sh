@@ -31,6 +31,8 @@ demo: done. Results are in $out
   recon/orientation/<cam>/NNNNNN.png   orientation previews (hue = orientation, brightness = confidence)
   recon/meshes/NNNNNN.vtp              per-frame meshes (ParaView: File > Open)
   recon/sequence/hair.pvd              the tracked mesh sequence: ParaView > File > Open, then Play
+  recon/strands/strands.pvd            hair strands with lasting ids: ParaView (colour by strand_id), then Play
+  recon/strands/strands.usd            the same strands for Blender: File > Import > Universal Scene Description
   recon/run.json, recon/eval.json      seconds per stage, figures per frame, accuracy in mm
   recon/support/, recon/unchecked/     working maps of the depth-ordering check (docs/FORMATS.md)
 

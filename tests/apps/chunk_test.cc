@@ -170,7 +170,40 @@ TEST_F(Chunks, MergePlaysEveryFrameAndEvalMeasuresTheBoundary) {
       boundary["ratio"].get<double>(),
       boundary["jump_median_mm"].get<double>() / boundary["frame_motion_median_mm"].get<double>(),
       1e-9);
-  EXPECT_NE(r.output.find("chunk boundary"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("chunk seam at frame 3"), std::string::npos) << r.output;
+}
+
+TEST_F(Chunks, OverlappingChunksAreBlendedAcrossTheSeam) {
+  const fs::path take = local_.path() / "take";
+  Check(RunChunk("1:6", Template()));  // starts 2 frames before chunk 0:3 ends
+  ExpectError(RunCommand(Merge(take, {Chunk("0:3"), Chunk("1:6")})),
+              "chunks overlap by 2 frames: both hold frames 1:3");
+  ExpectError(RunCommand(Merge(take, {Chunk("0:3"), Chunk("1:6")}, "--overlap-frames 1")),
+              "--overlap-frames 1 expects 1");
+  const CommandResult r =
+      RunCommand(Merge(take, {Chunk("0:3"), Chunk("1:6")}, "--overlap-frames 2"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_EQ(ReadPvd(take / "sequence" / "hair.pvd").size(), static_cast<size_t>(kFrames));
+  // Frames 1 and 2 move from the first chunk's meshes to the second's: weights 1/3, 2/3.
+  for (int f : {1, 2}) {
+    const std::string name = "hair_" + FrameFileName(f, ".vtp");
+    const PolyData a = ReadPolyData(Chunk("0:3") / "sequence" / name);
+    const PolyData b = ReadPolyData(Chunk("1:6") / "sequence" / name);
+    const PolyData m = ReadPolyData(take / "sequence" / name);
+    const double t = f / 3.0;
+    for (size_t v = 0; v < m.points.size(); v += 97) {
+      EXPECT_LT((m.points[v] - ((1 - t) * a.points[v] + t * b.points[v])).norm(), 1e-6) << f;
+    }
+  }
+  // The other files of the overlap frames are the first chunk's.
+  EXPECT_TRUE(fs::equivalent(take / "depth" / "cam0" / "000002.exr",
+                             Chunk("0:3") / "depth" / "cam0" / "000002.exr"));
+  EXPECT_TRUE(fs::equivalent(take / "depth" / "cam0" / "000003.exr",
+                             Chunk("1:6") / "depth" / "cam0" / "000003.exr"));
+  const json run = ReadJson(take / "run.json");
+  EXPECT_EQ(run["overlap_frames"], 2);
+  EXPECT_EQ(run["frames"].size(), static_cast<size_t>(kFrames));
+  EXPECT_TRUE(run["frames"]["2"]["track"]["key_frame_reason"] != "given template registered");
 }
 
 TEST_F(Chunks, MergeRefusesGapsOverlapsAndMissingFramesByName) {

@@ -90,7 +90,7 @@ def ExpectedJobs(take, chunks, eval_=True, strands=True, report=True, out="resul
     if eval_:
         jobs.add(("eval", f"{out}/takes/{take}/eval.json"))
     if report:
-        jobs.add(("report", f"{out}/work/{take}/report.done"))
+        jobs.add(("report", f"{out}/takes/{take}/report/index.html"))
     return jobs
 
 
@@ -422,7 +422,11 @@ class EndToEnd(TempDirTest):
             self.assertEqual(len(strands), self.FRAMES, take)
             self.assertTrue(os.path.exists(os.path.join(work, take, "strands.done")))
             self.assertEqual(os.path.exists(os.path.join(out, "eval.json")), take == "a")
-            self.assertEqual(os.path.exists(os.path.join(work, take, "report.done")), report)
+            page = os.path.join(out, "report", "index.html")
+            self.assertEqual(os.path.exists(page), report)
+            if report:
+                with open(page) as f:
+                    self.assertIn("<html", f.read(4096).lower())
 
         # 4. Nothing is left to do.
         r = Snakemake(self.dir, config, "-n")

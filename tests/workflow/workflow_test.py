@@ -304,7 +304,7 @@ class EndToEnd(TempDirTest):
 
     def WaitForHalfDoneChunk(self, process, log_path, work, timeout_s=300):
         """Chunk folders Snakemake reported finished, and the depth maps of the finished frames
-        (those run.json records) of a chunk a job is still working on, once both exist."""
+        (those run.json records) of a chunk that has frames left to do, once both exist."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline and process.poll() is None:
             with open(log_path) as f:
@@ -321,7 +321,10 @@ class EndToEnd(TempDirTest):
             for jobid, path in outputs.items():
                 chunk = os.path.join(self.dir, path)
                 frames = JournalFrames(chunk)
-                if jobid not in done and frames:
+                first, end = (int(n) for n in os.path.basename(chunk).split("_"))
+                # At least one frame to go: a chunk whose frames are all recorded may be one
+                # whose job ended but that Snakemake has not reported yet.
+                if jobid not in done and 0 < len(frames) < end - first:
                     depth = os.path.join(chunk, "depth", "cam0")
                     half[chunk] = [os.path.join(depth, f"{i:06d}.exr") for i in frames]
             if finished and half:

@@ -54,10 +54,12 @@ std::unique_ptr<SequencePipeline> OpenSequence(const OutputFolder& folder,
                                                      std::move(reader));
   if (const std::optional<std::string> bytes = folder.ReadSequenceState()) {
     sequence->LoadState(*bytes, folder.SequenceStatePath().string());
-  } else if (!options.template_file.empty()) {
+  }
+  if (!options.template_file.empty() && !sequence->registered()) {
     const fs::path path = options.template_file;
+    const TemplateFile file = ReadTemplateFile(path);
     try {
-      sequence->StartFrom(ReadTemplateFile(path));
+      sequence->StartFrom(file.mesh, file.frame);
     } catch (const OptionsError& e) {
       throw FormatError(path.string(), e.what());
     }

@@ -59,13 +59,17 @@ std::vector<RayConstraint> SequencePipeline::ImageTracks(int frame, const FrameS
   Timer timer;
   GreyFrame current = Grey(frame, frames);
   std::vector<RayConstraint> rays;
-  // Tracks start at the template's pose of frame − 1: only when that frame was tracked.
-  if (!tracker_.last_vertices().empty() && last_frame_ && *last_frame_ == frame - 1) {
-    if (previous_grey_.frame != frame - 1) previous_grey_ = Grey(frame - 1, nullptr);
+  // Tracks start at the template's pose of frame − 1: only when that frame was tracked; or,
+  // for a given template not registered yet, at its pose of the frame it was built on.
+  const bool from_given = given_frame_ >= 0 && !registered() && given_frame_ != frame;
+  const int from = from_given ? given_frame_ : frame - 1;
+  if (!tracker_.last_vertices().empty() &&
+      (from_given || (last_frame_ && *last_frame_ == frame - 1))) {
+    if (previous_grey_.frame != from) previous_grey_ = Grey(from, nullptr);
     const bool anchored = options_.key_anchor && anchor_frame_ >= 0 &&
                           anchor_vertices_.size() == tracker_.last_vertices().size();
     if (anchored && anchor_grey_.frame != anchor_frame_) {
-      anchor_grey_ = anchor_frame_ == frame - 1 ? previous_grey_ : Grey(anchor_frame_, nullptr);
+      anchor_grey_ = anchor_frame_ == from ? previous_grey_ : Grey(anchor_frame_, nullptr);
     }
     std::vector<TrackView> views;
     for (size_t c = 0; c < rig_.cameras.size(); ++c) {
@@ -128,6 +132,13 @@ SequenceFrame SequencePipeline::Release(const TrackedFrame& frame) {
   released_.push_back(frame.frame);
   last_released_ = frame;
   return out;
+}
+
+void SequencePipeline::StartFrom(const TemplateMesh& given, int given_frame) {
+  tracker_.StartFrom(given);
+  given_frame_ = given_frame;
+  anchor_frame_ = given_frame;
+  anchor_vertices_ = given.vertices;
 }
 
 PolyData SequencePipeline::TemplateSurface(const std::vector<DepthMap>& depths,

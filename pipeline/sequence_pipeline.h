@@ -44,10 +44,13 @@ class SequencePipeline {
   // fit uses the depth only.
   SequencePipeline(const TrackOptions& options, const Rig& rig, FrameReader read_frame);
 
-  // Tracks `given` (read by ReadTemplateFile) instead of a template built on the first frame,
-  // which registers it (SequenceTracker::StartFrom). Call before the first Process, and not
-  // after LoadState of a state that tracked a frame (that state holds the template).
-  void StartFrom(const TemplateMesh& given) { tracker_.StartFrom(given); }
+  // Tracks `given`, built on frame `given_frame` of the same capture (ReadTemplateFile),
+  // instead of a template built on the first frame, which registers it
+  // (SequenceTracker::StartFrom) helped by image tracks of its vertices from `given_frame`'s
+  // images, the image tracks' first anchor. Call before the first Process, or after a LoadState
+  // whose tracker has not registered it yet (registered()).
+  void StartFrom(const TemplateMesh& given, int given_frame);
+  bool registered() const { return tracker_.key_frames() > 0; }
   // The template the first frame of a run would build from its depth maps and surface (what
   // `hair4d template` writes); empty when the frame has no surface.
   TemplateMesh BuildTemplateFor(const std::vector<DepthMap>& depths, const PolyData& mesh) const;
@@ -97,6 +100,7 @@ class SequencePipeline {
   GreyFrame previous_grey_;  // the last frame's, for the next frame's image tracks
   GreyFrame anchor_grey_;    // the anchor frame's
   int anchor_frame_ = -1;    // -1: none yet
+  int given_frame_ = -1;     // StartFrom's template frame; -1: none
   std::vector<Eigen::Vector3d> anchor_vertices_;  // the template's smooth vertices there
   std::optional<int> last_frame_;
   std::vector<int> released_;

@@ -27,14 +27,15 @@ void WriteTemplateFile(const fs::path& path, const TemplateMesh& mesh, int frame
   WritePolyData(path, data);
 }
 
-TemplateMesh ReadTemplateFile(const fs::path& path) {
+TemplateFile ReadTemplateFile(const fs::path& path) {
   if (!fs::exists(path)) {
     throw IoError(path.string(), "no such template file (`hair4d template` writes one)");
   }
   const PolyData data = ReadPolyData(path);
-  double format = 0;
+  double format = 0, frame = 0;
   for (const auto& [name, value] : data.field_values) {
     if (name == "template_format") format = value;
+    if (name == "frame") frame = value;
   }
   if (format != kTemplateFormat) {
     throw FormatError(path.string(), "not a hair4d template (field data template_format " +
@@ -46,7 +47,9 @@ TemplateMesh ReadTemplateFile(const fs::path& path) {
       ids->values.size() != data.points.size()) {
     throw FormatError(path.string(), "template without triangles or one vertex_id per vertex");
   }
-  TemplateMesh mesh;
+  TemplateFile file;
+  file.frame = static_cast<int>(frame);
+  TemplateMesh& mesh = file.mesh;
   mesh.vertices = data.points;
   mesh.triangles = data.triangles;
   std::unordered_set<int> seen;
@@ -57,7 +60,7 @@ TemplateMesh ReadTemplateFile(const fs::path& path) {
                         "vertex_id " + std::to_string(mesh.vertex_ids.back()) + " appears twice");
     }
   }
-  return mesh;
+  return file;
 }
 
 std::string FileDigest(const fs::path& path) {

@@ -12,11 +12,16 @@
 
 namespace hair4d {
 
+struct TemplateFile {
+  TemplateMesh mesh;
+  int frame = 0;  // the frame it was built on
+};
+
 // Writes atomically; IoError naming `path` when it cannot.
 void WriteTemplateFile(const std::filesystem::path& path, const TemplateMesh& mesh, int frame);
 // IoError naming `path` when missing; FormatError naming it when it is not a template file
 // (no triangles, no vertex_id array, repeated ids, another template_format).
-TemplateMesh ReadTemplateFile(const std::filesystem::path& path);
+TemplateFile ReadTemplateFile(const std::filesystem::path& path);
 // 16 hex digits (64-bit FNV-1a) of the file's bytes: run.json records it, so that a resume or
 // a merge can tell two templates apart. IoError naming `path` when it cannot be read.
 std::string FileDigest(const std::filesystem::path& path);

@@ -4,6 +4,7 @@
 // and of the template names the folder or file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -112,6 +113,18 @@ TEST_F(Chunks, ChunksShareTheTemplatesTopologyAndIds) {
   double moved = 0;
   for (size_t v = 0; v < mid.points.size(); ++v) moved += (mid.points[v] - templ.points[v]).norm();
   EXPECT_GT(moved / mid.points.size(), 1e-4);
+  // It lands where tracking from frame 0 puts each vertex: the image tracks of the template's
+  // vertices from its frame guide the registration (without them: 2.1 mm at this size).
+  const fs::path whole = local_.path() / "whole";
+  Check(Hair4d("run --quiet --no-strands --capture " + Capture().string() + " --template " +
+               Template().string() + " --out " + whole.string()));
+  const PolyData tracked = ReadPolyData(whole / "sequence" / "hair_000003.vtp");
+  std::vector<double> apart;
+  for (size_t v = 0; v < mid.points.size(); ++v) {
+    apart.push_back((mid.points[v] - tracked.points[v]).norm());
+  }
+  std::nth_element(apart.begin(), apart.begin() + apart.size() / 2, apart.end());
+  EXPECT_LT(apart[apart.size() / 2], 1e-3);
 }
 
 TEST_F(Chunks, MergePlaysEveryFrameAndEvalMeasuresTheBoundary) {

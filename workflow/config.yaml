@@ -15,10 +15,10 @@ takes:
 out: results
 
 # Frames per chunk job, >= 1; the last chunk of a take takes the remainder. 50 frames run
-# about 2 minutes on 2 threads (docs/BENCHMARKS.md). Each chunk registers the template afresh
-# at its first frame, and the tracked vertices jump there (about 1.4 mm at 640x480, several
-# times the jitter target; docs/notes/2026-12-20-workflow.md). Set it to at least the take's
-# length for one chunk per take.
+# about 2.5 minutes on 2 threads (docs/BENCHMARKS.md). Each chunk registers the template
+# afresh at its first frame; the seam shows in the jitter (one seam in 10 frames at 640x480:
+# 2.4x an unchunked run's; docs/notes/2026-12-20-workflow.md). At least the take's length
+# gives one chunk per take.
 chunk_frames: 50
 
 # The frame the shared tracking template is built from (`hair4d template --frame`).

@@ -21,6 +21,12 @@ out: results
 # gives one chunk per take.
 chunk_frames: 50
 
+# Frames each later chunk runs before its own first frame, [0, chunk_frames): over them
+# `hair4d merge --overlap-frames` blends the earlier chunk's tracked meshes into the later
+# one's, so the seam between two registrations is spread over W + 1 frame steps. Costs W frames
+# of work per chunk (10 % at 50-frame chunks); docs/BENCHMARKS.md has the seam with and without.
+overlap_frames: 5
+
 # The frame the shared tracking template is built from (`hair4d template --frame`).
 template_frame: 0
 

@@ -125,6 +125,7 @@ class DryRun(TempDirTest):
             "takes": {"a": os.path.join(self.captures, "a"), "b": os.path.join(self.captures, "b")},
             "out": "results",
             "chunk_frames": 3,
+            "overlap_frames": 1,
             "hair4d": HAIR4D,
         }
         config.update(keys)
@@ -146,9 +147,12 @@ class DryRun(TempDirTest):
         chunks = []
         for command in runs:
             take = re.search(r"--capture \S*/(\w+) ", command).group(1)
-            first, end = re.search(r"--frames (\d+):(\d+) ", command).groups()
-            chunks.append((take, int(first), int(end)))
+            first, end = re.search(r"--out \S*/chunks/(\d+)_(\d+) ", command).groups()
+            # A later chunk's run starts overlap_frames (1) before its own frames.
+            run_first = max(0, int(first) - 1)
+            self.assertIn(f"--frames {run_first}:{end} ", command)
             self.assertIn(f"--out results/work/{take}/chunks/{first}_{end} ", command)
+            chunks.append((take, int(first), int(end)))
             self.assertIn(f"--template results/work/{take}/template.vtp ", command)
             self.assertIn("--no-strands", command)
             self.assertIn("--no-image-tracks", command)
@@ -158,6 +162,7 @@ class DryRun(TempDirTest):
         merges = Commands(r.stdout, "merge")
         self.assertEqual(len(merges), 2, r.stdout)
         merge_a = next(m for m in merges if "takes/a " in m)
+        self.assertIn("--overlap-frames 1 ", merge_a)
         # The chunks in frame order.
         self.assertRegex(merge_a, r"chunks/0_3 \S*chunks/3_6 \S*chunks/6_7 ")
 
@@ -187,13 +192,15 @@ class DryRun(TempDirTest):
         )
         r = Snakemake(self.dir, config, "-n")
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-        # 2 x 3 frames x 600 s = 60 min; the 1-frame chunk 6:7: 20 min.
+        # 2 x 3 frames x 600 s = 60 min for 0:3; later chunks run one overlap frame more
+        # (3:6 runs 2:6, 80 min; the 1-frame chunk 6:7 runs 5:7, 40 min).
         blocks = r.stdout.split("rule ")
         chunk = [b for b in blocks if b.startswith("chunk:")]
         self.assertEqual(len(chunk), 5)
         for block in chunk:
             frames = re.search(r"first=(\d+), end=(\d+)", block).groups()
-            minutes = 2 * (int(frames[1]) - int(frames[0])) * 600 // 60
+            run_first = max(0, int(frames[0]) - 1)
+            minutes = 2 * (int(frames[1]) - run_first) * 600 // 60
             self.assertRegex(block, rf"runtime={minutes}\b")
             self.assertRegex(block, r"mem_mb=1234\b")
             self.assertRegex(block, r"threads: 2\b")
@@ -234,6 +241,13 @@ class BadInput(TempDirTest):
             {"takes": {"a": self.Capture()}, "chunk_frames": -5},
             "chunk_frames",
             "must be a whole number of at least 1, got -5",
+        )
+
+    def test_overlap_not_shorter_than_a_chunk(self):
+        self.Expect(
+            {"takes": {"a": self.Capture()}, "chunk_frames": 4, "overlap_frames": 4},
+            "overlap_frames",
+            r"must be a whole number from 0 to chunk_frames - 1 \(3\), got 4",
         )
 
     def test_capture_with_no_frames(self):
@@ -301,6 +315,7 @@ class EndToEnd(TempDirTest):
 
     FRAMES = 6
     CHUNK = 3
+    OVERLAP = 1  # overlap_frames: a later chunk's run starts a frame early
 
     def WaitForHalfDoneChunk(self, process, log_path, work, timeout_s=300):
         """Chunk folders Snakemake reported finished, and the depth maps of the finished frames
@@ -322,6 +337,7 @@ class EndToEnd(TempDirTest):
                 chunk = os.path.join(self.dir, path)
                 frames = JournalFrames(chunk)
                 first, end = (int(n) for n in os.path.basename(chunk).split("_"))
+                first = max(0, first - self.OVERLAP) if first > 0 else 0  # where its run starts
                 # At least one frame to go: a chunk whose frames are all recorded may be one
                 # whose job ended but that Snakemake has not reported yet.
                 if jobid not in done and 0 < len(frames) < end - first:
@@ -345,6 +361,7 @@ class EndToEnd(TempDirTest):
                 "takes": {"a": os.path.join(captures, "a"), "b": os.path.join(captures, "b")},
                 "out": "results",
                 "chunk_frames": self.CHUNK,
+                "overlap_frames": self.OVERLAP,
                 "hair4d": HAIR4D,
                 "threads": 1,
                 "run_args": ["--no-image-tracks"],
@@ -398,7 +415,8 @@ class EndToEnd(TempDirTest):
             take, name = chunk.split(os.sep)[-3], os.path.basename(chunk)
             with open(os.path.join(self.dir, "results", "logs", take, f"chunk_{name}.log")) as f:
                 now = [int(n) for n in re.findall(r"(\d+) reconstructed now", f.read())]
-            self.assertEqual(now, [self.CHUNK - done], f"chunk {chunk}: {done} frames were done")
+            runs = self.CHUNK + (self.OVERLAP if not name.startswith("0_") else 0)
+            self.assertEqual(now, [runs - done], f"chunk {chunk}: {done} frames were done")
 
         # 3. Every take is one output folder over all frames.
         for take in ("a", "b"):
@@ -466,7 +484,7 @@ echo 4242
             os.chmod(os.path.join(bin_dir, name), 0o755)
         config = WriteConfig(
             os.path.join(self.dir, "config.yaml"),
-            {"takes": {"a": "a", "b": "b"}, "hair4d": HAIR4D, "chunk_frames": 1},
+            {"takes": {"a": "a", "b": "b"}, "hair4d": HAIR4D, "chunk_frames": 1, "overlap_frames": 0},
         )
         profile = os.path.join(REPO, "workflow", "profiles", "slurm")
         env = dict(os.environ, PATH=bin_dir + os.pathsep + os.environ["PATH"])

@@ -23,15 +23,9 @@ using testing::RunCommand;
 
 constexpr int kFrames = 6;
 
-std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
+using testing::Hair4d;
 
-void ExpectError(const CommandResult& r, const std::string& must_contain) {
-  EXPECT_NE(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(must_contain), std::string::npos)
-      << "message should contain '" << must_contain << "':\n"
-      << r.output;
-}
+using testing::ExpectError;
 
 json ReadJson(const fs::path& path) { return json::parse(ReadFile(path)); }
 

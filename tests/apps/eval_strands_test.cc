@@ -27,7 +27,7 @@ const char* const kSynthArgs = " --preset demo --width 160 --height 120 --quiet"
 constexpr double kTolerance = 1e-6;
 constexpr double kMaxDisplacementError_mm = 1e-3;  // float32 strand points
 
-std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
+using testing::Hair4d;
 
 // The true strands of frame f as a strand set: strand i keeps id i and its points.
 StrandSet TrueStrandSet(const fs::path& capture, int f) {

@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 using testing::CommandResult;
 using testing::RunCommand;
 
-std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
+using testing::Hair4d;
 
 // Two frames of two strands (3 and 4 points) sliding 1 mm per frame along x.
 void WriteTwoFrames(const fs::path& out) {

@@ -70,7 +70,7 @@ constexpr double kMinStrandRecall = 0.027;
 constexpr double kMinStrandLengthMedian_mm = 7.9;
 constexpr double kMaxStrandDisplacement_mm = 4.7;
 
-std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
+using testing::Hair4d;
 
 // `object[key]` as a number; a missing or null figure (eval writes null for
 // NaN) is a failure, and then NaN fails every comparison below too.

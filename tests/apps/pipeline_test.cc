@@ -36,7 +36,7 @@ using testing::RunCommand;
 constexpr int kFrames = 4;
 const char* const kSynthArgs = " --preset demo --width 160 --height 120 --strands 1500 --quiet";
 
-std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
+using testing::Hair4d;
 
 class Pipeline : public ::testing::Test {
  protected:
@@ -67,14 +67,7 @@ class Pipeline : public ::testing::Test {
 testing::TempDir* Pipeline::dir_ = nullptr;
 fs::path Pipeline::capture_;
 
-void ExpectError(const CommandResult& r, const std::string& must_contain) {
-  EXPECT_NE(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(must_contain), std::string::npos)
-      << "message should contain '" << must_contain << "':\n"
-      << r.output;
-  EXPECT_EQ(r.output.find("terminate called"), std::string::npos) << r.output;
-}
+using testing::ExpectError;
 
 // Names and sizes of every file below `dir`, to prove nothing was lost.
 std::map<std::string, uintmax_t> Snapshot(const fs::path& dir) {

@@ -35,7 +35,7 @@ const char* const kSynthArgs = " --preset demo --width 160 --height 120 --strand
 const char* const kRunArgs = " --save-orientation --strand-support-radius-m 0.008 --quiet";
 constexpr double kDepthRangeTolerance_mm = 1e-3;
 
-std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
+using testing::Hair4d;
 
 void WriteJson(const fs::path& path, const json& value) { std::ofstream(path) << value.dump(2); }
 

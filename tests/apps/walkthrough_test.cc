@@ -44,7 +44,7 @@ constexpr double kMaxMedianDepthError_m = 30e-3;
 constexpr double kMaxBaselineError_m = 6e-3;
 constexpr double kMinValidShare = 0.2;
 
-std::string Hair4d(const std::string& args) { return testing::Hair4dBinary() + " " + args; }
+using testing::Hair4d;
 
 nlohmann::json ReadJson(const fs::path& path) {
   std::ifstream in(path);

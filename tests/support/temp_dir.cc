@@ -59,4 +59,15 @@ CommandResult RunCommand(const std::string& command) {
   return result;
 }
 
+std::string Hair4d(const std::string& args) { return Hair4dBinary() + " " + args; }
+
+void ExpectError(const CommandResult& r, const std::string& must_contain) {
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(must_contain), std::string::npos)
+      << "message should contain '" << must_contain << "':\n"
+      << r.output;
+  EXPECT_EQ(r.output.find("terminate called"), std::string::npos) << r.output;
+}
+
 }  // namespace hair4d::testing

@@ -32,4 +32,10 @@ struct CommandResult {
 };
 CommandResult RunCommand(const std::string& command);
 
+// "<Hair4dBinary()> <args>", for RunCommand.
+std::string Hair4d(const std::string& args);
+
+// Expects a command that failed with "error: " and `must_contain` in its output, not an abort.
+void ExpectError(const CommandResult& result, const std::string& must_contain);
+
 }  // namespace hair4d::testing

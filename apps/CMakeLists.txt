@@ -1,4 +1,4 @@
-add_executable(hair4d main.cc chunk_commands.cc commands.cc console.cc eval_command.cc masks_command.cc
+add_executable(hair4d main.cc chunk_commands.cc commands.cc console.cc eval_command.cc head_command.cc masks_command.cc
                reconstruct_command.cc strands_command.cc track_command.cc)
 target_link_libraries(hair4d PRIVATE hair4d_pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 

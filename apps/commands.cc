@@ -4,6 +4,7 @@
 #include "apps/chunk_commands.h"
 #include "apps/eval_command.h"
 #include "apps/export_usd_command.h"
+#include "apps/head_command.h"
 #include "apps/masks_command.h"
 #include "apps/reconstruct_command.h"
 #include "apps/report_command.h"
@@ -24,6 +25,7 @@ void AddAllCommands(CLI::App& root, CommandRun* run) {
   AddTemplateCommand(root, run);
   AddMergeCommand(root, run);
   AddStrandsCommand(root, run);
+  AddHeadCommand(root, run);
   AddEvalCommand(root, run);
   AddExportUsdCommand(root, run);
   AddReportCommand(root, run);

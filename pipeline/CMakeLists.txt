@@ -4,6 +4,8 @@ hair4d_add_library(
     commands.cc
     frame_pipeline.cc
     frame_range.cc
+    head_pass.cc
+    head_pose_file.cc
     masks.cc
     merge.cc
     option_table.cc

@@ -373,6 +373,35 @@ void AddStrandOptions(PipelineOptions* options, OptionTable* t, bool with_switch
          "Frames between searches for new strands; 0 = first frame only, >= 0");
 }
 
+void AddHeadOptions(PipelineOptions* options, OptionTable* t) {
+  HeadTrackerOptions& h = options->track.head;
+  t->Int("head_particles", &h.particles, "HeadTrackerOptions.particles",
+         "Particles of the head-pose filter, [16, 20000]");
+  t->Double("head_position_sigma_m", &h.position_sigma_m, "HeadTrackerOptions.position_sigma_m",
+            "Motion noise of the head centre per frame and axis, m, > 0");
+  t->Double("head_rotation_sigma_rad", &h.rotation_sigma_rad,
+            "HeadTrackerOptions.rotation_sigma_rad",
+            "Motion noise of the head rotation per frame and axis, rad, > 0");
+  t->Double("head_resample_ess", &h.resample_ess_share, "HeadTrackerOptions.resample_ess_share",
+            "Resample when the effective sample size falls below this share, (0, 1]");
+  t->Int("head_samples", &h.appearance_points, "HeadTrackerOptions.appearance_points",
+         "Appearance samples of the head proxy taken at an anchor frame, [50, 20000]");
+  t->Int("head_layers", &h.layers, "HeadTrackerOptions.layers",
+         "Annealed weighting layers of the head-pose filter per frame, [1, 10]");
+  t->Double("head_survival", &h.survival_share, "HeadTrackerOptions.survival_share",
+            "Effective share of the particles the weighting keeps per frame, (0, 1)");
+  t->Double("head_silhouette_weight", &h.silhouette_weight, "HeadTrackerOptions.silhouette_weight",
+            "Weight of the hair-mask term beside the NCC, [0, 10]");
+  t->Double("head_upper_share", &h.upper_share, "HeadTrackerOptions.upper_share",
+            "Appearance samples from this upper share of the hair (near the roots), (0, 1]");
+  t->Double("head_reanchor_share", &h.reanchor_share, "HeadTrackerOptions.reanchor_share",
+            "Re-anchor when fewer of the samples face a camera that saw them, [0, 1]");
+  t->Flag("head_mode_estimate", &h.mode_estimate,
+          "Head pose of the heaviest particle instead of the weighted mean");
+  t->Int("head_seed", &h.seed, "HeadTrackerOptions.seed",
+         "Random seed of the head-pose filter, >= 0");
+}
+
 void AddDeprecatedTrackOptions(OptionTable* t) {
   t->Alias("--node-spacing", "node_spacing_m");
   t->Alias("--template-edge", "template_edge_m");
@@ -395,6 +424,7 @@ OptionTable MakeOptionTable(PipelineOptions* options, PipelineKnobs knobs) {
   if (knobs == PipelineKnobs::kRun || knobs == PipelineKnobs::kStrands) {
     AddStrandOptions(options, &table, knobs == PipelineKnobs::kRun);
   }
+  if (knobs == PipelineKnobs::kHead) AddHeadOptions(options, &table);
   AddThreadOption(options, &table);
   return table;
 }

@@ -18,6 +18,7 @@
 #include "pipeline/option_table.h"
 #include "temporal/depth_samples.h"
 #include "temporal/depth_warp.h"
+#include "temporal/head_tracker.h"
 #include "temporal/image_tracks.h"
 #include "temporal/sequence_tracker.h"
 #include "temporal/strand_tracker.h"
@@ -86,6 +87,7 @@ struct TrackOptions {
   // With several reference views: the template from all their meshes, not the first
   // view's only (every view's depth is a fitting target either way).
   bool template_all_views = false;
+  HeadTrackerOptions head;  // the head pose (`hair4d head`)
 
   void Validate() const;
 };
@@ -109,9 +111,9 @@ struct PipelineOptions {
   void Validate() const;
 };
 
-// Which knobs a command has: reconstruct's, track's, both and the strands' (run), or the
-// strands' (strands); all have --threads.
-enum class PipelineKnobs { kReconstruct, kTrack, kRun, kStrands };
+// Which knobs a command has: reconstruct's, track's, both and the strands' (run), the
+// strands' (strands) or the head's (head); all have --threads.
+enum class PipelineKnobs { kReconstruct, kTrack, kRun, kStrands, kHead };
 
 // The knobs of `knobs`, bound to the fields of *options (flags and run.json keys).
 OptionTable MakeOptionTable(PipelineOptions* options, PipelineKnobs knobs);

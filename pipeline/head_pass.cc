@@ -1,0 +1,163 @@
+#include "pipeline/head_pass.h"
+
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/io/capture_reader.h"
+#include "core/util/error.h"
+#include "core/util/file_util.h"
+#include "core/util/timer.h"
+#include "pipeline/frame_range.h"
+#include "pipeline/head_pose_file.h"
+#include "pipeline/output_folder.h"
+#include "pipeline/run_journal.h"
+#include "temporal/state_codec.h"
+
+namespace hair4d {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+fs::path StatePath(const fs::path& out, int frame) {
+  return out / "head" / ("state_" + std::to_string(frame % 2) + ".bin");
+}
+
+// The tracker state saved after `frame`, or nullopt when neither state file holds it.
+std::optional<std::string> ReadStateAfter(const fs::path& out, int frame) {
+  const fs::path path = StatePath(out, frame);
+  if (!fs::exists(path)) return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  internal::StateReader reader(bytes, path.string());
+  if (reader.Get<int32_t>() != frame) return std::nullopt;
+  return bytes.substr(sizeof(int32_t));
+}
+
+void WriteStateAfter(const fs::path& out, int frame, const std::string& state) {
+  internal::StateWriter writer;
+  writer.Put<int32_t>(frame);
+  WriteFileAtomically(StatePath(out, frame), writer.bytes() + state);
+}
+
+}  // namespace
+
+HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
+                           const PipelineOptions& pipeline_options,
+                           const RunCallbacks& callbacks) {
+  ValidateOptions(pipeline_options, PipelineKnobs::kHead);
+  HeadTrackerOptions options = pipeline_options.track.head;
+  options.num_threads = pipeline_options.num_threads;
+  const fs::path capture_dir =
+      CaptureOfOutput(out, "not an output folder of `hair4d run` or `reconstruct`");
+  CaptureReader capture = CaptureReader::Open(capture_dir);
+  const OutputFolder folder(out, capture.rig());
+  const std::vector<int> references = folder.ReferencesOnDisk();
+  if (references.empty()) {
+    throw IoError((out / "depth").string(),
+                  "no depth maps (depth/<cam>/NNNNNN.exr): run `hair4d run` or `hair4d "
+                  "reconstruct` first");
+  }
+  const FrameRange range = ParseFrameRange(frames, capture.frame_count());
+  // The options the poses depend on (not the thread count).
+  json journal_options = OptionsJson(pipeline_options, PipelineKnobs::kHead);
+  journal_options.erase("threads");
+  RunJournal journal(out, "head", journal_options, "head.json");
+  fs::create_directories(out / "head");
+  const double rate = capture.rig().frame_rate_hz;
+
+  HeadPassReport report;
+  report.pose_file = out / "head" / "head_pose.json";
+  report.pvd = out / "head" / "head.pvd";
+  HeadPoseFile poses;
+  poses.frame_rate_hz = rate;
+  if (fs::exists(report.pose_file)) poses = ReadHeadPoseFile(report.pose_file);
+  std::vector<Camera> cameras = capture.rig().cameras;
+  std::optional<HeadTracker> tracker;
+  std::optional<int> tracker_frame;  // the last frame the tracker has seen
+  const auto mesh_path = [&](int f) { return out / "head" / ("head_" + FrameFileName(f, ".vtp")); };
+  double tracking_seconds = 0.0;
+
+  FrameLoop loop;
+  loop.finished = [&](int f) {
+    const HeadPoseRecord* record = poses.Find(f);
+    return record != nullptr && journal.IsFinished(f, {report.pose_file}) &&
+           (!record->pose || fs::exists(mesh_path(f)));
+  };
+  loop.process = [&](int f) -> std::optional<json> {
+    if (!tracker || tracker_frame != f - 1) {
+      tracker.emplace(options, cameras);
+      tracker_frame.reset();
+      if (f > range.first) {
+        const std::optional<std::string> state = ReadStateAfter(out, f - 1);
+        if (!state) {
+          throw IoError(StatePath(out, f - 1).string(),
+                        "holds no head tracker state after frame " + std::to_string(f - 1) +
+                            ": delete OUT/head and OUT/head.json to start the head pass again");
+        }
+        tracker->LoadState(*state, StatePath(out, f - 1).string());
+      }
+    }
+    const FrameSet set = capture.Read(f);
+    HeadFrame frame;
+    frame.frame = f;
+    for (const cv::Mat& image : set.images) {
+      cv::Mat grey;
+      cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+      frame.grey.push_back(grey);
+    }
+    frame.masks = set.masks;
+    std::vector<DepthMap> depths;
+    bool has_depth = true;
+    for (int r : references) has_depth = has_depth && fs::exists(folder.DepthPath(r, f));
+    if (has_depth) depths = folder.ReadDepthMaps(references, f);
+    frame.depths = has_depth ? &depths : nullptr;
+    const Timer timer;
+    const HeadStep step = tracker->Track(frame);
+    const double seconds = timer.ElapsedSeconds();
+    tracking_seconds += seconds;
+    tracker_frame = f;
+    if (!tracker->started()) {
+      throw IoError(folder.DepthPath(references.front(), f).string(),
+                    "gives no surface to anchor the head tracker on (no depth at frame " +
+                        std::to_string(f) + ")");
+    }
+    poses.proxy = tracker->proxy();
+    const HeadPoseRecord record = RecordOfStep(step, rate);
+    if (step.pose) {
+      WritePolyData(mesh_path(f), HeadProxyMesh(poses.proxy, *step.pose, f, f / rate));
+      ++report.with_pose;
+    } else {
+      fs::remove(mesh_path(f));
+      ++report.without_pose;
+      if (callbacks.warn) {
+        callbacks.warn("frame " + std::to_string(f) + ": no view sees the head (every mask is "
+                       "empty); no pose");
+      }
+    }
+    if (step.anchored) ++report.anchors;
+    poses.Put(record);
+    WriteStateAfter(out, f, tracker->SaveState());
+    WriteHeadPoseFile(report.pose_file, poses);
+    std::vector<PvdEntry> entries;
+    for (const HeadPoseRecord& r : poses.frames) {
+      if (r.pose) entries.push_back({r.time_s, mesh_path(r.frame).filename().string()});
+    }
+    WritePvd(report.pvd, entries);
+    return json{{"pose", step.pose.has_value()},
+                {"ess", step.ess_share},
+                {"confidence", step.confidence},
+                {"views_used", step.views_used},
+                {"views_empty", step.views_empty},
+                {"anchored", step.anchored},
+                {"seconds", {{"head", seconds}}}};
+  };
+  report.loop = RunFrameLoop(range, loop, &journal, callbacks);
+  const int written = report.with_pose + report.without_pose;
+  report.seconds_per_frame = written > 0 ? tracking_seconds / written : 0.0;
+  return report;
+}
+
+}  // namespace hair4d

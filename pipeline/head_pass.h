@@ -1,0 +1,35 @@
+// The head stage over an output folder (temporal/head_tracker.h), frame by frame:
+//   the capture's images and masks + OUT/depth/<cam>/NNNNNN.exr (the anchors)
+//   → OUT/head/head_pose.json, head/head_NNNNNN.vtp, head/head.pvd (head_pose_file.h),
+//     OUT/head.json (journal)
+// `hair4d head` runs it alone. The tracker's state after each frame goes to
+// head/state_<frame parity>.bin (the frame number inside), so a pass killed anywhere
+// resumes from the state of the frame before its first unfinished one, to the same files
+// as a pass that never stopped.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "pipeline/options.h"
+#include "pipeline/sequence_runner.h"
+
+namespace hair4d {
+
+struct HeadPassReport {
+  FrameLoopSummary loop;
+  int with_pose = 0;     // frames written now with a pose
+  int without_pose = 0;  // frames written now where no view saw the head
+  int anchors = 0;       // frames written now that (re)took the appearance samples
+  double seconds_per_frame = 0.0;  // head tracking alone, mean over the frames written now
+  std::filesystem::path pose_file;  // OUT/head/head_pose.json
+  std::filesystem::path pvd;        // OUT/head/head.pvd
+};
+
+// `out` is a folder `hair4d run` or `reconstruct` wrote (its run.json names the capture);
+// `frames` "A:B" or empty = every frame with depth maps. Throws IoError naming OUT/depth
+// when there are none.
+HeadPassReport RunHeadPass(const std::filesystem::path& out, const std::string& frames,
+                           const PipelineOptions& options, const RunCallbacks& callbacks);
+
+}  // namespace hair4d

@@ -131,6 +131,19 @@ void PrintStrands(const json& s) {
               s["point_count_changes"].get<int>());
 }
 
+void PrintHeadPose(const json& s) {
+  std::printf(
+      "\nhead pose, %d frames (%d with a pose, %d without): rotation error median %.2f deg, "
+      "p90 %.2f deg, max %.2f deg; position error median %.2f mm, p90 %.2f mm, max %.2f mm "
+      "(true rotation from the first posed frame: median %.1f deg)\n",
+      s["frames"].get<int>(), s["frames_with_pose"].get<int>(),
+      s["frames_without_pose"].get<int>() + s["frames_not_in_file"].get<int>(),
+      Get(s, "rotation_error_median_deg"), Get(s, "rotation_error_p90_deg"),
+      Get(s, "rotation_error_max_deg"), Get(s, "position_error_median_mm"),
+      Get(s, "position_error_p90_mm"), Get(s, "position_error_max_mm"),
+      Get(s, "true_rotation_median_deg"));
+}
+
 int RunEval(const EvalArgs& args) {
   std::map<std::string, std::unique_ptr<Progress>> bars;
   const EvalResult result =
@@ -149,6 +162,7 @@ int RunEval(const EvalArgs& args) {
   if (report.contains("fused_points")) PrintFusedPoints(report["fused_points"]["summary"]);
   if (report.contains("strands")) PrintStrands(report["strands"]["summary"]);
   if (report.contains("sequence")) PrintSequence(report["sequence"]);
+  if (report.contains("head_pose")) PrintHeadPose(report["head_pose"]["summary"]);
   const fs::path json_path =
       args.json_path.empty() ? args.request.out / "eval.json" : fs::path(args.json_path);
   // The error images go beside the report: <report's folder>/eval/<camera>/.
@@ -169,7 +183,8 @@ void AddEvalCommand(CLI::App& root, CommandRun* run) {
   app->add_option("--capture", args->request.capture,
                   "Synthetic capture folder (with groundtruth/)")
       ->required();
-  app->add_option("--out", args->request.out, "Reconstruction folder (with depth/<camera>/)")
+  app->add_option("--out", args->request.out,
+                  "Reconstruction folder (with depth/<camera>/, or only head/head_pose.json)")
       ->required();
   app->add_option("--reference", args->request.reference,
                   "Reference camera to score (default: every camera with depth maps)");
@@ -204,7 +219,9 @@ void AddEvalCommand(CLI::App& root, CommandRun* run) {
       "OUT/sequence/hair.pvd exists: constant topology, displacement error (each vertex matched\n"
       "to the nearest true strand point in the first frame), jitter (mean |second difference| of\n"
       "vertex paths, beside the truth's and the independent per-frame meshes'), mesh accuracy\n"
-      "and depth flicker.");
+      "and depth flicker. When OUT/head/head_pose.json exists and the capture has\n"
+      "groundtruth/head/: the head pose error per frame, of the motion since the first frame\n"
+      "with a pose (rotation in deg, head-centre position in mm: median, p90, max).");
   app->callback([args, run] { *run = [args] { return RunEval(*args); }; });
 }
 

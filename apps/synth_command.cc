@@ -1,8 +1,10 @@
 #include "apps/synth_command.h"
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include "core/util/error.h"
@@ -16,6 +18,9 @@ struct SynthArgs {
   std::string preset = "demo";
   std::string rig = "front";
   std::optional<int> strands;  // default: the preset's
+  std::string head_motion = "slow";
+  // Override the head motion preset's fields when set.
+  std::optional<double> yaw_deg, yaw_hz, nod_deg, nod_hz;
   std::string video;
   bool quiet = false;
   synth::SynthCaptureOptions options;  // the other flags bind to its fields
@@ -35,10 +40,34 @@ synth::VideoFormat ParseVideo(const std::string& name) {
   throw OptionsError("--video", "'" + name + "' is not one of mp4, avi");
 }
 
+void CheckRange(const std::optional<double>& value, const std::string& flag, double lo, double hi,
+                const std::string& unit) {
+  if (!value || (*value >= lo && *value <= hi)) return;
+  std::ostringstream s;
+  s << *value << " is outside [" << lo << ", " << hi << "] " << unit;
+  throw OptionsError(flag, s.str());
+}
+
+// The head motion of --head-motion with --yaw-deg, --yaw-hz, --nod-deg, --nod-hz over it.
+synth::HeadMotionOptions HeadMotion(const SynthArgs& args) {
+  synth::HeadMotionOptions m = synth::HeadMotionPresetOptions(
+      synth::ParseHeadMotionPreset(args.head_motion, "--head-motion"));
+  CheckRange(args.yaw_deg, "--yaw-deg", 0, 60, "deg");
+  CheckRange(args.yaw_hz, "--yaw-hz", 0, 5, "Hz");
+  CheckRange(args.nod_deg, "--nod-deg", 0, 30, "deg");
+  CheckRange(args.nod_hz, "--nod-hz", 0, 5, "Hz");
+  if (args.yaw_deg) m.yaw_amplitude_rad = *args.yaw_deg * M_PI / 180.0;
+  if (args.yaw_hz) m.yaw_frequency_hz = *args.yaw_hz;
+  if (args.nod_deg) m.nod_amplitude_rad = *args.nod_deg * M_PI / 180.0;
+  if (args.nod_hz) m.nod_frequency_hz = *args.nod_hz;
+  return m;
+}
+
 int RunSynth(const SynthArgs& args) {
   synth::SynthCaptureOptions options = args.options;
   synth::ApplyHairPreset(args.preset, &options);
   options.rig = ParseRig(args.rig);
+  options.motion = HeadMotion(args);
   if (args.strands) {
     if (*args.strands < 100 || *args.strands > 30000)
       throw OptionsError("--strands", std::to_string(*args.strands) + " is outside [100, 30000]");
@@ -107,14 +136,30 @@ void AddSynthCommand(CLI::App& root, CommandRun* run) {
   app->add_flag("--no-masks", args->options.masks_in_groundtruth,
                 "Write the true hair masks to OUT/groundtruth/masks/ instead of OUT/masks/, so the "
                 "capture has no masks, like a lab's");
+  app->add_option("--head-motion", args->head_motion,
+                  "Head motion: slow (yaw 12 deg at 0.7 Hz, nod 5 deg at 1.1 Hz) or fast (yaw 45 "
+                  "deg at 1 Hz, peak 283 deg/s; nod 15 deg at 1.3 Hz)")
+      ->check(CLI::IsMember({"slow", "fast"}))
+      ->capture_default_str();
+  app->add_option("--yaw-deg", args->yaw_deg,
+                  "Yaw amplitude in degrees, 0-60 (default: the head motion's)");
+  app->add_option("--yaw-hz", args->yaw_hz,
+                  "Yaw frequency in Hz, 0-5 (default: the head motion's)");
+  app->add_option("--nod-deg", args->nod_deg,
+                  "Nod amplitude in degrees, 0-30 (default: the head motion's)");
+  app->add_option("--nod-hz", args->nod_hz,
+                  "Nod frequency in Hz, 0-5 (default: the head motion's)");
   app->add_flag("--quiet", args->quiet, "No progress output on stderr");
   app->footer(
       "Writes OUT/rig.json, OUT/<cam>/<frame>.png, OUT/masks/<cam>/<frame>.png (255 = hair),\n"
       "OUT/groundtruth/depth/<cam>/<frame>.exr (Z metres, strand_id, hair),\n"
       "OUT/groundtruth/orientation/<cam>/<frame>.exr, OUT/groundtruth/strands/<frame>.vtp\n"
-      "(ParaView) and OUT/groundtruth/scene.json. Frames whose files all exist are skipped,\n"
-      "so an interrupted run continues where it stopped. World frame: metres, y up, head\n"
-      "centre at the origin; the head yaws up to 12 deg and nods up to 5 deg.");
+      "(ParaView), OUT/groundtruth/head/<frame>.json (true head pose: R, t_m of world_from_head,\n"
+      "angular velocity) and OUT/groundtruth/scene.json. Frames whose files all exist are\n"
+      "skipped (the head pose is still written), so an interrupted run continues where it\n"
+      "stopped. World frame: metres, y up, head centre at the origin at rest; the head yaws\n"
+      "about the neck by 12 deg and nods by 5 deg (slow), or 45 and 15 deg (fast), unless\n"
+      "--yaw-deg etc. say otherwise.");
   app->callback([args, run] { *run = [args] { return RunSynth(*args); }; });
 }
 

@@ -5,9 +5,11 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
+#include <sstream>
 
 #include "core/eval/depth_eval.h"
 #include "core/eval/error_image.h"
+#include "core/eval/head_pose_eval.h"
 #include "core/eval/strand_eval.h"
 #include "core/eval/strand_image.h"
 #include "core/geometry/nearest_neighbors.h"
@@ -32,6 +34,7 @@ namespace {
 
 constexpr double kDepthErrorFullScale_mm = 10.0;       // red in the depth error images
 constexpr double kDirectionErrorFullScale_deg = 90.0;  // red in the direction error images
+constexpr double kMaxRotationDefect = 1e-4;  // max |R R^T - I| of an estimated head rotation
 
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
@@ -568,6 +571,135 @@ json ScoreStrands(const EvalRequest& args, const OutputFolder& folder, const Fra
   return {{"summary", StrandSummary(rows, timeline)}, {"frames", rows}};
 }
 
+// The head pose track of `hair4d head` (OUT/head/head_pose.json, docs/FORMATS.md): frame ->
+// world_from_head, or nullopt for a frame with "pose": null. FormatError naming the file and
+// the frame for anything else.
+std::map<int, std::optional<Eigen::Isometry3d>> ReadEstimatedHeadPoses(const fs::path& path) {
+  const std::string source = path.string();
+  json root;
+  try {
+    root = json::parse(ReadFile(path));
+  } catch (const json::exception& e) {
+    throw FormatError(source, std::string("not valid JSON: ") + e.what());
+  }
+  if (!root.is_object()) throw FormatError(source, "not a JSON object");
+  if (root.value("format", json()) != "hair4d_head_pose")
+    throw FormatError(source, "\"format\" is not \"hair4d_head_pose\" (not a head pose file)");
+  if (root.value("version", json()) != 1)
+    throw FormatError(source,
+                      "\"version\" is not 1 (got " + root.value("version", json()).dump() + ")");
+  if (!root.contains("frames") || !root["frames"].is_array())
+    throw FormatError(source, "\"frames\" must be an array");
+  auto finite_array = [&](const json& a, size_t n, const std::string& where) {
+    if (!a.is_array() || a.size() != n)
+      throw FormatError(source, where + " must be an array of " + std::to_string(n) + " numbers");
+    for (const json& v : a)
+      if (!v.is_number() || !std::isfinite(v.get<double>()))
+        throw FormatError(source, where + " must hold finite numbers (got " + a.dump() + ")");
+  };
+  std::map<int, std::optional<Eigen::Isometry3d>> poses;
+  for (size_t i = 0; i < root["frames"].size(); ++i) {
+    const json& entry = root["frames"][i];
+    const std::string where = "frames[" + std::to_string(i) + "]";
+    if (!entry.is_object() || !entry.contains("frame") || !entry["frame"].is_number_integer() ||
+        entry["frame"].get<int64_t>() < 0 || entry["frame"].get<int64_t>() > 100000000)
+      throw FormatError(source, where + " must be an object with a non-negative integer \"frame\"");
+    const int frame = entry["frame"].get<int>();
+    const std::string at = where + " (frame " + std::to_string(frame) + ")";
+    if (poses.count(frame)) throw FormatError(source, at + " repeats an earlier frame");
+    const json pose = entry.value("pose", json());
+    if (pose.is_null()) {
+      poses[frame] = std::nullopt;
+      continue;
+    }
+    if (!pose.is_object() || !pose.contains("R") || !pose.contains("t_m"))
+      throw FormatError(source, at + ": \"pose\" must be null or an object with \"R\" and \"t_m\"");
+    const json& r = pose["R"];
+    if (!r.is_array() || r.size() != 3)
+      throw FormatError(source, at + ": \"R\" must be 3 rows of 3 numbers");
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    for (int row = 0; row < 3; ++row) {
+      finite_array(r[row], 3, at + ": \"R\" row " + std::to_string(row));
+      for (int col = 0; col < 3; ++col) p.linear()(row, col) = r[row][col].get<double>();
+    }
+    finite_array(pose["t_m"], 3, at + ": \"t_m\"");
+    for (int k = 0; k < 3; ++k) p.translation()(k) = pose["t_m"][k].get<double>();
+    const double off =
+        (p.linear() * p.linear().transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    if (off > kMaxRotationDefect || p.linear().determinant() < 0) {
+      std::ostringstream msg;
+      msg << at << ": \"R\" is not a rotation (max |R R^T - I| = " << off
+          << ", det = " << p.linear().determinant() << ")";
+      throw FormatError(source, msg.str());
+    }
+    poses[frame] = p;
+  }
+  return poses;
+}
+
+// The true head pose of frame f (groundtruth/head/<f>.json, written by `hair4d synth`).
+Eigen::Isometry3d ReadTrueHeadPose(const fs::path& path) {
+  json j;
+  try {
+    j = json::parse(ReadFile(path));
+    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
+    for (int row = 0; row < 3; ++row)
+      for (int col = 0; col < 3; ++col) p.linear()(row, col) = j.at("R").at(row).at(col);
+    for (int k = 0; k < 3; ++k) p.translation()(k) = j.at("t_m").at(k);
+    return p;
+  } catch (const json::exception& e) {
+    throw FormatError(path.string(), std::string("not a head truth file: ") + e.what());
+  }
+}
+
+// Head pose error of OUT/head/head_pose.json against groundtruth/head/ over `range`.
+json ScoreHeadPose(const fs::path& estimate_path, const fs::path& truth_dir,
+                   const FrameRange& range) {
+  const std::map<int, std::optional<Eigen::Isometry3d>> estimated =
+      ReadEstimatedHeadPoses(estimate_path);
+  std::vector<HeadPoseSample> samples;
+  int missing = 0;
+  for (int f = range.first; f < range.last; ++f) {
+    const fs::path truth_path = truth_dir / "head" / FrameFileName(f, ".json");
+    if (!fs::exists(truth_path)) {
+      throw IoError(truth_path.string(),
+                    "no true head pose for this frame (resume `hair4d synth` on the capture to "
+                    "write groundtruth/head/)");
+    }
+    HeadPoseSample sample;
+    sample.frame = f;
+    sample.truth = ReadTrueHeadPose(truth_path);
+    const auto it = estimated.find(f);
+    if (it == estimated.end()) {
+      ++missing;
+    } else {
+      sample.estimate = it->second;
+    }
+    samples.push_back(sample);
+  }
+  const HeadPoseScores s = ScoreHeadPoses(samples);
+  json rows = json::array();
+  for (const HeadPoseFrameError& e : s.frames) {
+    rows.push_back({{"frame", e.frame},
+                    {"rotation_error_deg", e.rotation_error_deg},
+                    {"position_error_mm", e.position_error_mm},
+                    {"true_rotation_deg", e.true_rotation_deg}});
+  }
+  json summary = {{"frames", samples.size()},
+                  {"frames_with_pose", s.frames_with_pose},
+                  {"frames_without_pose", s.frames_without_pose},
+                  {"frames_not_in_file", missing},
+                  {"reference_frame", s.reference_frame ? json(*s.reference_frame) : json()},
+                  {"rotation_error_median_deg", Num(s.rotation_error_median_deg)},
+                  {"rotation_error_p90_deg", Num(s.rotation_error_p90_deg)},
+                  {"rotation_error_max_deg", Num(s.rotation_error_max_deg)},
+                  {"position_error_median_mm", Num(s.position_error_median_mm)},
+                  {"position_error_p90_mm", Num(s.position_error_p90_mm)},
+                  {"position_error_max_mm", Num(s.position_error_max_mm)},
+                  {"true_rotation_median_deg", Num(s.true_rotation_median_deg)}};
+  return {{"summary", summary}, {"frames", rows}};
+}
+
 }  // namespace
 
 EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progress) {
@@ -579,8 +711,10 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
     throw IoError(truth_dir.string(), "no ground truth here: eval needs a synthetic capture");
   }
   std::vector<std::string> references;
+  const fs::path head_pose_path = out / "head" / "head_pose.json";
+  const bool head_pose = fs::exists(head_pose_path) && fs::is_directory(truth_dir / "head");
   if (args.sequence_only) {
-    if (!fs::exists(folder.PvdPath())) {
+    if (!fs::exists(folder.PvdPath()) && !head_pose) {
       throw IoError(folder.PvdPath().string(),
                     "no tracked sequence to evaluate (run `hair4d "
                     "track` or `hair4d run` first)");
@@ -593,7 +727,8 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
     references.push_back(args.reference);
   } else {
     for (int c : folder.ReferencesOnDisk()) references.push_back(rig.cameras[c].name);
-    if (references.empty()) {
+    // A head pose track alone is scored too (a `hair4d head` output).
+    if (references.empty() && !head_pose) {
       throw IoError((out / "depth").string(), "no depth maps of any rig camera to evaluate");
     }
   }
@@ -712,6 +847,13 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
       fs::is_directory(folder.StrandsPvdPath().parent_path())) {
     json strands = ScoreStrands(args, folder, range, progress, &result);
     report["strands"] = std::move(strands);
+  }
+  if (head_pose) {
+    report["head_pose"] = ScoreHeadPose(head_pose_path, truth_dir, range);
+  } else if (fs::exists(head_pose_path)) {
+    report["warnings"].push_back(head_pose_path.string() +
+                                 ": not scored: the capture has no groundtruth/head/ (resume "
+                                 "`hair4d synth` on it with its options to write it)");
   }
   if (fs::exists(folder.PvdPath())) {
     report["sequence"] =

@@ -43,6 +43,12 @@ json Matrix(const Eigen::Matrix3d& m) {
   return a;
 }
 
+json Rows(const Eigen::Matrix3d& m) {
+  json a = json::array();
+  for (int r = 0; r < 3; ++r) a.push_back(json::array({m(r, 0), m(r, 1), m(r, 2)}));
+  return a;
+}
+
 ExrHeader HeaderFor(const Camera& cam, const std::string& kind, int frame) {
   ExrHeader h;
   h.kind = kind;
@@ -178,6 +184,14 @@ json BoardJson(const Rig& rig, const Checkerboard& board, const Eigen::Isometry3
   }
   j["cameras"] = cams;
   return j;
+}
+
+// Writes groundtruth/head/<frame>.json unless it exists (it is deterministic).
+void WriteHeadTruth(const SynthCaptureOptions& o, const StrandSimulator& simulator, int frame) {
+  const fs::path path = HeadTruthPath(o.out_dir, frame);
+  if (Exists(path)) return;
+  const double time_s = HeadTruthTime_s(simulator, frame);
+  WriteFileAtomically(path, HeadTruthJson(HeadStateAt(o.motion, time_s), frame, time_s));
 }
 
 // Runs fn(c) for every camera on up to `threads` threads (0: one per core); rethrows
@@ -338,6 +352,27 @@ std::string SceneJson(const SynthCaptureOptions& o) {
   return j.dump(2) + "\n";
 }
 
+fs::path HeadTruthPath(const fs::path& capture, int frame) {
+  return capture / "groundtruth" / "head" / FrameFileName(frame, ".json");
+}
+
+double HeadTruthTime_s(const StrandSimulator& simulator, int frame) {
+  // As StrandSimulator::Assemble computes the time of the frame's step.
+  return static_cast<double>(static_cast<int64_t>(frame) * simulator.substeps_per_frame()) *
+         simulator.step_s();
+}
+
+std::string HeadTruthJson(const HeadState& head, int frame, double time_s) {
+  json j;
+  j["frame"] = frame;
+  j["time_s"] = time_s;
+  j["pose"] = "world_from_head: X_world = R X_head + t_m; head frame origin at the head centre";
+  j["R"] = Rows(head.world_from_head.linear());
+  j["t_m"] = Vec(head.world_from_head.translation());
+  j["angular_velocity_rad_s"] = Vec(head.angular_velocity);
+  return j.dump(2) + "\n";
+}
+
 PolyData StrandsPolyData(const HairModel& model, const HairFrame& frame, int frame_index) {
   PolyData data;
   data.points = frame.points;
@@ -440,8 +475,12 @@ SynthCaptureSummary WriteSynthCapture(const SynthCaptureOptions& o, const SynthP
   }
   const HairModel model = GenerateHair(o.hair);
   StrandSimulator simulator(model, o.motion, o.dynamics, rig.frame_rate_hz);
+  EnsureWritableDirectory(o.out_dir / "groundtruth" / "head");
   for (int f = 0; f < o.frames; ++f) {
     const FramePaths paths = PathsOf(o, rig, f);
+    // Not one of the frame's outputs: a capture made before the head truth gains it on a
+    // resume without rendering.
+    WriteHeadTruth(o, simulator, f);
     if (AllExist(paths.All()) && !videos.needed()) {
       ++summary.frames_skipped;
       if (progress) progress(f + 1, o.frames);

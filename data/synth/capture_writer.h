@@ -17,6 +17,11 @@
 //   <out>/groundtruth/strands/<frame:06d>.vtp  every strand as a polyline in world
 //        coordinates, point arrays "strand_id" and "point_index" (the same material
 //        point in every frame); field data frame, time_s
+//   <out>/groundtruth/head/<frame:06d>.json  the true head pose (HeadTruthJson): frame,
+//        time_s, R (3 rows) and t_m of world_from_head (X_world = R X_head + t_m, head
+//        frame origin at the head ellipsoid's centre, data/synth/head.h),
+//        angular_velocity_rad_s (world); written for every frame, also on a resume that
+//        skips the frame's images
 //   <out>/groundtruth/scene.json            seed, presets, strand count, head
 //        ellipsoid, motion and dynamics parameters, image size, mask rule
 //   <out>/plates/<cam>.png                  with background_plates: the background
@@ -96,6 +101,13 @@ using SynthProgress = std::function<void(int done, int total)>;
 // (out_dir holds something else).
 SynthCaptureSummary WriteSynthCapture(const SynthCaptureOptions& options,
                                       const SynthProgress& progress = nullptr);
+
+// groundtruth/head/<frame:06d>.json of a capture folder.
+std::filesystem::path HeadTruthPath(const std::filesystem::path& capture, int frame);
+// The time of frame `frame` as the simulator computes it (seconds).
+double HeadTruthTime_s(const StrandSimulator& simulator, int frame);
+// The text of a head truth file for `head` at frame `frame`, time `time_s`.
+std::string HeadTruthJson(const HeadState& head, int frame, double time_s);
 
 // The ground-truth strand polylines of one frame as VTK PolyData (world frame,
 // point arrays strand_id and point_index, field data frame and time_s).

@@ -18,16 +18,17 @@ void Check(bool ok, const std::string& field, double value, const std::string& r
   throw OptionsError(field, s.str());
 }
 
-constexpr double kMaxAmplitude_rad = 30.0 * M_PI / 180.0;
+constexpr double kMaxYawAmplitude_rad = 60.0 * M_PI / 180.0;
+constexpr double kMaxNodAmplitude_rad = 30.0 * M_PI / 180.0;
 // Outward bias added per push-out iteration (see Assemble).
 constexpr double kPushOutBias[4] = {0.02, 0.1, 0.4, 2.0};
 
 }  // namespace
 
 void HeadMotionOptions::Validate() const {
-  Check(yaw_amplitude_rad >= 0 && yaw_amplitude_rad <= kMaxAmplitude_rad,
-        "HeadMotionOptions.yaw_amplitude_rad", yaw_amplitude_rad, "is outside [0, 30 deg]");
-  Check(nod_amplitude_rad >= 0 && nod_amplitude_rad <= kMaxAmplitude_rad,
+  Check(yaw_amplitude_rad >= 0 && yaw_amplitude_rad <= kMaxYawAmplitude_rad,
+        "HeadMotionOptions.yaw_amplitude_rad", yaw_amplitude_rad, "is outside [0, 60 deg]");
+  Check(nod_amplitude_rad >= 0 && nod_amplitude_rad <= kMaxNodAmplitude_rad,
         "HeadMotionOptions.nod_amplitude_rad", nod_amplitude_rad, "is outside [0, 30 deg]");
   Check(yaw_frequency_hz >= 0 && yaw_frequency_hz <= 5, "HeadMotionOptions.yaw_frequency_hz",
         yaw_frequency_hz, "is outside [0, 5] Hz");
@@ -37,6 +38,23 @@ void HeadMotionOptions::Validate() const {
         "is not finite");
   Check(pivot_m.allFinite() && pivot_m.norm() < 0.5, "HeadMotionOptions.pivot_m", pivot_m.norm(),
         "(norm) is not finite or not below 0.5 m");
+}
+
+HeadMotionOptions HeadMotionPresetOptions(HeadMotionPreset preset) {
+  HeadMotionOptions m;
+  if (preset == HeadMotionPreset::kFast) {
+    m.yaw_amplitude_rad = 45.0 * M_PI / 180.0;
+    m.yaw_frequency_hz = 1.0;
+    m.nod_amplitude_rad = 15.0 * M_PI / 180.0;
+    m.nod_frequency_hz = 1.3;
+  }
+  return m;
+}
+
+HeadMotionPreset ParseHeadMotionPreset(const std::string& name, const std::string& field) {
+  if (name == "slow") return HeadMotionPreset::kSlow;
+  if (name == "fast") return HeadMotionPreset::kFast;
+  throw OptionsError(field, "'" + name + "' is not one of slow, fast");
 }
 
 void DynamicsOptions::Validate() const {

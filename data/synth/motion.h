@@ -27,23 +27,32 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "data/synth/hair_model.h"
 
 namespace hair4d::synth {
 
+// The defaults are the slow preset (peak yaw speed 53 deg/s).
 struct HeadMotionOptions {
-  double yaw_amplitude_rad = 12.0 * M_PI / 180.0;  // [0, 30 deg]
-  double yaw_frequency_hz = 0.7;                   // [0, 5]
-  double nod_amplitude_rad = 5.0 * M_PI / 180.0;   // [0, 30 deg]
-  double nod_frequency_hz = 1.1;                   // [0, 5]
-  double nod_phase_rad = 0.9;
+  double yaw_amplitude_rad = 12.0 * M_PI / 180.0;  // yaw amplitude, rad, [0, 60 deg]
+  double yaw_frequency_hz = 0.7;                   // yaw frequency, Hz, [0, 5]
+  double nod_amplitude_rad = 5.0 * M_PI / 180.0;   // nod amplitude, rad, [0, 30 deg]
+  double nod_frequency_hz = 1.1;                   // nod frequency, Hz, [0, 5]
+  double nod_phase_rad = 0.9;                      // nod phase at t = 0, rad, finite
   // Rotation centre (head frame = world frame at rest), near the top of the neck.
   Eigen::Vector3d pivot_m{0.0, -0.09, -0.01};
 
   void Validate() const;  // OptionsError naming the field
 };
+
+// Named head motions: slow = the defaults (yaw 12 deg at 0.7 Hz, nod 5 deg at 1.1 Hz);
+// fast = yaw 45 deg at 1 Hz (peak yaw speed 283 deg/s), nod 15 deg at 1.3 Hz.
+enum class HeadMotionPreset { kSlow, kFast };
+HeadMotionOptions HeadMotionPresetOptions(HeadMotionPreset preset);
+// "slow" / "fast"; throws OptionsError naming `field` for other names.
+HeadMotionPreset ParseHeadMotionPreset(const std::string& name, const std::string& field);
 
 // World pose and angular rates of the head at time t.
 struct HeadState {

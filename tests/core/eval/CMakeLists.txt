@@ -3,3 +3,4 @@ hair4d_add_test(NAME eval_strand_distance_test SRCS strand_distance_test.cc DEPS
 hair4d_add_test(NAME eval_error_image_test SRCS error_image_test.cc DEPS hair4d_eval)
 hair4d_add_test(NAME eval_strand_eval_test SRCS strand_eval_test.cc DEPS hair4d_eval)
 hair4d_add_test(NAME eval_strand_image_test SRCS strand_image_test.cc DEPS hair4d_eval)
+hair4d_add_test(NAME eval_head_pose_eval_test SRCS head_pose_eval_test.cc DEPS hair4d_eval)

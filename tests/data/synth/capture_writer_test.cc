@@ -101,6 +101,58 @@ TEST(SynthCapture, StrandFileMatchesTheSimulation) {
     ASSERT_LT((strands.points[k] - frame.points[k]).norm(), kMaxVtpPointError_m);
 }
 
+// groundtruth/head/<frame>.json holds world_from_head and the angular velocity of
+// HeadStateAt at the frame's time.
+TEST(SynthCapture, HeadTruthMatchesTheHeadState) {
+  constexpr double kPoseTolerance = 1e-12;
+  testing::TempDir dir;
+  SynthCaptureOptions o = SmallCapture(dir / "cap");
+  o.motion = HeadMotionPresetOptions(HeadMotionPreset::kFast);
+  WriteSynthCapture(o);
+  for (int f = 0; f < kFrames; ++f) {
+    const fs::path path = HeadTruthPath(o.out_dir, f);
+    EXPECT_EQ(path, o.out_dir / "groundtruth" / "head" / FrameFileName(f, ".json"));
+    const nlohmann::json j = nlohmann::json::parse(ReadFile(path));
+    EXPECT_EQ(j["frame"], f);
+    const double time_s = j["time_s"].get<double>();
+    EXPECT_NEAR(time_s, f / 100.0, 1e-15);
+    const HeadState s = HeadStateAt(o.motion, time_s);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(j["R"][r][c].get<double>(), s.world_from_head.linear()(r, c), kPoseTolerance);
+      EXPECT_NEAR(j["t_m"][r].get<double>(), s.world_from_head.translation()(r), kPoseTolerance);
+      EXPECT_NEAR(j["angular_velocity_rad_s"][r].get<double>(), s.angular_velocity(r),
+                  kPoseTolerance);
+    }
+    if (f == 1) EXPECT_GT(s.angular_velocity.norm(), 1.0) << "the fast head turns";
+  }
+  // The strand file of the frame was posed by the same head: its roots moved rigidly.
+  const HairModel model = GenerateHair(o.hair);
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(HeadTruthPath(o.out_dir, 1)));
+  Eigen::Isometry3d world_from_head = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) world_from_head.linear()(r, c) = j["R"][r][c].get<double>();
+    world_from_head.translation()(r) = j["t_m"][r].get<double>();
+  }
+  const PolyData strands = ReadPolyData(o.out_dir / "groundtruth" / "strands" / "000001.vtp");
+  const int root = model.offsets[7];
+  EXPECT_LT((strands.points[root] - world_from_head * model.rest_points[root]).norm(),
+            kMaxVtpPointError_m);
+}
+
+// A capture written before the head truth existed gains it on a resume, without rendering.
+TEST(SynthCapture, ResumeAddsMissingHeadTruthWithoutRendering) {
+  testing::TempDir dir;
+  const SynthCaptureOptions o = SmallCapture(dir / "cap");
+  WriteSynthCapture(o);
+  const std::string truth = Bytes(HeadTruthPath(o.out_dir, 1));
+  fs::remove_all(o.out_dir / "groundtruth" / "head");
+  const SynthCaptureSummary summary = WriteSynthCapture(o);
+  EXPECT_EQ(summary.frames_rendered, 0);
+  EXPECT_EQ(summary.frames_skipped, kFrames);
+  EXPECT_EQ(Bytes(HeadTruthPath(o.out_dir, 1)), truth);
+}
+
 TEST(SynthCapture, SameSeedSameBytesAndResumeSkipsFinishedFrames) {
   testing::TempDir dir;
   const SynthCaptureOptions a = SmallCapture(dir / "a");
@@ -108,8 +160,9 @@ TEST(SynthCapture, SameSeedSameBytesAndResumeSkipsFinishedFrames) {
   b.render.threads = 1;  // thread count does not matter
   WriteSynthCapture(a);
   WriteSynthCapture(b);
-  for (const std::string rel : {"cam0/000001.png", "cam3/000000.png", "masks/cam2/000001.png",
-                                "groundtruth/strands/000001.vtp", "groundtruth/scene.json"})
+  for (const std::string rel :
+       {"cam0/000001.png", "cam3/000000.png", "masks/cam2/000001.png",
+        "groundtruth/strands/000001.vtp", "groundtruth/scene.json", "groundtruth/head/000001.json"})
     EXPECT_EQ(Bytes(a.out_dir / rel), Bytes(b.out_dir / rel)) << rel;
 
   // Remove one file of frame 1: a rerun renders only frame 1 and restores it.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/util/error.h"
 
@@ -113,6 +114,44 @@ TEST_F(StrandMotion, DeterministicAndIndependentOfQueries) {
       std::equal(direct.points.begin(), direct.points.end(), frames_->back().points.begin()));
 }
 
+// The fast preset over a whole yaw period: segments keep their length, no point enters
+// the head, tips lag behind the rigid motion by a bounded amount, roots stay rigid.
+TEST(FastHeadMotion, StrandsStayPlausible) {
+  constexpr int kFastFrames = 100;
+  constexpr double kMaxTipDeviation_m = 0.12;
+  constexpr double kMinMeanTipDeviation_m = 0.005;
+  const HairModel m = SmallModel();
+  StrandSimulator sim(m, HeadMotionPresetOptions(HeadMotionPreset::kFast), DynamicsOptions(),
+                      100.0);
+  double max_tip = 0, mean_tip = 0, max_root = 0, worst_length = 0;
+  int inside = 0;
+  for (int t = 0; t < kFastFrames; ++t) {
+    const HairFrame f = sim.Frame(t);
+    const Eigen::Isometry3d head_from_world = f.world_from_head.inverse();
+    for (int i = 0; i < m.StrandCount(); ++i) {
+      const int b = m.offsets[i], n = m.StrandSize(i);
+      max_root = std::max(max_root, (head_from_world * f.points[b] - m.rest_points[b]).norm());
+      const double tip = (head_from_world * f.points[b + n - 1] - m.rest_points[b + n - 1]).norm();
+      max_tip = std::max(max_tip, tip);
+      mean_tip += tip;
+      for (int k = b; k + 1 < b + n; ++k) {
+        const double rest = (m.rest_points[k + 1] - m.rest_points[k]).norm();
+        worst_length =
+            std::max(worst_length, std::fabs((f.points[k + 1] - f.points[k]).norm() - rest) / rest);
+        inside += m.head.Contains(head_from_world * f.points[k + 1]) ? 1 : 0;
+      }
+    }
+  }
+  mean_tip /= static_cast<double>(kFastFrames) * m.StrandCount();
+  std::printf("fast preset: tip deviation from rigid max %.1f mm, mean %.1f mm\n", 1e3 * max_tip,
+              1e3 * mean_tip);
+  EXPECT_LT(worst_length, kMaxRelativeLengthChange);
+  EXPECT_EQ(inside, 0);
+  EXPECT_LT(max_root, kRootTolerance_m);
+  EXPECT_LT(max_tip, kMaxTipDeviation_m);
+  EXPECT_GT(mean_tip, kMinMeanTipDeviation_m) << "tips should lag";
+}
+
 TEST(HeadMotion, AmplitudeAndRatesMatchTheSinusoids) {
   const HeadMotionOptions m;
   double max_yaw = 0;
@@ -143,13 +182,13 @@ TEST(HeadMotion, AmplitudeAndRatesMatchTheSinusoids) {
 
 TEST(MotionOptions, ValidateNamesTheField) {
   HeadMotionOptions m;
-  m.yaw_amplitude_rad = 1.0;
+  m.yaw_amplitude_rad = 1.5;
   try {
     m.Validate();
     FAIL() << "no error";
   } catch (const OptionsError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "HeadMotionOptions.yaw_amplitude_rad: 1 is outside [0, 30 deg]");
+              "HeadMotionOptions.yaw_amplitude_rad: 1.5 is outside [0, 60 deg]");
   }
   DynamicsOptions d;
   d.tip_frequency_hz = 100;
@@ -163,6 +202,61 @@ TEST(MotionOptions, ValidateNamesTheField) {
   d = DynamicsOptions();
   d.substeps_per_frame = 0;
   EXPECT_THROW(StrandSimulator(SmallModel(), HeadMotionOptions(), d, 100.0), OptionsError);
+}
+
+TEST(MotionOptions, NodAmplitudeAndFrequenciesAreChecked) {
+  HeadMotionOptions m;
+  m.yaw_amplitude_rad = 60.0 * M_PI / 180.0;  // the largest allowed
+  EXPECT_NO_THROW(m.Validate());
+  m.nod_amplitude_rad = 0.6;
+  try {
+    m.Validate();
+    FAIL() << "no error";
+  } catch (const OptionsError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "HeadMotionOptions.nod_amplitude_rad: 0.6 is outside [0, 30 deg]");
+  }
+  m = HeadMotionOptions();
+  m.yaw_frequency_hz = 6;
+  EXPECT_THROW(m.Validate(), OptionsError);
+}
+
+// Peak angular speed of the yaw over a period, sampled every 0.1 ms.
+double PeakYawSpeedDegS(const HeadMotionOptions& m) {
+  double peak = 0;
+  for (int k = 0; k < 20000; ++k)
+    peak = std::max(peak, std::fabs(HeadStateAt(m, k * 1e-4).angular_velocity.y()));
+  return peak * 180.0 / M_PI;
+}
+
+TEST(HeadMotionPreset, SlowIsTheOldDefaults) {
+  const HeadMotionOptions slow = HeadMotionPresetOptions(HeadMotionPreset::kSlow);
+  const HeadMotionOptions defaults;
+  EXPECT_EQ(slow.yaw_amplitude_rad, 12.0 * M_PI / 180.0);
+  EXPECT_EQ(slow.yaw_frequency_hz, 0.7);
+  EXPECT_EQ(slow.nod_amplitude_rad, 5.0 * M_PI / 180.0);
+  EXPECT_EQ(slow.nod_frequency_hz, 1.1);
+  EXPECT_EQ(slow.nod_phase_rad, defaults.nod_phase_rad);
+  EXPECT_EQ(slow.pivot_m, defaults.pivot_m);
+  EXPECT_EQ(ParseHeadMotionPreset("slow", "--head-motion"), HeadMotionPreset::kSlow);
+}
+
+TEST(HeadMotionPreset, FastTurnsAt280DegreesPerSecond) {
+  constexpr double kPeakYawSpeed_deg_s = 45.0 * 2.0 * M_PI;  // A 2 pi f = 282.7
+  constexpr double kSpeedTolerance_deg_s = 0.5;
+  const HeadMotionOptions fast = HeadMotionPresetOptions(ParseHeadMotionPreset("fast", "--x"));
+  EXPECT_NO_THROW(fast.Validate());
+  EXPECT_NEAR(fast.yaw_amplitude_rad * 180.0 / M_PI, 45.0, 1e-12);
+  EXPECT_EQ(fast.yaw_frequency_hz, 1.0);
+  EXPECT_NEAR(PeakYawSpeedDegS(fast), kPeakYawSpeed_deg_s, kSpeedTolerance_deg_s);
+  EXPECT_NEAR(PeakYawSpeedDegS(HeadMotionOptions()), 12.0 * 2.0 * M_PI * 0.7,
+              kSpeedTolerance_deg_s);
+  try {
+    ParseHeadMotionPreset("rapid", "--head-motion");
+    FAIL() << "no error";
+  } catch (const OptionsError& e) {
+    EXPECT_EQ(std::string(e.what()), "--head-motion: 'rapid' is not one of slow, fast");
+  }
 }
 
 }  // namespace

@@ -13,3 +13,5 @@ hair4d_add_test(NAME apps_report_test SRCS report_test.cc
                 DEPS hair4d_pipeline nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 hair4d_add_test(NAME apps_eval_head_pose_test SRCS eval_head_pose_test.cc
                 DEPS hair4d_util nlohmann_json::nlohmann_json Eigen3::Eigen)
+hair4d_add_test(NAME apps_synth_head_motion_test SRCS synth_head_motion_test.cc
+                DEPS hair4d_util nlohmann_json::nlohmann_json)

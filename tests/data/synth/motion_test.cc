@@ -114,42 +114,56 @@ TEST_F(StrandMotion, DeterministicAndIndependentOfQueries) {
       std::equal(direct.points.begin(), direct.points.end(), frames_->back().points.begin()));
 }
 
-// The fast preset over a whole yaw period: segments keep their length, no point enters
-// the head, tips lag behind the rigid motion by a bounded amount, roots stay rigid.
-TEST(FastHeadMotion, StrandsStayPlausible) {
-  constexpr int kFastFrames = 100;
-  constexpr double kMaxTipDeviation_m = 0.12;
-  constexpr double kMinMeanTipDeviation_m = 0.005;
-  const HairModel m = SmallModel();
-  StrandSimulator sim(m, HeadMotionPresetOptions(HeadMotionPreset::kFast), DynamicsOptions(),
-                      100.0);
-  double max_tip = 0, mean_tip = 0, max_root = 0, worst_length = 0;
+// Tip deviation from the rigid head motion and the plausibility checks of one preset over
+// a whole second (a full yaw period of the fast preset).
+struct PresetMotion {
+  double max_tip_m = 0, mean_tip_m = 0, max_root_m = 0, worst_length = 0;
   int inside = 0;
-  for (int t = 0; t < kFastFrames; ++t) {
+};
+
+PresetMotion SimulatePreset(const HairModel& m, HeadMotionPreset preset) {
+  constexpr int kPresetFrames = 100;
+  StrandSimulator sim(m, HeadMotionPresetOptions(preset), DynamicsOptions(), 100.0);
+  PresetMotion r;
+  for (int t = 0; t < kPresetFrames; ++t) {
     const HairFrame f = sim.Frame(t);
     const Eigen::Isometry3d head_from_world = f.world_from_head.inverse();
     for (int i = 0; i < m.StrandCount(); ++i) {
       const int b = m.offsets[i], n = m.StrandSize(i);
-      max_root = std::max(max_root, (head_from_world * f.points[b] - m.rest_points[b]).norm());
+      r.max_root_m =
+          std::max(r.max_root_m, (head_from_world * f.points[b] - m.rest_points[b]).norm());
       const double tip = (head_from_world * f.points[b + n - 1] - m.rest_points[b + n - 1]).norm();
-      max_tip = std::max(max_tip, tip);
-      mean_tip += tip;
+      r.max_tip_m = std::max(r.max_tip_m, tip);
+      r.mean_tip_m += tip;
       for (int k = b; k + 1 < b + n; ++k) {
         const double rest = (m.rest_points[k + 1] - m.rest_points[k]).norm();
-        worst_length =
-            std::max(worst_length, std::fabs((f.points[k + 1] - f.points[k]).norm() - rest) / rest);
-        inside += m.head.Contains(head_from_world * f.points[k + 1]) ? 1 : 0;
+        r.worst_length = std::max(r.worst_length,
+                                  std::fabs((f.points[k + 1] - f.points[k]).norm() - rest) / rest);
+        r.inside += m.head.Contains(head_from_world * f.points[k + 1]) ? 1 : 0;
       }
     }
   }
-  mean_tip /= static_cast<double>(kFastFrames) * m.StrandCount();
-  std::printf("fast preset: tip deviation from rigid max %.1f mm, mean %.1f mm\n", 1e3 * max_tip,
-              1e3 * mean_tip);
-  EXPECT_LT(worst_length, kMaxRelativeLengthChange);
-  EXPECT_EQ(inside, 0);
-  EXPECT_LT(max_root, kRootTolerance_m);
-  EXPECT_LT(max_tip, kMaxTipDeviation_m);
-  EXPECT_GT(mean_tip, kMinMeanTipDeviation_m) << "tips should lag";
+  r.mean_tip_m /= static_cast<double>(kPresetFrames) * m.StrandCount();
+  return r;
+}
+
+// The fast preset: segments keep their length, no point enters the head, roots stay rigid,
+// tips lag behind the rigid motion more than with the slow preset, by a bounded amount.
+TEST(FastHeadMotion, StrandsStayPlausible) {
+  constexpr double kMaxTipDeviation_m = 0.12;
+  constexpr double kMinMeanTipDeviation_m = 0.005;
+  const HairModel m = SmallModel();
+  const PresetMotion slow = SimulatePreset(m, HeadMotionPreset::kSlow);
+  const PresetMotion fast = SimulatePreset(m, HeadMotionPreset::kFast);
+  std::printf("tip deviation from rigid, max / mean: slow %.1f / %.1f mm, fast %.1f / %.1f mm\n",
+              1e3 * slow.max_tip_m, 1e3 * slow.mean_tip_m, 1e3 * fast.max_tip_m,
+              1e3 * fast.mean_tip_m);
+  EXPECT_LT(fast.worst_length, kMaxRelativeLengthChange);
+  EXPECT_EQ(fast.inside, 0);
+  EXPECT_LT(fast.max_root_m, kRootTolerance_m);
+  EXPECT_LT(fast.max_tip_m, kMaxTipDeviation_m);
+  EXPECT_GT(fast.mean_tip_m, kMinMeanTipDeviation_m) << "tips should lag";
+  EXPECT_GT(fast.mean_tip_m, 2.0 * slow.mean_tip_m);
 }
 
 TEST(HeadMotion, AmplitudeAndRatesMatchTheSinusoids) {

@@ -713,8 +713,15 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
   std::vector<std::string> references;
   const fs::path head_pose_path = out / "head" / "head_pose.json";
   const bool head_pose = fs::exists(head_pose_path) && fs::is_directory(truth_dir / "head");
+  const auto no_head_truth = [&] {
+    return IoError((truth_dir / "head").string(),
+                   "no true head poses to score " + head_pose_path.string() +
+                       " against (resume `hair4d synth` on the capture with its options to "
+                       "write them)");
+  };
   if (args.sequence_only) {
     if (!fs::exists(folder.PvdPath()) && !head_pose) {
+      if (fs::exists(head_pose_path)) throw no_head_truth();
       throw IoError(folder.PvdPath().string(),
                     "no tracked sequence to evaluate (run `hair4d "
                     "track` or `hair4d run` first)");
@@ -729,6 +736,7 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
     for (int c : folder.ReferencesOnDisk()) references.push_back(rig.cameras[c].name);
     // A head pose track alone is scored too (a `hair4d head` output).
     if (references.empty() && !head_pose) {
+      if (fs::exists(head_pose_path)) throw no_head_truth();
       throw IoError((out / "depth").string(), "no depth maps of any rig camera to evaluate");
     }
   }

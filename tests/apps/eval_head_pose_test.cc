@@ -164,5 +164,18 @@ TEST_F(EvalHeadPose, BadFilesAreRefusedByName) {
                        file.string() + ": frames[0] (frame 0): \"R\" must be 3 rows of 3 numbers");
 }
 
+// A capture made before the head truth existed: the message says how to add it.
+TEST_F(EvalHeadPose, CaptureWithoutHeadTruthSaysHowToAddIt) {
+  const fs::path old_capture = dir_->path() / "old_capture";
+  fs::copy(capture_, old_capture, fs::copy_options::recursive);
+  fs::remove_all(old_capture / "groundtruth" / "head");
+  const CommandResult r =
+      RunCommand(Hair4d("eval --quiet --capture " + old_capture.string() + " --out " +
+                        out_.string() + " --json " + (dir_->path() / "old.json").string()));
+  testing::ExpectError(
+      r, (old_capture / "groundtruth" / "head").string() + ": no true head poses to score");
+  EXPECT_NE(r.output.find("resume `hair4d synth`"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace hair4d

@@ -19,13 +19,15 @@ struct HeadCommandArgs {
 
 int RunHead(const HeadCommandArgs& args) {
   ConsoleReporter console("head", args.quiet);
-  const HeadPassReport report = RunHeadPass(args.out, args.frames, args.options, console.Callbacks());
+  const HeadPassReport report =
+      RunHeadPass(args.out, args.frames, args.options, console.Callbacks());
   console.Finish();
   const int written = report.with_pose + report.without_pose;
-  std::printf("head: %d frames written now (%d with a pose, %d where no view saw the head, %d "
-              "anchors), %.3f s per frame, peak memory %.0f MB\n",
-              written, report.with_pose, report.without_pose, report.anchors,
-              report.seconds_per_frame, PeakResidentBytes() / 1e6);
+  std::printf(
+      "head: %d frames written now (%d with a pose, %d where no view saw the head, %d "
+      "anchors), %.3f s per frame, peak memory %.0f MB\n",
+      written, report.with_pose, report.without_pose, report.anchors, report.seconds_per_frame,
+      PeakResidentBytes() / 1e6);
   std::printf("  poses        %s (per frame: R, t_m = world_from_head, ess, confidence)\n",
               report.pose_file.c_str());
   std::printf("  time series  %s  (ParaView: File > Open, then Play, beside sequence/hair.pvd)\n",
@@ -39,8 +41,9 @@ int RunHead(const HeadCommandArgs& args) {
 void AddHeadCommand(CLI::App& root, CommandRun* run) {
   auto args = std::make_shared<HeadCommandArgs>();
   CLI::App* app = root.add_subcommand(
-      "head", "The head's rigid pose per frame (a particle filter over the views), from an "
-              "output folder");
+      "head",
+      "The head's rigid pose per frame (a particle filter over the views), from an "
+      "output folder");
   app->add_option("--out", args->out,
                   "Output folder of `hair4d run` or `hair4d reconstruct` (needs depth/)")
       ->required();

@@ -45,8 +45,7 @@ void WriteStateAfter(const fs::path& out, int frame, const std::string& state) {
 }  // namespace
 
 HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
-                           const PipelineOptions& pipeline_options,
-                           const RunCallbacks& callbacks) {
+                           const PipelineOptions& pipeline_options, const RunCallbacks& callbacks) {
   ValidateOptions(pipeline_options, PipelineKnobs::kHead);
   HeadTrackerOptions options = pipeline_options.track.head;
   options.num_threads = pipeline_options.num_threads;
@@ -133,7 +132,8 @@ HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
       fs::remove(mesh_path(f));
       ++report.without_pose;
       if (callbacks.warn) {
-        callbacks.warn("frame " + std::to_string(f) + ": no view sees the head (every mask is "
+        callbacks.warn("frame " + std::to_string(f) +
+                       ": no view sees the head (every mask is "
                        "empty); no pose");
       }
     }
@@ -146,12 +146,9 @@ HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
       if (r.pose) entries.push_back({r.time_s, mesh_path(r.frame).filename().string()});
     }
     WritePvd(report.pvd, entries);
-    return json{{"pose", step.pose.has_value()},
-                {"ess", step.ess_share},
-                {"confidence", step.confidence},
-                {"views_used", step.views_used},
-                {"views_empty", step.views_empty},
-                {"anchored", step.anchored},
+    return json{{"pose", step.pose.has_value()},   {"ess", step.ess_share},
+                {"confidence", step.confidence},   {"views_used", step.views_used},
+                {"views_empty", step.views_empty}, {"anchored", step.anchored},
                 {"seconds", {{"head", seconds}}}};
   };
   report.loop = RunFrameLoop(range, loop, &journal, callbacks);

@@ -18,10 +18,10 @@ namespace hair4d {
 
 struct HeadPassReport {
   FrameLoopSummary loop;
-  int with_pose = 0;     // frames written now with a pose
-  int without_pose = 0;  // frames written now where no view saw the head
-  int anchors = 0;       // frames written now that (re)took the appearance samples
-  double seconds_per_frame = 0.0;  // head tracking alone, mean over the frames written now
+  int with_pose = 0;                // frames written now with a pose
+  int without_pose = 0;             // frames written now where no view saw the head
+  int anchors = 0;                  // frames written now that (re)took the appearance samples
+  double seconds_per_frame = 0.0;   // head tracking alone, mean over the frames written now
   std::filesystem::path pose_file;  // OUT/head/head_pose.json
   std::filesystem::path pvd;        // OUT/head/head.pvd
 };

@@ -29,7 +29,8 @@ Eigen::Matrix3d MatrixOf(const json& rows, const std::string& path, const std::s
     if (!rows[r].is_array() || rows[r].size() != 3)
       throw FormatError(path, what + " row " + std::to_string(r) + " is not 3 numbers");
     for (int c = 0; c < 3; ++c) {
-      if (!rows[r][c].is_number()) throw FormatError(path, what + " has a value that is not a number");
+      if (!rows[r][c].is_number())
+        throw FormatError(path, what + " has a value that is not a number");
       m(r, c) = rows[r][c].get<double>();
     }
   }
@@ -55,9 +56,8 @@ const HeadPoseRecord* HeadPoseFile::Find(int frame) const {
 }
 
 void HeadPoseFile::Put(const HeadPoseRecord& record) {
-  const auto it =
-      std::lower_bound(frames.begin(), frames.end(), record.frame,
-                       [](const HeadPoseRecord& r, int f) { return r.frame < f; });
+  const auto it = std::lower_bound(frames.begin(), frames.end(), record.frame,
+                                   [](const HeadPoseRecord& r, int f) { return r.frame < f; });
   if (it != frames.end() && it->frame == record.frame) {
     *it = record;
   } else {
@@ -118,8 +118,8 @@ HeadPoseFile ReadHeadPoseFile(const std::filesystem::path& path) {
   if (!doc.is_object() || doc.value("format", "") != "hair4d_head_pose")
     throw FormatError(p, "is not a head pose file (format hair4d_head_pose)");
   if (doc.value("version", 0) != 1)
-    throw FormatError(p, "head pose file version " + doc.value("version", json(0)).dump() +
-                             ", expected 1");
+    throw FormatError(
+        p, "head pose file version " + doc.value("version", json(0)).dump() + ", expected 1");
   HeadPoseFile file;
   file.frame_rate_hz = doc.value("frame_rate_hz", 0.0);
   if (doc.contains("proxy") && doc["proxy"].is_object()) {
@@ -152,7 +152,8 @@ HeadPoseFile ReadHeadPoseFile(const std::filesystem::path& path) {
     r.anchored = f.value("anchored", false);
     r.resampled = f.value("resampled", false);
     if (!file.frames.empty() && r.frame <= file.frames.back().frame)
-      throw FormatError(p, what + " is not after frame " + std::to_string(file.frames.back().frame));
+      throw FormatError(p,
+                        what + " is not after frame " + std::to_string(file.frames.back().frame));
     file.frames.push_back(r);
   }
   return file;

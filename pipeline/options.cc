@@ -396,6 +396,9 @@ void AddHeadOptions(PipelineOptions* options, OptionTable* t) {
             "Appearance samples from this upper share of the hair (near the roots), (0, 1]");
   t->Double("head_reanchor_share", &h.reanchor_share, "HeadTrackerOptions.reanchor_share",
             "Re-anchor when fewer of the samples face a camera that saw them, [0, 1]");
+  t->Choice("head_centre", &h.centre,
+            {{"centroid", HeadCentre::kCentroid}, {"sphere", HeadCentre::kSphere}},
+            "Head frame's origin: centroid of the first frame's hair points, or their best sphere");
   t->Flag("head_mode_estimate", &h.mode_estimate,
           "Head pose of the heaviest particle instead of the weighted mean");
   t->Int("head_seed", &h.seed, "HeadTrackerOptions.seed",

@@ -314,8 +314,8 @@ HeadStep HeadTracker::Track(const HeadFrame& frame) {
   if (frame.grey.size() != cameras_.size() ||
       (!frame.masks.empty() && frame.masks.size() != cameras_.size())) {
     throw Error("head tracker", "frame " + std::to_string(frame.frame) + " has " +
-                std::to_string(frame.grey.size()) + " images for " +
-                std::to_string(cameras_.size()) + " cameras");
+                                    std::to_string(frame.grey.size()) + " images for " +
+                                    std::to_string(cameras_.size()) + " cameras");
   }
   HeadStep step;
   step.frame = frame.frame;
@@ -335,19 +335,21 @@ HeadStep HeadTracker::Track(const HeadFrame& frame) {
       }
     }
     if (points.size() < static_cast<size_t>(kMinViewSamples)) return step;
-    // The head centre: the least-squares sphere through the surface points (|p − c|² = r²
-    // is linear in c and r² − |c|²), the centre of the hair's curvature. The surface's own
-    // centroid would lie on the visible cap, where a rotation about it barely moves the
-    // cap: rotation and position would hardly be told apart.
-    Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
-    Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
-    for (const auto& p : points) {
-      const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
-      normal += row * row.transpose();
-      rhs += row * p.squaredNorm();
+    // The head frame's origin (HeadCentre): the centroid of the surface points, or the
+    // least-squares sphere through them (|p − c|² = r² is linear in c and r² − |c|²).
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& p : points) mean += p;
+    mean /= static_cast<double>(points.size());
+    if (options_.centre == HeadCentre::kSphere) {
+      Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
+      Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
+      for (const auto& p : points) {
+        const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
+        normal += row * row.transpose();
+        rhs += row * p.squaredNorm();
+      }
+      mean = normal.ldlt().solve(rhs).head<3>();
     }
-    const Eigen::Vector4d sphere = normal.ldlt().solve(rhs);
-    const Eigen::Vector3d mean = sphere.head<3>();
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     for (const auto& p : points) cov += (p - mean) * (p - mean).transpose();
     cov /= static_cast<double>(points.size());
@@ -357,7 +359,8 @@ HeadStep HeadTracker::Track(const HeadFrame& frame) {
     // Semi-axes: the largest extent of the points along each axis from the centre.
     proxy_.semi_axes_m = Eigen::Vector3d::Zero();
     for (const auto& p : points) {
-      proxy_.semi_axes_m = proxy_.semi_axes_m.cwiseMax((proxy_.axes.transpose() * (p - mean)).cwiseAbs());
+      proxy_.semi_axes_m =
+          proxy_.semi_axes_m.cwiseMax((proxy_.axes.transpose() * (p - mean)).cwiseAbs());
     }
     const Eigen::Isometry3d pose = HeadPose(Eigen::Quaterniond::Identity(), mean);
     if (!Anchor(frame, band, pose)) return step;
@@ -368,7 +371,8 @@ HeadStep HeadTracker::Track(const HeadFrame& frame) {
     particles_.assign(options_.particles, start);
     std::normal_distribution<double> spread(0.0, kStartVelocitySpread);
     for (Particle& p : particles_) {
-      for (int k = 0; k < 3; ++k) p.angular_velocity[k] = options_.rotation_sigma_rad * spread(random_);
+      for (int k = 0; k < 3; ++k)
+        p.angular_velocity[k] = options_.rotation_sigma_rad * spread(random_);
       for (int k = 0; k < 3; ++k) p.velocity[k] = options_.position_sigma_m * spread(random_);
     }
     weights_.assign(options_.particles, 1.0 / options_.particles);
@@ -397,7 +401,8 @@ HeadStep HeadTracker::Track(const HeadFrame& frame) {
       Particle& p = particles_[i];
       for (int k = 0; k < 3; ++k)
         p.angular_velocity[k] += scale * options_.rotation_sigma_rad * normal(random_);
-      for (int k = 0; k < 3; ++k) p.velocity[k] += scale * options_.position_sigma_m * normal(random_);
+      for (int k = 0; k < 3; ++k)
+        p.velocity[k] += scale * options_.position_sigma_m * normal(random_);
       const Particle& from = prior[prior_of[i]];
       p.rotation = (RotationOf(p.angular_velocity) * from.rotation).normalized();
       p.centre = from.centre + p.velocity;
@@ -437,8 +442,8 @@ HeadStep HeadTracker::Track(const HeadFrame& frame) {
     std::vector<double> log_l(particles_.size());
     ParallelFor(0, static_cast<int>(particles_.size()), options_.num_threads, Split::kBlocks,
                 [&](const WorkerShare& share) {
-                  for (int i : share) log_l[i] = LogLikelihood(particles_[i], views, band,
-                                                               frame.masks, nullptr);
+                  for (int i : share)
+                    log_l[i] = LogLikelihood(particles_[i], views, band, frame.masks, nullptr);
                 });
     // The likelihood's sharpness: the exponent beta of L = exp(beta · log_l) for which the
     // effective sample size is survival_share of the particles (annealed particle filters,

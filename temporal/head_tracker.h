@@ -25,9 +25,12 @@
 //   - Resampling: systematic, when the effective sample size falls below
 //     resample_ess_share of the particles. The estimate is the weighted mean (rotations
 //     by their normalised weighted quaternion sum) or the heaviest particle.
-//   - Proxy: an ellipsoid fitted to the anchor's surface points (its principal axes), for
-//     display; the head frame's origin is its centre at the first frame, its axes the
-//     world's there, so a pose is the head's motion since the first frame.
+//   - Proxy: an ellipsoid around the anchor's surface points (their principal axes and
+//     extents), for display; the head frame's origin is its centre (HeadCentre) at the
+//     first frame, its axes the world's there, so a pose is the head's motion since the
+//     first frame. Appearance samples come from the upper upper_share of the hair (along
+//     the cameras' mean up direction): hair near the roots moves with the head, hair
+//     below lags and sways.
 //   - Anchor: the appearance samples come from the first frame's depth maps; when fewer
 //     than reanchor_share of them face any camera that saw them, they are taken again
 //     from the current frame's depth maps at the current estimate.
@@ -50,20 +53,29 @@
 
 namespace hair4d {
 
+// Where the head frame's origin, the centre the particles rotate about, is put at the
+// first frame: the centroid of the surface points, or the centre of the least-squares sphere
+// through them (the centre of the hair's curvature). Measured (docs/notes/2026-12-20-head-pose.md):
+// the sphere is right for a rigid textured ellipsoid, where the centroid lies on the
+// visible cap and rotation and position are hardly told apart; on the front rig's hair,
+// which frames the face, the sphere's centre lands 10 cm behind the head.
+enum class HeadCentre { kCentroid, kSphere };
+
 struct HeadTrackerOptions {
-  int particles = 400;                 // number of particles; [16, 20000]
-  double position_sigma_m = 0.0005;    // change of the centre's velocity per frame and axis, m; > 0
-  double rotation_sigma_rad = 0.002;   // change of the angular velocity per frame and axis, rad; > 0
-  double resample_ess_share = 0.5;     // resample below this share of particles as ESS; (0, 1]
-  int appearance_points = 1500;        // appearance samples taken at an anchor; [50, 20000]
-  int layers = 4;                      // annealed weighting layers per frame; [1, 10]
-  double survival_share = 0.3;         // effective sample size the weighting keeps, share; (0, 1)
-  double silhouette_weight = 1.0;      // weight of the mask term beside the NCC; [0, 10]
-  double upper_share = 0.4;            // samples from this upper share of the hair only; (0, 1]
-  double reanchor_share = 0.5;         // re-anchor when fewer samples face a camera; [0, 1]
-  bool mode_estimate = false;          // the heaviest particle, not the weighted mean
-  int seed = 1;                        // random seed of the motion noise and resampling; >= 0
-  int num_threads = 1;                 // worker threads; [1, 64]
+  int particles = 400;                // number of particles; [16, 20000]
+  double position_sigma_m = 0.0005;   // change of the centre's velocity per frame and axis, m; > 0
+  double rotation_sigma_rad = 0.002;  // change of the angular velocity per frame and axis, rad; > 0
+  double resample_ess_share = 0.5;    // resample below this share of particles as ESS; (0, 1]
+  int appearance_points = 1500;       // appearance samples taken at an anchor; [50, 20000]
+  int layers = 2;                     // annealed weighting layers per frame; [1, 10]
+  double survival_share = 0.3;        // effective sample size the weighting keeps, share; (0, 1)
+  double silhouette_weight = 1.0;     // weight of the mask term beside the NCC; [0, 10]
+  double upper_share = 0.25;          // samples from this upper share of the hair only; (0, 1]
+  double reanchor_share = 0.5;        // re-anchor when fewer samples face a camera; [0, 1]
+  HeadCentre centre = HeadCentre::kCentroid;  // the head frame's origin (see HeadCentre)
+  bool mode_estimate = false;                 // the heaviest particle, not the weighted mean
+  int seed = 1;         // random seed of the motion noise and resampling; >= 0
+  int num_threads = 1;  // worker threads; [1, 64]
 
   // Throws OptionsError naming the field, the value and the rule.
   void Validate() const;
@@ -92,13 +104,13 @@ struct HeadStep {
   // world_from_head; nullopt when no view saw the head (every mask empty) or before the
   // first anchor (no depth).
   std::optional<Eigen::Isometry3d> pose;
-  double ess_share = 0.0;    // effective sample size / particles, before resampling
-  double confidence = 0.0;   // mean NCC of the views at the estimate, clamped to [0, 1]
-  int views_used = 0;        // views that weighed the particles
-  int views_empty = 0;       // views whose hair mask is empty for the frame
+  double ess_share = 0.0;   // effective sample size / particles, before resampling
+  double confidence = 0.0;  // mean NCC of the views at the estimate, clamped to [0, 1]
+  int views_used = 0;       // views that weighed the particles
+  int views_empty = 0;      // views whose hair mask is empty for the frame
   bool resampled = false;
-  bool anchored = false;     // the appearance samples were (re)taken at this frame
-  int samples = 0;           // appearance samples of the anchor
+  bool anchored = false;  // the appearance samples were (re)taken at this frame
+  int samples = 0;        // appearance samples of the anchor
 };
 
 class HeadTracker {
@@ -151,8 +163,8 @@ class HeadTracker {
   std::vector<Sample> samples_;
   HeadProxy proxy_;
   std::vector<Particle> particles_;
-  std::vector<double> weights_;        // normalised
-  std::vector<Particle> estimates_;    // the last two estimates (oldest first)
+  std::vector<double> weights_;      // normalised
+  std::vector<Particle> estimates_;  // the last two estimates (oldest first)
   std::mt19937_64 random_;
 };
 

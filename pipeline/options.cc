@@ -99,6 +99,7 @@ void TrackOptions::Validate() const {
   filter.Validate();
   samples.Validate();
   tracks.Validate();
+  head.Validate();
   if (!(anchor_refresh >= 0 && anchor_refresh <= 1)) {
     throw OptionsError("TrackOptions.anchor_refresh",
                        NumberText(anchor_refresh) + " must be in [0, 1]");

@@ -684,6 +684,43 @@ TEST_F(Pipeline, StrandsKeepTheirIdsAndAStoppedPassResumesToTheSameFiles) {
   EXPECT_FALSE(fs::exists(out / "strands" / "strands.usd")) << "--no-usd wrote it";
 }
 
+// The head pose: one record per frame, the proxy per frame in head.pvd, the same seed gives
+// the same file, and a pass stopped after any frame resumes to the same file.
+TEST_F(Pipeline, HeadPoseOfAFolderAndAStoppedPassResumesToTheSameFile) {
+  const fs::path out = local_.path() / "recon";
+  ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --capture " + capture_.string() + " --out " +
+                              out.string()))
+                .exit_code,
+            0);
+  CommandResult r = RunCommand(Hair4d("head --quiet --out " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find(std::to_string(kFrames) + " with a pose"), std::string::npos) << r.output;
+  const std::string whole = ReadFile(out / "head" / "head_pose.json");
+  const nlohmann::json poses = nlohmann::json::parse(whole);
+  EXPECT_EQ(poses["format"], "hair4d_head_pose");
+  ASSERT_EQ(poses["frames"].size(), static_cast<size_t>(kFrames));
+  EXPECT_EQ(ReadPvd(out / "head" / "head.pvd").size(), static_cast<size_t>(kFrames));
+  // Killed in the last frame, after its state and pose were written but before it was
+  // recorded, its proxy gone.
+  const int last = kFrames - 1;
+  fs::remove(out / "head" / ("head_" + FrameFileName(last, ".vtp")));
+  nlohmann::json journal = nlohmann::json::parse(ReadFile(out / "head.json"));
+  journal["frames"].erase(std::to_string(last));
+  WriteFileAtomically(out / "head.json", journal.dump());
+  r = RunCommand(Hair4d("head --quiet --out " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("1 frames written now"), std::string::npos) << r.output;
+  EXPECT_EQ(ReadFile(out / "head" / "head_pose.json"), whole);
+  // Again from nothing: the same seed, the same file; sigmas of zero are refused by name.
+  fs::remove_all(out / "head");
+  fs::remove(out / "head.json");
+  ASSERT_EQ(RunCommand(Hair4d("head --quiet --out " + out.string())).exit_code, 0);
+  EXPECT_EQ(ReadFile(out / "head" / "head_pose.json"), whole);
+  ExpectError(RunCommand(Hair4d("head --out " + out.string() + " --head-position-sigma-m 0")),
+              "--head-position-sigma-m");
+  ExpectError(RunCommand(Hair4d("head --out " + (local_.path() / "nothing").string())), "run.json");
+}
+
 TEST_F(Pipeline, StrandsOfAFolderWithoutOrientedPointsIsAClearError) {
   const fs::path out = local_.path() / "recon";
   ASSERT_EQ(RunCommand(Hair4d("reconstruct --quiet --no-directions --frames 0:1 --capture " +

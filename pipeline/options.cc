@@ -281,6 +281,18 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
             "[0, 1]");
   t->Double("ray_weight", &s.fit.ray_weight, "NonRigidFitOptions.ray_weight",
             "Weight of a viewing ray against a depth sample's point-to-plane term, >= 0");
+  t->Flag("tps_prior", &s.tps_prior.enabled,
+          "Move each tracked frame's initial guess by a thin-plate spline through the "
+          "triangulated image tracks");
+  t->Double("tps_regularisation_m", &s.tps_prior.regularisation_m,
+            "TpsPriorOptions.regularisation_m",
+            "The thin-plate spline's smoothing, m (kernel units); 0 = interpolate, >= 0");
+  t->Double("tps_radius_m", &s.tps_prior.radius_m, "TpsPriorOptions.radius_m",
+            "Graph nodes farther than this from every triangulated track keep the prediction, "
+            "m, > 0");
+  t->Int("tps_max_control_points", &s.tps_prior.max_control_points,
+         "TpsPriorOptions.max_control_points",
+         "Triangulated tracks in the thin-plate spline's solve, [4, 4000]");
   t->Int("filter_radius_frames", &k.filter.radius_frames, "TrajectoryFilterOptions.radius_frames",
          "Trajectory de-noising half-window, frames; 0 = off, up to 10");
   t->Int("sample_stride_px", &k.samples.stride_px, "DepthSampleOptions.stride_px",

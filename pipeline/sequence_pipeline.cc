@@ -181,6 +181,15 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
                   {"fit_unmatched_share", tracked.fit.unmatched_share},
                   {"fit_seconds", tracked.fit.seconds},
                   {"edge_stretch_p95", tracked.edge_stretch_p95}};
+  if (options_.tracker.tps_prior.enabled) {
+    step.figures.update(
+        {{"tps_applied", tracked.tps_prior.applied},
+         {"tps_correspondences", tracked.tps_prior.correspondences},
+         {"tps_control_points", tracked.tps_prior.control_points},
+         {"tps_nodes_moved", tracked.tps_prior.nodes_moved},
+         {"tps_median_displacement_mm", tracked.tps_prior.median_displacement_m * 1e3},
+         {"tps_seconds", tracked.tps_prior.seconds}});
+  }
   step.figures.update(track_figures);
   if (!tracked.vertices.empty()) {
     // Anchor the image tracks here when there is no anchor yet, or when the anchor's

@@ -35,6 +35,7 @@ void SequenceTrackerOptions::Validate() const {
   if (!(keyframe_max_edge_stretch > 1))
     fail("keyframe_max_edge_stretch", keyframe_max_edge_stretch, "must be > 1");
   reregister_align.Validate();
+  tps_prior.Validate();
 }
 
 SequenceTracker::SequenceTracker(const SequenceTrackerOptions& options) : options_(options) {
@@ -194,6 +195,8 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
       for (int k = 0; k < 12; ++k) initial[j][k] += params_[j][k] - previous_params_[j][k];
     }
   }
+  TpsPriorSummary prior;
+  initial = TpsMotionPrior(*graph_, initial, rays, options_.tps_prior, &prior);
   NonRigidFitResult fit =
       FitGraph(*graph_, template_.triangles, target, tracked_fit_, std::move(initial), rays);
   // Quality and the state use the smooth graph deformation: the per-vertex
@@ -222,6 +225,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
   out.segment = segment_;
   out.fit = fit.summary;
   out.edge_stretch_p95 = stretch;
+  out.tps_prior = prior;
   previous_params_ = std::move(params_);
   params_ = std::move(fit.parameters);
   previous_ = fit.base_vertices;

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "temporal/motion_prior.h"
 #include "temporal/nonrigid_fit.h"
 #include "temporal/template_mesh.h"
 
@@ -50,6 +51,9 @@ struct SequenceTrackerOptions {
   // through a running offset along the normal, d ← d + s·(step − d), step = 0 where the
   // frame took none: s, the share of a frame's own step; (0, 1]; docs/DEFAULTS.md.
   double detail_smoothing = 0.1;
+  // A tracked frame's initial guess moved by a thin-plate spline through its triangulated
+  // image tracks (temporal/motion_prior.h); not at key-frames.
+  TpsPriorOptions tps_prior;
 
   // Throws OptionsError naming the field, value and rule.
   void Validate() const;
@@ -70,6 +74,7 @@ struct TrackedFrame {
   std::string key_frame_reason;  // empty, "first frame", or the bound that was crossed
   NonRigidFitSummary fit;
   double edge_stretch_p95 = 1.0;
+  TpsPriorSummary tps_prior;  // the motion prior of a tracked frame (not kept in the state)
 };
 
 // Serialisation of one tracked frame (used by the tracker and filter states).

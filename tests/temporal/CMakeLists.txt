@@ -5,3 +5,5 @@ hair4d_add_test(NAME temporal_metrics_test SRCS temporal_metrics_test.cc DEPS ha
 hair4d_add_test(NAME temporal_depth_warp_test SRCS depth_warp_test.cc DEPS hair4d_temporal)
 hair4d_add_test(NAME temporal_image_tracks_test SRCS image_tracks_test.cc DEPS hair4d_temporal)
 hair4d_add_test(NAME temporal_strand_tracker_test SRCS strand_tracker_test.cc DEPS hair4d_temporal)
+hair4d_add_test(NAME temporal_thin_plate_spline_test SRCS thin_plate_spline_test.cc DEPS hair4d_temporal)
+hair4d_add_test(NAME temporal_motion_prior_test SRCS motion_prior_test.cc DEPS hair4d_temporal)

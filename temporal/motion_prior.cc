@@ -123,8 +123,8 @@ std::vector<NodeParameters> TpsMotionPrior(const DeformationGraph& graph,
   std::vector<Eigen::Vector3d> node_positions(graph.num_nodes());
   std::vector<Eigen::Vector3f> queries(graph.num_nodes());
   for (int j = 0; j < graph.num_nodes(); ++j) {
-    node_positions[j] = graph.nodes()[j] + Eigen::Vector3d(predicted[j][9], predicted[j][10],
-                                                           predicted[j][11]);
+    node_positions[j] =
+        graph.nodes()[j] + Eigen::Vector3d(predicted[j][9], predicted[j][10], predicted[j][11]);
     queries[j] = node_positions[j].cast<float>();
   }
   const std::vector<NearestNeighbors3d::Neighbor> nearest = index.Nearest(queries);

@@ -11,8 +11,8 @@
 // seed 004). Each graph node's translation then moves by the spline's displacement at
 // the node's predicted position g_j + t_j, weighted by how near the closest
 // correspondence is (d from it, R the radius: w = 1 up to R/2, then (1 − s²)² with
-// s = 2d/R − 1, 0 beyond R): where the tracks are sparse the prediction stays as it was. The node's affine part is not changed. Metres;
-// compute only.
+// s = 2d/R − 1, 0 beyond R): where the tracks are sparse the prediction stays as it
+// was. The node's affine part is not changed. Metres; compute only.
 #pragma once
 
 #include <Eigen/Core>
@@ -42,12 +42,12 @@ struct TpsPriorOptions {
 };
 
 struct TpsPriorSummary {
-  bool applied = false;               // the spline was fitted and moved the guess
-  int correspondences = 0;            // triangulated vertices kept
-  int control_points = 0;             // of those, used in the spline's solve
-  int nodes_moved = 0;                // graph nodes with a weight > 0
+  bool applied = false;                // the spline was fitted and moved the guess
+  int correspondences = 0;             // triangulated vertices kept
+  int control_points = 0;              // of those, used in the spline's solve
+  int nodes_moved = 0;                 // graph nodes with a weight > 0
   double median_displacement_m = 0.0;  // of the correspondences, predicted → triangulated
-  double seconds = 0.0;               // triangulation, spline and node update
+  double seconds = 0.0;                // triangulation, spline and node update
 };
 
 // The least-squares point of each vertex's rays (vertices with rays from two or more

@@ -79,14 +79,15 @@ ThinPlateSpline::ThinPlateSpline(const std::vector<Eigen::Vector3d>& sources,
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   for (const auto& c : controls_) covariance += (c - centre) * (c - centre).transpose();
   covariance /= n;
-  const Eigen::Vector3d spread = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance,
-                                                                               Eigen::EigenvaluesOnly)
-                                     .eigenvalues();  // ascending
+  const Eigen::Vector3d spread =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance,
+                                                     Eigen::EigenvaluesOnly)
+          .eigenvalues();  // ascending
   if (!(spread(2) > 0) || spread(0) <= kMinSpreadRatio * spread(2)) {
     {
-    finish("control points on one plane or line");
-    return;
-  }
+      finish("control points on one plane or line");
+      return;
+    }
   }
   const double scale = std::sqrt(covariance.trace());
   centre_ = centre;
@@ -118,9 +119,9 @@ ThinPlateSpline::ThinPlateSpline(const std::vector<Eigen::Vector3d>& sources,
   if (!solution.allFinite() ||
       (system * solution - rhs).norm() > kMaxRelativeResidual * rhs.norm()) {
     {
-    finish("singular system (repeated control points?)");
-    return;
-  }
+      finish("singular system (repeated control points?)");
+      return;
+    }
   }
   weights_ = solution.topRows(n);
   // Affine part in normalised coordinates: d(x̂) = L x̂ + o.

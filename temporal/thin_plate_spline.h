@@ -38,8 +38,8 @@ struct ThinPlateSplineOptions {
 };
 
 struct ThinPlateSplineSummary {
-  bool fitted = false;     // false: too few or coplanar points, or a singular system
-  std::string failure;     // why not, when not fitted
+  bool fitted = false;      // false: too few or coplanar points, or a singular system
+  std::string failure;      // why not, when not fitted
   int correspondences = 0;  // given
   int control_points = 0;   // used in the solve (after subsampling)
   double seconds = 0.0;     // fitting time
@@ -64,7 +64,7 @@ class ThinPlateSpline {
   Eigen::Vector3d Evaluate(const Eigen::Vector3d& x) const;
   // The displacement f(x) − x.
   Eigen::Vector3d Displacement(const Eigen::Vector3d& x) const { return Evaluate(x) - x; }
-  // Bending energy ∝ Σ_ij w_i·w_j φ(|c_i − c_j|) = −tr(Wᵀ K W), >= 0 (0 for an affine map).
+  // Bending energy ∝ −Σ_ij w_i·w_j φ(|c_i − c_j|) = −tr(WᵀKW), >= 0 (0 for an affine map).
   double BendingEnergy() const;
 
  private:

@@ -43,7 +43,7 @@ TEST(TriangulateRays, KeepsVerticesSeenTwiceWhoseRaysMeet) {
   AddRay(3, kCameraA, p1, &rays);
   AddRay(7, kCameraB, p0, &rays);
   AddRay(3, kCameraB, p1 + Eigen::Vector3d(0, 0.01, 0), &rays);  // misses p1's other ray by 1 cm
-  AddRay(5, kCameraB, p2, &rays);                                  // one view only
+  AddRay(5, kCameraB, p2, &rays);                                // one view only
   std::vector<int> vertices;
   std::vector<Eigen::Vector3d> points;
   TriangulateRays(rays, 0.002, &vertices, &points);
@@ -80,7 +80,7 @@ TEST(TpsMotionPrior, MovesNodesNearTheTracksByTheirMotionAndLeavesFarNodes) {
   for (int j = 0; j < graph.num_nodes(); ++j) {
     const Eigen::Vector3d t(moved[j][9], moved[j][10], moved[j][11]);
     for (int k = 0; k < 9; ++k) EXPECT_EQ(moved[j][k], predicted[j][k]);  // A unchanged
-    if (graph.nodes()[j].x() < -0.002) {  // among the tracks
+    if (graph.nodes()[j].x() < -0.002) {                                  // among the tracks
       EXPECT_LT((t - shift).norm(), kNodeMove_m) << "node " << j;
       ++near;
     } else if (graph.nodes()[j].x() > 0.02) {  // beyond the radius from every track

@@ -87,6 +87,61 @@ TEST(SequenceTracker, FollowsARigidMotionWithConstantTopologyAndLittleDrift) {
   EXPECT_EQ(tracker.key_frames(), 1);
 }
 
+// Exact rays from two cameras 0.8 m away to each n-th template vertex's true position.
+std::vector<RayConstraint> TrueRays(const std::vector<Eigen::Vector3d>& first_vertices,
+                                    const Eigen::Isometry3d& motion, int stride) {
+  std::vector<RayConstraint> rays;
+  for (size_t v = 0; v < first_vertices.size(); v += stride) {
+    for (const Eigen::Vector3d& camera :
+         {Eigen::Vector3d(-0.2, 0, 0), Eigen::Vector3d(0.2, 0, 0)}) {
+      RayConstraint ray;
+      ray.vertex = static_cast<int>(v);
+      ray.origin = camera;
+      ray.direction = (motion * first_vertices[v] - camera).normalized();
+      rays.push_back(ray);
+    }
+  }
+  return rays;
+}
+
+TEST(SequenceTracker, TheTpsPriorMovesTrackedFramesAndKeepsThemOnTheMotion) {
+  constexpr int kFrames = 6;
+  constexpr double kMaxMedianDrift_m = 0.6e-3;
+  for (bool prior : {false, true}) {
+    SequenceTrackerOptions options;
+    options.tps_prior.enabled = prior;
+    SequenceTracker tracker{options};
+    TrackedFrame first, last;
+    for (int f = 0; f < kFrames; ++f) {
+      const Surface s = MovedSheet(MotionAt(f));
+      const std::vector<RayConstraint> rays =
+          f == 0 ? std::vector<RayConstraint>{}
+                 : TrueRays(first.vertices, MotionAt(f) * MotionAt(0).inverse(), 20);
+      TrackedFrame t = tracker.Track(f, s.vertices, s.triangles, s.samples, rays);
+      ASSERT_FALSE(t.vertices.empty());
+      if (f == 0) first = t;
+      if (f > 0) {
+        EXPECT_FALSE(t.key_frame) << "frame " << f << ": " << t.key_frame_reason;
+        EXPECT_EQ(t.tps_prior.applied, prior) << "frame " << f;
+        if (prior) {
+          EXPECT_GT(t.tps_prior.correspondences, 50) << "frame " << f;
+        }
+      }
+      last = t;
+    }
+    const Eigen::Isometry3d total = MotionAt(kFrames - 1) * MotionAt(0).inverse();
+    std::vector<double> errors;
+    for (size_t v = 0; v < first.vertices.size(); ++v) {
+      const Eigen::Vector3d expected = total * first.vertices[v];
+      if (std::abs(expected.x()) > 0.02 || std::abs(expected.y()) > 0.02) continue;
+      errors.push_back((last.vertices[v] - expected).norm());
+    }
+    ASSERT_GT(errors.size(), 100u);
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    EXPECT_LT(errors[errors.size() / 2], kMaxMedianDrift_m) << "prior " << prior;
+  }
+}
+
 TEST(SequenceTracker, AJumpMakesAKeyFrameThatKeepsTopologyAndIdsAndReRegisters) {
   constexpr double kMaxMedianError_m = 1e-3;
   SequenceTracker tracker{SequenceTrackerOptions{}};

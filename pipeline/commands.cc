@@ -8,6 +8,7 @@
 #include "core/util/file_util.h"
 #include "core/util/timer.h"
 #include "pipeline/frame_pipeline.h"
+#include "pipeline/head_pose_file.h"
 #include "pipeline/output_folder.h"
 #include "pipeline/sequence_pipeline.h"
 #include "pipeline/template_file.h"
@@ -54,6 +55,20 @@ std::unique_ptr<SequencePipeline> OpenSequence(const OutputFolder& folder,
                                                      std::move(reader));
   if (const std::optional<std::string> bytes = folder.ReadSequenceState()) {
     sequence->LoadState(*bytes, folder.SequenceStatePath().string());
+  }
+  if (options.track.tracker.head_prior) {
+    const fs::path path = folder.path() / "head" / "head_pose.json";
+    if (!fs::exists(path)) {
+      throw IoError(path.string(),
+                    "is missing: --head-prior needs the head pose; run `hair4d head "
+                    "--out " +
+                        folder.path().string() + "` first");
+    }
+    auto poses = std::make_shared<HeadPoseFile>(ReadHeadPoseFile(path));
+    sequence->SetHeadPoses([poses](int frame) -> std::optional<Eigen::Isometry3d> {
+      const HeadPoseRecord* record = poses->Find(frame);
+      return record != nullptr ? record->pose : std::nullopt;
+    });
   }
   if (!options.template_file.empty() && !sequence->registered()) {
     const fs::path path = options.template_file;

@@ -282,6 +282,8 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
             "[0, 1]");
   t->Double("ray_weight", &s.fit.ray_weight, "NonRigidFitOptions.ray_weight",
             "Weight of a viewing ray against a depth sample's point-to-plane term, >= 0");
+  t->Flag("head_prior", &s.head_prior,
+          "Move the prediction by the head's motion in OUT/head/head_pose.json (hair4d head)");
   t->Flag("tps_prior", &s.tps_prior.enabled,
           "Move each tracked frame's initial guess by a thin-plate spline through the "
           "triangulated image tracks");

@@ -171,7 +171,19 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
   PolyData surface;  // only the first frame builds a template from it
   if (tracker_.last_vertices().empty()) surface = TemplateSurface(depths, mesh);
   const PolyData& from = tracker_.last_vertices().empty() ? surface : mesh;
-  TrackedFrame tracked = tracker_.Track(frame, from.points, from.triangles, target, rays);
+  std::optional<HeadMotion> head;
+  if (options_.tracker.head_prior && head_poses_ && last_frame_) {
+    const std::optional<Eigen::Isometry3d> now = head_poses_(frame),
+                                           before = head_poses_(*last_frame_);
+    if (now && before) {
+      head.emplace();
+      head->motion = *now * before->inverse();
+      head->up = Eigen::Vector3d::Zero();
+      for (const Camera& camera : rig_.cameras) head->up -= camera.R.row(1).transpose();
+      head->up = head->up.norm() > 0 ? head->up.normalized() : Eigen::Vector3d::UnitY();
+    }
+  }
+  TrackedFrame tracked = tracker_.Track(frame, from.points, from.triangles, target, rays, head);
   step.figures = {{"tracked", !tracked.vertices.empty()},
                   {"vertices", tracked.vertices.size()},
                   {"key_frame", tracked.key_frame},
@@ -191,6 +203,7 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
          {"tps_seconds", tracked.tps_prior.seconds}});
   }
   step.figures.update(track_figures);
+  if (options_.tracker.head_prior) step.figures["head_prior"] = head.has_value();
   if (!tracked.vertices.empty()) {
     // Anchor the image tracks here when there is no anchor yet, or when the anchor's
     // images no longer re-track most rays (the hair changed its look).

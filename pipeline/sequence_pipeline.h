@@ -55,6 +55,11 @@ class SequencePipeline {
   // `hair4d template` writes); empty when the frame has no surface.
   TemplateMesh BuildTemplateFor(const std::vector<DepthMap>& depths, const PolyData& mesh) const;
 
+  // The head's pose (world_from_head) at a frame, or nullopt; with options.tracker.head_prior
+  // the motion between the last tracked frame's pose and this frame's moves the prediction.
+  using HeadPoses = std::function<std::optional<Eigen::Isometry3d>(int frame)>;
+  void SetHeadPoses(HeadPoses poses) { head_poses_ = std::move(poses); }
+
   // Last frame fed to the tracker (by this run or the one whose state was loaded).
   std::optional<int> last_frame() const { return last_frame_; }
   // Frames released so far, in order (what sequence/hair.pvd lists).
@@ -105,6 +110,7 @@ class SequencePipeline {
   std::optional<int> last_frame_;
   std::vector<int> released_;
   TrackedFrame last_released_;  // for velocities
+  HeadPoses head_poses_;
 };
 
 }  // namespace hair4d

@@ -143,4 +143,38 @@ std::vector<NodeParameters> TpsMotionPrior(const DeformationGraph& graph,
   return done(std::move(out));
 }
 
+std::vector<NodeParameters> HeadMotionPrior(const DeformationGraph& graph,
+                                            const std::vector<NodeParameters>& last,
+                                            const std::vector<NodeParameters>& predicted,
+                                            const HeadMotion& head) {
+  const int n = graph.num_nodes();
+  if (n == 0 || static_cast<int>(last.size()) != n || static_cast<int>(predicted.size()) != n)
+    return predicted;
+  std::vector<double> heights(n);
+  for (int j = 0; j < n; ++j) {
+    const Eigen::Vector3d moved =
+        graph.nodes()[j] + Eigen::Vector3d(last[j][9], last[j][10], last[j][11]);
+    heights[j] = head.up.dot(moved);
+  }
+  std::vector<double> sorted = heights;
+  std::sort(sorted.begin(), sorted.end());
+  const double lo = sorted[(n - 1) / 4], hi = sorted[(3 * (n - 1)) / 4];
+  const Eigen::Matrix3d r = head.motion.linear();
+  const Eigen::Vector3d t_head = head.motion.translation();
+  std::vector<NodeParameters> out = predicted;
+  for (int j = 0; j < n; ++j) {
+    const double w = hi > lo ? std::clamp((heights[j] - lo) / (hi - lo), 0.0, 1.0) : 1.0;
+    if (w <= 0) continue;
+    Eigen::Matrix3d a;
+    for (int k = 0; k < 9; ++k) a(k / 3, k % 3) = last[j][k];
+    const Eigen::Vector3d g = graph.nodes()[j];
+    const Eigen::Vector3d t(last[j][9], last[j][10], last[j][11]);
+    const Eigen::Matrix3d a_rigid = r * a;
+    const Eigen::Vector3d t_rigid = r * (g + t) + t_head - g;
+    for (int k = 0; k < 9; ++k) out[j][k] = (1 - w) * predicted[j][k] + w * a_rigid(k / 3, k % 3);
+    for (int k = 0; k < 3; ++k) out[j][9 + k] = (1 - w) * predicted[j][9 + k] + w * t_rigid[k];
+  }
+  return out;
+}
+
 }  // namespace hair4d

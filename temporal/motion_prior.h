@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <vector>
 
 #include "temporal/deformation_graph.h"
@@ -66,5 +67,21 @@ std::vector<NodeParameters> TpsMotionPrior(const DeformationGraph& graph,
                                            const std::vector<RayConstraint>& rays,
                                            const TpsPriorOptions& options,
                                            TpsPriorSummary* summary = nullptr);
+
+// The head's rigid motion from the last tracked frame to this one (world frame; e.g. the
+// poses of temporal/head_tracker.h), and the world's up direction.
+struct HeadMotion {
+  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+};
+
+// The last frame's node parameters `last` moved rigidly by the head's motion (A ← R A,
+// t ← R (g + t) + T − g for a node at g), blended into the constant-velocity `predicted` by a
+// weight that rises with the node's height: 0 below the nodes' lower quartile along `up`, 1
+// above their upper quartile (the upper hair moves with the head; the hair below lags).
+std::vector<NodeParameters> HeadMotionPrior(const DeformationGraph& graph,
+                                            const std::vector<NodeParameters>& last,
+                                            const std::vector<NodeParameters>& predicted,
+                                            const HeadMotion& head);
 
 }  // namespace hair4d

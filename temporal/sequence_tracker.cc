@@ -185,7 +185,8 @@ TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target
 TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
                                     const std::vector<std::array<int, 3>>& surface_triangles,
                                     const SurfaceSamples& target,
-                                    const std::vector<RayConstraint>& rays) {
+                                    const std::vector<RayConstraint>& rays,
+                                    const std::optional<HeadMotion>& head) {
   if (surface_triangles.empty() || target.points.empty()) return TrackedFrame{};
   if (template_.vertices.empty()) return StartTemplate(frame, surface_vertices, surface_triangles);
   if (key_frames_ == 0) return ReRegister(frame, target, rays, "given template registered");
@@ -195,6 +196,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
       for (int k = 0; k < 12; ++k) initial[j][k] += params_[j][k] - previous_params_[j][k];
     }
   }
+  if (options_.head_prior && head) initial = HeadMotionPrior(*graph_, params_, initial, *head);
   TpsPriorSummary prior;
   initial = TpsMotionPrior(*graph_, initial, rays, options_.tps_prior, &prior);
   NonRigidFitResult fit =

@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,9 @@ struct SequenceTrackerOptions {
   // A tracked frame's initial guess moved by a thin-plate spline through its triangulated
   // image tracks (temporal/motion_prior.h); not at key-frames.
   TpsPriorOptions tps_prior;
+  // The head's motion since the last frame (when the caller gives it) moves the prediction,
+  // toward the upper hair (HeadMotionPrior); not at key-frames.
+  bool head_prior = false;
 
   // Throws OptionsError naming the field, value and rule.
   void Validate() const;
@@ -101,9 +105,12 @@ class SequenceTracker {
   // tracks of last_vertices() into this frame (temporal/image_tracks.h). A
   // frame with no surface returns an empty TrackedFrame and leaves the state
   // unchanged.
+  // `head` (optional): the head's motion since the last frame, which moves the prediction
+  // (HeadMotionPrior) when options.head_prior is on.
   TrackedFrame Track(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
                      const std::vector<std::array<int, 3>>& surface_triangles,
-                     const SurfaceSamples& target, const std::vector<RayConstraint>& rays = {});
+                     const SurfaceSamples& target, const std::vector<RayConstraint>& rays = {},
+                     const std::optional<HeadMotion>& head = std::nullopt);
 
   // The template's smooth (graph-only) vertices at the last tracked frame, in
   // template vertex order; empty before the first frame. Image tracks start here.

@@ -718,6 +718,17 @@ TEST_F(Pipeline, HeadPoseOfAFolderAndAStoppedPassResumesToTheSameFile) {
   EXPECT_EQ(ReadFile(out / "head" / "head_pose.json"), whole);
   ExpectError(RunCommand(Hair4d("head --out " + out.string() + " --head-position-sigma-m 0")),
               "--head-position-sigma-m");
+  // The tracker's head prior reads the poses: every frame after the first uses them.
+  r = RunCommand(Hair4d("track --quiet --head-prior --recon " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json track = nlohmann::json::parse(ReadFile(out / "track.json"));
+  for (int f = 1; f < kFrames; ++f) {
+    EXPECT_TRUE(track["frames"][std::to_string(f)].value("head_prior", false)) << "frame " << f;
+  }
+  fs::remove_all(out / "head");
+  fs::remove_all(out / "sequence");
+  fs::remove(out / "track.json");
+  ExpectError(RunCommand(Hair4d("track --head-prior --recon " + out.string())), "hair4d head");
   ExpectError(RunCommand(Hair4d("head --out " + (local_.path() / "nothing").string())), "run.json");
 }
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/util/error.h"
@@ -113,6 +114,48 @@ TEST(TpsMotionPrior, OffOrWithoutEnoughTracksReturnsThePrediction) {
   EXPECT_FALSE(summary.applied);
   EXPECT_EQ(summary.correspondences, 3);
   EXPECT_EQ(TpsMotionPrior(graph, predicted, {}, options, &summary), predicted);
+}
+
+// The head prior: the upper nodes move exactly as the head, the lower quarter keeps the
+// constant-velocity prediction, and the mesh under the upper nodes follows the rigid motion.
+TEST(HeadMotionPrior, MovesTheUpperNodesWithTheHeadAndLeavesTheLowerOnes) {
+  const std::vector<Eigen::Vector3d> sheet = Sheet();
+  const DeformationGraph graph(sheet, DeformationGraphOptions{});
+  const std::vector<NodeParameters> last = graph.IdentityParameters();
+  std::vector<NodeParameters> predicted = last;
+  for (NodeParameters& p : predicted) p[9] += 0.001;  // the prediction: 1 mm along x
+  HeadMotion head;
+  head.motion = Eigen::Isometry3d::Identity();
+  head.motion.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  head.motion.translation() = Eigen::Vector3d(0.0, 0.004, -0.003);
+  const std::vector<NodeParameters> out = HeadMotionPrior(graph, last, predicted, head);
+  ASSERT_EQ(out.size(), last.size());
+  std::vector<double> heights;
+  for (const auto& g : graph.nodes()) heights.push_back(g.y());
+  std::vector<double> sorted = heights;
+  std::sort(sorted.begin(), sorted.end());
+  const double lo = sorted[(sorted.size() - 1) / 4], hi = sorted[3 * (sorted.size() - 1) / 4];
+  int upper = 0, lower = 0;
+  for (int j = 0; j < graph.num_nodes(); ++j) {
+    const Eigen::Vector3d g = graph.nodes()[j];
+    const Eigen::Vector3d moved = g + Eigen::Vector3d(out[j][9], out[j][10], out[j][11]);
+    if (heights[j] >= hi) {
+      ++upper;
+      EXPECT_LT((moved - head.motion * g).norm(), 1e-12) << j;
+      Eigen::Matrix3d a;
+      for (int k = 0; k < 9; ++k) a(k / 3, k % 3) = out[j][k];
+      EXPECT_LT((a - head.motion.linear()).norm(), 1e-12) << j;
+    } else if (heights[j] <= lo) {
+      ++lower;
+      EXPECT_EQ(out[j], predicted[j]) << j;
+    }
+  }
+  EXPECT_GT(upper, 0);
+  EXPECT_GT(lower, 0);
+  // A vertex among upper nodes only moves rigidly.
+  const std::vector<Eigen::Vector3d> deformed = graph.DeformAll(out);
+  const int top = static_cast<int>(sheet.size()) - 31;  // the top row's middle vertex
+  EXPECT_LT((deformed[top] - head.motion * sheet[top]).norm(), 1e-9);
 }
 
 TEST(TpsPriorOptions, OutOfRangeValuesAreNamed) {

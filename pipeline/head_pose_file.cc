@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -13,6 +12,8 @@ namespace hair4d {
 namespace {
 
 using json = nlohmann::json;
+
+constexpr double kMaxRotationDefect = 1e-4;  // max |R R^T - I| of a pose's rotation
 
 json Rows(const Eigen::Matrix3d& m) {
   json rows = json::array();
@@ -106,54 +107,89 @@ void WriteHeadPoseFile(const std::filesystem::path& path, const HeadPoseFile& fi
 }
 
 HeadPoseFile ReadHeadPoseFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path.string(), "cannot be read");
-  json doc;
+  const std::string source = path.string();
+  if (!std::filesystem::exists(path)) throw IoError(source, "is missing");
+  json root;
   try {
-    doc = json::parse(in);
+    root = json::parse(ReadFile(path));
   } catch (const json::exception& e) {
-    throw FormatError(path.string(), std::string("is not valid JSON: ") + e.what());
+    throw FormatError(source, std::string("not valid JSON: ") + e.what());
   }
-  const std::string p = path.string();
-  if (!doc.is_object() || doc.value("format", "") != "hair4d_head_pose")
-    throw FormatError(p, "is not a head pose file (format hair4d_head_pose)");
-  if (doc.value("version", 0) != 1)
-    throw FormatError(
-        p, "head pose file version " + doc.value("version", json(0)).dump() + ", expected 1");
+  if (!root.is_object()) throw FormatError(source, "not a JSON object");
+  if (root.value("format", json()) != "hair4d_head_pose")
+    throw FormatError(source, "\"format\" is not \"hair4d_head_pose\" (not a head pose file)");
+  if (root.value("version", json()) != 1)
+    throw FormatError(source,
+                      "\"version\" is not 1 (got " + root.value("version", json()).dump() + ")");
+  if (!root.contains("frames") || !root["frames"].is_array())
+    throw FormatError(source, "\"frames\" must be an array");
+  const auto finite_array = [&](const json& a, size_t n, const std::string& where) {
+    if (!a.is_array() || a.size() != n)
+      throw FormatError(source, where + " must be an array of " + std::to_string(n) + " numbers");
+    for (const json& v : a)
+      if (!v.is_number() || !std::isfinite(v.get<double>()))
+        throw FormatError(source, where + " must hold finite numbers (got " + a.dump() + ")");
+  };
+  const auto number = [](const json& entry, const char* key, double fallback) {
+    return entry.contains(key) && entry[key].is_number() ? entry[key].get<double>() : fallback;
+  };
   HeadPoseFile file;
-  file.frame_rate_hz = doc.value("frame_rate_hz", 0.0);
-  if (doc.contains("proxy") && doc["proxy"].is_object()) {
-    const json& proxy = doc["proxy"];
-    file.proxy.centre_m = VectorOf(proxy.value("centre_m", json()), p, "proxy.centre_m");
-    file.proxy.axes = MatrixOf(proxy.value("axes", json()), p, "proxy.axes");
-    file.proxy.semi_axes_m = VectorOf(proxy.value("semi_axes_m", json()), p, "proxy.semi_axes_m");
+  file.frame_rate_hz = number(root, "frame_rate_hz", 0.0);
+  if (root.contains("proxy") && root["proxy"].is_object()) {
+    const json& proxy = root["proxy"];
+    // The proxy is for display; the fields that are there are read.
+    if (proxy.contains("centre_m"))
+      file.proxy.centre_m = VectorOf(proxy["centre_m"], source, "proxy.centre_m");
+    if (proxy.contains("axes")) file.proxy.axes = MatrixOf(proxy["axes"], source, "proxy.axes");
+    if (proxy.contains("semi_axes_m"))
+      file.proxy.semi_axes_m = VectorOf(proxy["semi_axes_m"], source, "proxy.semi_axes_m");
   }
-  if (!doc.contains("frames") || !doc["frames"].is_array())
-    throw FormatError(p, "has no \"frames\" array");
-  for (const json& f : doc["frames"]) {
-    if (!f.is_object() || !f.contains("frame") || !f["frame"].is_number_integer())
-      throw FormatError(p, "has a frame entry without an integer \"frame\"");
+  for (size_t i = 0; i < root["frames"].size(); ++i) {
+    const json& entry = root["frames"][i];
+    const std::string where = "frames[" + std::to_string(i) + "]";
+    if (!entry.is_object() || !entry.contains("frame") || !entry["frame"].is_number_integer() ||
+        entry["frame"].get<int64_t>() < 0 || entry["frame"].get<int64_t>() > 100000000)
+      throw FormatError(source, where + " must be an object with a non-negative integer \"frame\"");
     HeadPoseRecord r;
-    r.frame = f["frame"].get<int>();
-    const std::string what = "frame " + std::to_string(r.frame);
-    r.time_s = f.value("time_s", 0.0);
-    if (f.contains("pose") && !f["pose"].is_null()) {
-      const json& pose = f["pose"];
-      if (!pose.is_object()) throw FormatError(p, what + ": pose is not an object");
+    r.frame = entry["frame"].get<int>();
+    const std::string at = where + " (frame " + std::to_string(r.frame) + ")";
+    if (file.Find(r.frame) != nullptr) throw FormatError(source, at + " repeats an earlier frame");
+    if (!file.frames.empty() && r.frame < file.frames.back().frame)
+      throw FormatError(source, at + " is before frame " +
+                                    std::to_string(file.frames.back().frame) +
+                                    " (frames must ascend)");
+    r.time_s = number(entry, "time_s", 0.0);
+    r.ess_share = number(entry, "ess", 0.0);
+    r.confidence = number(entry, "confidence", 0.0);
+    r.views_used = static_cast<int>(number(entry, "views_used", 0));
+    r.views_empty = static_cast<int>(number(entry, "views_empty", 0));
+    r.anchored = entry.value("anchored", false);
+    r.resampled = entry.value("resampled", false);
+    const json pose = entry.value("pose", json());
+    if (!pose.is_null()) {
+      if (!pose.is_object() || !pose.contains("R") || !pose.contains("t_m"))
+        throw FormatError(source,
+                          at + ": \"pose\" must be null or an object with \"R\" and \"t_m\"");
+      const json& rows = pose["R"];
+      if (!rows.is_array() || rows.size() != 3)
+        throw FormatError(source, at + ": \"R\" must be 3 rows of 3 numbers");
       Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-      t.linear() = MatrixOf(pose.value("R", json()), p, what + " R");
-      t.translation() = VectorOf(pose.value("t_m", json()), p, what + " t_m");
+      for (int row = 0; row < 3; ++row) {
+        finite_array(rows[row], 3, at + ": \"R\" row " + std::to_string(row));
+        for (int col = 0; col < 3; ++col) t.linear()(row, col) = rows[row][col].get<double>();
+      }
+      finite_array(pose["t_m"], 3, at + ": \"t_m\"");
+      for (int k = 0; k < 3; ++k) t.translation()(k) = pose["t_m"][k].get<double>();
+      const double off =
+          (t.linear() * t.linear().transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+      if (off > kMaxRotationDefect || t.linear().determinant() < 0) {
+        std::ostringstream msg;
+        msg << at << ": \"R\" is not a rotation (max |R R^T - I| = " << off
+            << ", det = " << t.linear().determinant() << ")";
+        throw FormatError(source, msg.str());
+      }
       r.pose = t;
     }
-    r.ess_share = f.value("ess", 0.0);
-    r.confidence = f.value("confidence", 0.0);
-    r.views_used = f.value("views_used", 0);
-    r.views_empty = f.value("views_empty", 0);
-    r.anchored = f.value("anchored", false);
-    r.resampled = f.value("resampled", false);
-    if (!file.frames.empty() && r.frame <= file.frames.back().frame)
-      throw FormatError(p,
-                        what + " is not after frame " + std::to_string(file.frames.back().frame));
     file.frames.push_back(r);
   }
   return file;

@@ -393,10 +393,10 @@ void AddHeadOptions(PipelineOptions* options, OptionTable* t) {
   t->Int("head_particles", &h.particles, "HeadTrackerOptions.particles",
          "Particles of the head-pose filter, [16, 20000]");
   t->Double("head_position_sigma_m", &h.position_sigma_m, "HeadTrackerOptions.position_sigma_m",
-            "Motion noise of the head centre per frame and axis, m, > 0");
+            "Change of the head centre's velocity per frame and axis, m, > 0");
   t->Double("head_rotation_sigma_rad", &h.rotation_sigma_rad,
             "HeadTrackerOptions.rotation_sigma_rad",
-            "Motion noise of the head rotation per frame and axis, rad, > 0");
+            "Change of the head's angular velocity per frame and axis, rad, > 0");
   t->Double("head_resample_ess", &h.resample_ess_share, "HeadTrackerOptions.resample_ess_share",
             "Resample when the effective sample size falls below this share, (0, 1]");
   t->Int("head_samples", &h.appearance_points, "HeadTrackerOptions.appearance_points",

@@ -22,6 +22,7 @@
 #include "core/util/error.h"
 #include "core/util/file_util.h"
 #include "pipeline/frame_range.h"
+#include "pipeline/head_pose_file.h"
 #include "pipeline/output_folder.h"
 #include "temporal/temporal_metrics.h"
 
@@ -34,7 +35,6 @@ namespace {
 
 constexpr double kDepthErrorFullScale_mm = 10.0;       // red in the depth error images
 constexpr double kDirectionErrorFullScale_deg = 90.0;  // red in the direction error images
-constexpr double kMaxRotationDefect = 1e-4;  // max |R R^T - I| of an estimated head rotation
 
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
@@ -575,65 +575,8 @@ json ScoreStrands(const EvalRequest& args, const OutputFolder& folder, const Fra
 // world_from_head, or nullopt for a frame with "pose": null. FormatError naming the file and
 // the frame for anything else.
 std::map<int, std::optional<Eigen::Isometry3d>> ReadEstimatedHeadPoses(const fs::path& path) {
-  const std::string source = path.string();
-  json root;
-  try {
-    root = json::parse(ReadFile(path));
-  } catch (const json::exception& e) {
-    throw FormatError(source, std::string("not valid JSON: ") + e.what());
-  }
-  if (!root.is_object()) throw FormatError(source, "not a JSON object");
-  if (root.value("format", json()) != "hair4d_head_pose")
-    throw FormatError(source, "\"format\" is not \"hair4d_head_pose\" (not a head pose file)");
-  if (root.value("version", json()) != 1)
-    throw FormatError(source,
-                      "\"version\" is not 1 (got " + root.value("version", json()).dump() + ")");
-  if (!root.contains("frames") || !root["frames"].is_array())
-    throw FormatError(source, "\"frames\" must be an array");
-  auto finite_array = [&](const json& a, size_t n, const std::string& where) {
-    if (!a.is_array() || a.size() != n)
-      throw FormatError(source, where + " must be an array of " + std::to_string(n) + " numbers");
-    for (const json& v : a)
-      if (!v.is_number() || !std::isfinite(v.get<double>()))
-        throw FormatError(source, where + " must hold finite numbers (got " + a.dump() + ")");
-  };
   std::map<int, std::optional<Eigen::Isometry3d>> poses;
-  for (size_t i = 0; i < root["frames"].size(); ++i) {
-    const json& entry = root["frames"][i];
-    const std::string where = "frames[" + std::to_string(i) + "]";
-    if (!entry.is_object() || !entry.contains("frame") || !entry["frame"].is_number_integer() ||
-        entry["frame"].get<int64_t>() < 0 || entry["frame"].get<int64_t>() > 100000000)
-      throw FormatError(source, where + " must be an object with a non-negative integer \"frame\"");
-    const int frame = entry["frame"].get<int>();
-    const std::string at = where + " (frame " + std::to_string(frame) + ")";
-    if (poses.count(frame)) throw FormatError(source, at + " repeats an earlier frame");
-    const json pose = entry.value("pose", json());
-    if (pose.is_null()) {
-      poses[frame] = std::nullopt;
-      continue;
-    }
-    if (!pose.is_object() || !pose.contains("R") || !pose.contains("t_m"))
-      throw FormatError(source, at + ": \"pose\" must be null or an object with \"R\" and \"t_m\"");
-    const json& r = pose["R"];
-    if (!r.is_array() || r.size() != 3)
-      throw FormatError(source, at + ": \"R\" must be 3 rows of 3 numbers");
-    Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
-    for (int row = 0; row < 3; ++row) {
-      finite_array(r[row], 3, at + ": \"R\" row " + std::to_string(row));
-      for (int col = 0; col < 3; ++col) p.linear()(row, col) = r[row][col].get<double>();
-    }
-    finite_array(pose["t_m"], 3, at + ": \"t_m\"");
-    for (int k = 0; k < 3; ++k) p.translation()(k) = pose["t_m"][k].get<double>();
-    const double off =
-        (p.linear() * p.linear().transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-    if (off > kMaxRotationDefect || p.linear().determinant() < 0) {
-      std::ostringstream msg;
-      msg << at << ": \"R\" is not a rotation (max |R R^T - I| = " << off
-          << ", det = " << p.linear().determinant() << ")";
-      throw FormatError(source, msg.str());
-    }
-    poses[frame] = p;
-  }
+  for (const HeadPoseRecord& r : ReadHeadPoseFile(path).frames) poses[r.frame] = r.pose;
   return poses;
 }
 

@@ -8,6 +8,7 @@
 #include "core/util/file_util.h"
 #include "core/util/timer.h"
 #include "pipeline/frame_pipeline.h"
+#include "pipeline/head_pass.h"
 #include "pipeline/head_pose_file.h"
 #include "pipeline/output_folder.h"
 #include "pipeline/sequence_pipeline.h"
@@ -56,7 +57,7 @@ std::unique_ptr<SequencePipeline> OpenSequence(const OutputFolder& folder,
   if (const std::optional<std::string> bytes = folder.ReadSequenceState()) {
     sequence->LoadState(*bytes, folder.SequenceStatePath().string());
   }
-  if (options.track.tracker.head_prior) {
+  if (options.track.tracker.head_prior && !options.track.head_pose) {
     const fs::path path = folder.path() / "head" / "head_pose.json";
     if (!fs::exists(path)) {
       throw IoError(path.string(),
@@ -106,6 +107,9 @@ json TrackFrame(int f, const std::vector<DepthMap>& depths, const PolyData& mesh
                 const FrameSet* frames, const OutputFolder& folder, SequencePipeline* sequence) {
   Timer timer;
   SequencePipeline::Step step = sequence->Process(f, depths, mesh, frames);
+  if (step.head && sequence->head_proxy() != nullptr) {
+    WriteHeadFrame(folder.path(), *sequence->head_proxy(), *step.head, folder.rig().frame_rate_hz);
+  }
   WriteSequence(folder, *sequence, step.released);
   step.figures["seconds"] = timer.ElapsedSeconds();
   return step.figures;

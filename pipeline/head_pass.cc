@@ -42,7 +42,42 @@ void WriteStateAfter(const fs::path& out, int frame, const std::string& state) {
   WriteFileAtomically(StatePath(out, frame), writer.bytes() + state);
 }
 
+fs::path MeshPath(const fs::path& out, int frame) {
+  return out / "head" / ("head_" + FrameFileName(frame, ".vtp"));
+}
+
+void WritePoses(const fs::path& out, const HeadPoseFile& poses) {
+  WriteHeadPoseFile(out / "head" / "head_pose.json", poses);
+  std::vector<PvdEntry> entries;
+  for (const HeadPoseRecord& r : poses.frames) {
+    if (r.pose) entries.push_back({r.time_s, MeshPath(out, r.frame).filename().string()});
+  }
+  WritePvd(out / "head" / "head.pvd", entries);
+}
+
+void WriteStepMesh(const fs::path& out, const HeadProxy& proxy, const HeadStep& step, double rate) {
+  if (step.pose) {
+    WritePolyData(MeshPath(out, step.frame),
+                  HeadProxyMesh(proxy, *step.pose, step.frame, step.frame / rate));
+  } else {
+    fs::remove(MeshPath(out, step.frame));
+  }
+}
+
 }  // namespace
+
+void WriteHeadFrame(const fs::path& out, const HeadProxy& proxy, const HeadStep& step,
+                    double frame_rate_hz) {
+  fs::create_directories(out / "head");
+  const fs::path path = out / "head" / "head_pose.json";
+  HeadPoseFile poses;
+  if (fs::exists(path)) poses = ReadHeadPoseFile(path);
+  poses.frame_rate_hz = frame_rate_hz;
+  poses.proxy = proxy;
+  WriteStepMesh(out, proxy, step, frame_rate_hz);
+  poses.Put(RecordOfStep(step, frame_rate_hz));
+  WritePoses(out, poses);
+}
 
 HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
                            const PipelineOptions& pipeline_options, const RunCallbacks& callbacks) {
@@ -76,7 +111,7 @@ HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
   std::vector<Camera> cameras = capture.rig().cameras;
   std::optional<HeadTracker> tracker;
   std::optional<int> tracker_frame;  // the last frame the tracker has seen
-  const auto mesh_path = [&](int f) { return out / "head" / ("head_" + FrameFileName(f, ".vtp")); };
+  const auto mesh_path = [&](int f) { return MeshPath(out, f); };
   double tracking_seconds = 0.0;
 
   FrameLoop loop;
@@ -125,11 +160,10 @@ HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
     }
     poses.proxy = tracker->proxy();
     const HeadPoseRecord record = RecordOfStep(step, rate);
+    WriteStepMesh(out, poses.proxy, step, rate);
     if (step.pose) {
-      WritePolyData(mesh_path(f), HeadProxyMesh(poses.proxy, *step.pose, f, f / rate));
       ++report.with_pose;
     } else {
-      fs::remove(mesh_path(f));
       ++report.without_pose;
       if (callbacks.warn) {
         callbacks.warn("frame " + std::to_string(f) +
@@ -140,12 +174,7 @@ HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
     if (step.anchored) ++report.anchors;
     poses.Put(record);
     WriteStateAfter(out, f, tracker->SaveState());
-    WriteHeadPoseFile(report.pose_file, poses);
-    std::vector<PvdEntry> entries;
-    for (const HeadPoseRecord& r : poses.frames) {
-      if (r.pose) entries.push_back({r.time_s, mesh_path(r.frame).filename().string()});
-    }
-    WritePvd(report.pvd, entries);
+    WritePoses(out, poses);
     return json{{"pose", step.pose.has_value()},   {"ess", step.ess_share},
                 {"confidence", step.confidence},   {"views_used", step.views_used},
                 {"views_empty", step.views_empty}, {"anchored", step.anchored},

@@ -13,6 +13,7 @@
 
 #include "pipeline/options.h"
 #include "pipeline/sequence_runner.h"
+#include "temporal/head_tracker.h"
 
 namespace hair4d {
 
@@ -25,6 +26,11 @@ struct HeadPassReport {
   std::filesystem::path pose_file;  // OUT/head/head_pose.json
   std::filesystem::path pvd;        // OUT/head/head.pvd
 };
+
+// Writes frame step.frame's head files: head/head_NNNNNN.vtp (removed when it has no pose),
+// its record in head/head_pose.json (read, updated, rewritten) and head/head.pvd.
+void WriteHeadFrame(const std::filesystem::path& out, const HeadProxy& proxy, const HeadStep& step,
+                    double frame_rate_hz);
 
 // `out` is a folder `hair4d run` or `reconstruct` wrote (its run.json names the capture);
 // `frames` "A:B" or empty = every frame with depth maps. Throws IoError naming OUT/depth

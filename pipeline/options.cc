@@ -117,6 +117,7 @@ ReconstructOptions PipelineOptions::ReconstructWithThreads() const {
 TrackOptions PipelineOptions::TrackWithThreads() const {
   TrackOptions o = track;
   o.tracker.fit.num_threads = num_threads;
+  o.head.num_threads = num_threads;
   return o;
 }
 
@@ -282,8 +283,10 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
             "[0, 1]");
   t->Double("ray_weight", &s.fit.ray_weight, "NonRigidFitOptions.ray_weight",
             "Weight of a viewing ray against a depth sample's point-to-plane term, >= 0");
+  t->NegatedFlag("head_pose", &k.head_pose,
+                 "No head pose beside the hair (OUT/head/; hair4d head OUT adds it later)");
   t->Flag("head_prior", &s.head_prior,
-          "Move the prediction by the head's motion in OUT/head/head_pose.json (hair4d head)");
+          "Move the prediction by the head's motion since the last frame (the head pose)");
   t->Flag("tps_prior", &s.tps_prior.enabled,
           "Move each tracked frame's initial guess by a thin-plate spline through the "
           "triangulated image tracks");
@@ -442,7 +445,10 @@ OptionTable MakeOptionTable(PipelineOptions* options, PipelineKnobs knobs) {
   if (knobs == PipelineKnobs::kRun || knobs == PipelineKnobs::kStrands) {
     AddStrandOptions(options, &table, knobs == PipelineKnobs::kRun);
   }
-  if (knobs == PipelineKnobs::kHead) AddHeadOptions(options, &table);
+  if (knobs == PipelineKnobs::kHead || knobs == PipelineKnobs::kTrack ||
+      knobs == PipelineKnobs::kRun) {
+    AddHeadOptions(options, &table);
+  }
   AddThreadOption(options, &table);
   return table;
 }

@@ -87,7 +87,9 @@ struct TrackOptions {
   // With several reference views: the template from all their meshes, not the first
   // view's only (every view's depth is a fitting target either way).
   bool template_all_views = false;
-  HeadTrackerOptions head;  // the head pose (`hair4d head`)
+  bool head_pose =
+      true;  // track the head pose beside the hair (OUT/head/, temporal/head_tracker.h)
+  HeadTrackerOptions head;  // the head pose (`hair4d head`, and `run`/`track` with head_pose)
 
   void Validate() const;
 };

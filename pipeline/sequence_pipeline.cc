@@ -16,7 +16,7 @@ namespace {
 // The resume state: "H4SQ", then a version. Older hair4d wrote "WS4H" and "WS4I" states
 // around separate tracker and filter states.
 constexpr uint32_t kStateMagic = 0x51533448;
-constexpr uint32_t kStateVersion = 1;
+constexpr uint32_t kStateVersion = 2;
 constexpr uint32_t kOlderStateMagics[] = {0x48345357, 0x49345357};
 constexpr double kConfidenceResidual_m = 0.001;  // confidence = exp(-residual / this)
 
@@ -31,6 +31,7 @@ SequencePipeline::SequencePipeline(const TrackOptions& options, const Rig& rig,
       tracker_(options.tracker),
       filter_(options.filter) {
   options_.Validate();
+  if (options_.head_pose && read_frame_ != nullptr) head_.emplace(options_.head, rig_.cameras);
 }
 
 int SequencePipeline::key_frames() const { return tracker_.key_frames(); }
@@ -171,10 +172,33 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
   PolyData surface;  // only the first frame builds a template from it
   if (tracker_.last_vertices().empty()) surface = TemplateSurface(depths, mesh);
   const PolyData& from = tracker_.last_vertices().empty() ? surface : mesh;
+  // The head pose first (the tracker's prior may use it): from this run's head tracker, or
+  // from the poses the caller gave.
+  std::optional<Eigen::Isometry3d> now, before;
+  if (head_) {
+    const Timer head_timer;
+    const GreyFrame grey = Grey(frame, frames);
+    HeadFrame input;
+    input.frame = frame;
+    input.grey = grey.grey;
+    input.masks = grey.masks;
+    input.depths = &depths;
+    step.head = head_->Track(input);
+    now = step.head->pose;
+    if (last_frame_ && *last_frame_ == frame - 1) before = last_head_pose_;
+    last_head_pose_ = now;
+    step.figures["head"] = {{"pose", now.has_value()},
+                            {"ess", step.head->ess_share},
+                            {"confidence", step.head->confidence},
+                            {"views_used", step.head->views_used},
+                            {"views_empty", step.head->views_empty},
+                            {"seconds", head_timer.ElapsedSeconds()}};
+  } else if (head_poses_ && last_frame_) {
+    now = head_poses_(frame);
+    before = head_poses_(*last_frame_);
+  }
   std::optional<HeadMotion> head;
-  if (options_.tracker.head_prior && head_poses_ && last_frame_) {
-    const std::optional<Eigen::Isometry3d> now = head_poses_(frame),
-                                           before = head_poses_(*last_frame_);
+  if (options_.tracker.head_prior) {
     if (now && before) {
       head.emplace();
       head->motion = *now * before->inverse();
@@ -184,15 +208,15 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
     }
   }
   TrackedFrame tracked = tracker_.Track(frame, from.points, from.triangles, target, rays, head);
-  step.figures = {{"tracked", !tracked.vertices.empty()},
-                  {"vertices", tracked.vertices.size()},
-                  {"key_frame", tracked.key_frame},
-                  {"key_frame_reason", tracked.key_frame_reason},
-                  {"segment", tracked.segment},
-                  {"fit_mean_residual_mm", tracked.fit.mean_residual_m * 1e3},
-                  {"fit_unmatched_share", tracked.fit.unmatched_share},
-                  {"fit_seconds", tracked.fit.seconds},
-                  {"edge_stretch_p95", tracked.edge_stretch_p95}};
+  step.figures.update({{"tracked", !tracked.vertices.empty()},
+                       {"vertices", tracked.vertices.size()},
+                       {"key_frame", tracked.key_frame},
+                       {"key_frame_reason", tracked.key_frame_reason},
+                       {"segment", tracked.segment},
+                       {"fit_mean_residual_mm", tracked.fit.mean_residual_m * 1e3},
+                       {"fit_unmatched_share", tracked.fit.unmatched_share},
+                       {"fit_seconds", tracked.fit.seconds},
+                       {"edge_stretch_p95", tracked.edge_stretch_p95}});
   if (options_.tracker.tps_prior.enabled) {
     step.figures.update(
         {{"tps_applied", tracked.tps_prior.applied},
@@ -240,6 +264,14 @@ std::string SequencePipeline::SaveState() const {
   if (!last_released_.vertices.empty()) internal::PutTrackedFrame(last_released_, &w);
   w.Put<int32_t>(anchor_frame_);
   w.PutVector(anchor_vertices_);
+  w.Put<uint8_t>(head_ ? 1 : 0);
+  if (head_) {
+    w.PutString(head_->SaveState());
+    w.Put<uint8_t>(last_head_pose_ ? 1 : 0);
+    if (last_head_pose_) {
+      for (int k = 0; k < 16; ++k) w.Put(last_head_pose_->matrix().data()[k]);
+    }
+  }
   return w.bytes();
 }
 
@@ -271,6 +303,21 @@ void SequencePipeline::LoadState(const std::string& bytes, const std::string& so
   if (r.Get<uint8_t>() != 0) last_released_ = internal::GetTrackedFrame(&r);
   anchor_frame_ = r.Get<int32_t>();
   anchor_vertices_ = r.GetPoints();
+  const bool with_head = r.Get<uint8_t>() != 0;
+  if (with_head != head_.has_value()) {
+    throw FormatError(source, std::string("tracking state ") + (with_head ? "with" : "without") +
+                                  " a head pose, for a run the other way; delete the sequence/ "
+                                  "folder to track afresh");
+  }
+  last_head_pose_.reset();
+  if (head_) {
+    head_->LoadState(r.GetString(), source);
+    if (r.Get<uint8_t>() != 0) {
+      Eigen::Matrix4d m;
+      for (int k = 0; k < 16; ++k) m.data()[k] = r.Get<double>();
+      last_head_pose_ = Eigen::Isometry3d(m);
+    }
+  }
 }
 
 }  // namespace hair4d

@@ -24,6 +24,7 @@
 #include "core/io/vtk_polydata.h"
 #include "core/stereo/depth_map.h"
 #include "pipeline/options.h"
+#include "temporal/head_tracker.h"
 
 namespace hair4d {
 
@@ -69,7 +70,12 @@ class SequencePipeline {
   struct Step {
     nlohmann::json figures;               // for run.json / track.json
     std::vector<SequenceFrame> released;  // frames the trajectory filter let go
+    std::optional<HeadStep> head;         // the head pose of the frame, with options.head_pose
   };
+  // The head tracker's proxy (with options.head_pose, once it has started), else nullptr.
+  const HeadProxy* head_proxy() const {
+    return head_ && head_->started() ? &head_->proxy() : nullptr;
+  }
   // Tracks `frame` (increasing order). `depths`: every reference view's depth map;
   // `mesh`: the frame's surface over them; `frames`: the frame's images when the caller
   // has them (else read_frame is asked).
@@ -111,6 +117,8 @@ class SequencePipeline {
   std::vector<int> released_;
   TrackedFrame last_released_;  // for velocities
   HeadPoses head_poses_;
+  std::optional<HeadTracker> head_;                  // with options.head_pose
+  std::optional<Eigen::Isometry3d> last_head_pose_;  // its pose at last_frame_
 };
 
 }  // namespace hair4d

@@ -626,6 +626,11 @@ TEST_F(Pipeline, KilledRunResumesWithoutRedoingFramesAndMatchesAnUninterruptedRu
     EXPECT_EQ(a.points, b.points) << name;
     EXPECT_EQ(a.lines, b.lines) << name;
   }
+  // The head pose too (a stage of the frame loop): the same file, every frame in it.
+  EXPECT_EQ(ReadFile(killed / "head" / "head_pose.json"),
+            ReadFile(whole / "head" / "head_pose.json"));
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(whole / "head" / "head_pose.json"))["frames"].size(),
+            static_cast<size_t>(kFrames));
   // The points' collection lists every frame, those before the kill too.
   const std::vector<PvdEntry> points = ReadPvd(killed / "points" / "points.pvd");
   ASSERT_EQ(points.size(), static_cast<size_t>(kFrames));
@@ -725,10 +730,13 @@ TEST_F(Pipeline, HeadPoseOfAFolderAndAStoppedPassResumesToTheSameFile) {
   for (int f = 1; f < kFrames; ++f) {
     EXPECT_TRUE(track["frames"][std::to_string(f)].value("head_prior", false)) << "frame " << f;
   }
+  // Track follows the head itself; with --no-head-pose the prior reads OUT/head/.
+  EXPECT_TRUE(track["frames"]["1"].contains("head")) << track["frames"]["1"].dump();
   fs::remove_all(out / "head");
   fs::remove_all(out / "sequence");
   fs::remove(out / "track.json");
-  ExpectError(RunCommand(Hair4d("track --head-prior --recon " + out.string())), "hair4d head");
+  ExpectError(RunCommand(Hair4d("track --head-prior --no-head-pose --recon " + out.string())),
+              "hair4d head");
   ExpectError(RunCommand(Hair4d("head --out " + (local_.path() / "nothing").string())), "run.json");
 }
 

@@ -663,8 +663,7 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
                        "write them)");
   };
   if (args.sequence_only) {
-    if (!fs::exists(folder.PvdPath()) && !head_pose) {
-      if (fs::exists(head_pose_path)) throw no_head_truth();
+    if (!fs::exists(folder.PvdPath())) {
       throw IoError(folder.PvdPath().string(),
                     "no tracked sequence to evaluate (run `hair4d "
                     "track` or `hair4d run` first)");

@@ -57,11 +57,13 @@ std::unique_ptr<SequencePipeline> OpenSequence(const OutputFolder& folder,
   if (const std::optional<std::string> bytes = folder.ReadSequenceState()) {
     sequence->LoadState(*bytes, folder.SequenceStatePath().string());
   }
-  if (options.track.tracker.head_prior && !options.track.head_pose) {
+  if ((options.track.tracker.head_prior || options.track.tracker.head_anchor_weight > 0) &&
+      !options.track.head_pose) {
     const fs::path path = folder.path() / "head" / "head_pose.json";
     if (!fs::exists(path)) {
       throw IoError(path.string(),
-                    "is missing: --head-prior needs the head pose; run `hair4d head "
+                    "is missing: --head-prior and --head-anchor-weight need the head pose; run "
+                    "`hair4d head "
                     "--out " +
                         folder.path().string() + "` first");
     }

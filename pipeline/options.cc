@@ -287,6 +287,12 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
                  "No head pose beside the hair (OUT/head/; hair4d head OUT adds it later)");
   t->Flag("head_prior", &s.head_prior,
           "Move the prediction by the head's motion since the last frame (the head pose)");
+  t->Double("head_anchor_weight", &s.head_anchor_weight,
+            "SequenceTrackerOptions.head_anchor_weight",
+            "Pull of the upper hair toward the head's rigid motion since the template's frame "
+            "(the head pose), per anchored vertex, >= 0, 0 = off");
+  t->Double("head_anchor_loss_m", &s.fit.anchor_loss_m, "NonRigidFitOptions.anchor_loss_m",
+            "Huber scale of the head anchor's pull, m, >= 0, 0 = plain least squares");
   t->Flag("tps_prior", &s.tps_prior.enabled,
           "Move each tracked frame's initial guess by a thin-plate spline through the "
           "triangulated image tracks");

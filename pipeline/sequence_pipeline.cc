@@ -16,7 +16,7 @@ namespace {
 // The resume state: "H4SQ", then a version. Older hair4d wrote "WS4H" and "WS4I" states
 // around separate tracker and filter states.
 constexpr uint32_t kStateMagic = 0x51533448;
-constexpr uint32_t kStateVersion = 2;
+constexpr uint32_t kStateVersion = 3;
 constexpr uint32_t kOlderStateMagics[] = {0x48345357, 0x49345357};
 constexpr double kConfidenceResidual_m = 0.001;  // confidence = exp(-residual / this)
 
@@ -193,19 +193,18 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
                             {"views_used", step.head->views_used},
                             {"views_empty", step.head->views_empty},
                             {"seconds", head_timer.ElapsedSeconds()}};
-  } else if (head_poses_ && last_frame_) {
+  } else if (head_poses_) {
     now = head_poses_(frame);
-    before = head_poses_(*last_frame_);
+    if (last_frame_) before = head_poses_(*last_frame_);
   }
   std::optional<HeadMotion> head;
-  if (options_.tracker.head_prior) {
-    if (now && before) {
-      head.emplace();
-      head->motion = *now * before->inverse();
-      head->up = Eigen::Vector3d::Zero();
-      for (const Camera& camera : rig_.cameras) head->up -= camera.R.row(1).transpose();
-      head->up = head->up.norm() > 0 ? head->up.normalized() : Eigen::Vector3d::UnitY();
-    }
+  if ((options_.tracker.head_prior || options_.tracker.head_anchor_weight > 0) && now) {
+    head.emplace();
+    head->pose = now;
+    if (before) head->motion = *now * before->inverse();
+    head->up = Eigen::Vector3d::Zero();
+    for (const Camera& camera : rig_.cameras) head->up -= camera.R.row(1).transpose();
+    head->up = head->up.norm() > 0 ? head->up.normalized() : Eigen::Vector3d::UnitY();
   }
   TrackedFrame tracked = tracker_.Track(frame, from.points, from.triangles, target, rays, head);
   step.figures.update({{"tracked", !tracked.vertices.empty()},
@@ -227,7 +226,8 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
          {"tps_seconds", tracked.tps_prior.seconds}});
   }
   step.figures.update(track_figures);
-  if (options_.tracker.head_prior) step.figures["head_prior"] = head.has_value();
+  if (options_.tracker.head_prior) step.figures["head_prior"] = head && head->motion;
+  if (options_.tracker.head_anchor_weight > 0) step.figures["head_anchors"] = tracked.fit.anchors;
   if (!tracked.vertices.empty()) {
     // Anchor the image tracks here when there is no anchor yet, or when the anchor's
     // images no longer re-track most rays (the hair changed its look).

@@ -143,27 +143,40 @@ std::vector<NodeParameters> TpsMotionPrior(const DeformationGraph& graph,
   return done(std::move(out));
 }
 
+std::vector<double> HeightWeights(const std::vector<Eigen::Vector3d>& points,
+                                  const Eigen::Vector3d& up) {
+  const int n = static_cast<int>(points.size());
+  std::vector<double> heights(n);
+  for (int j = 0; j < n; ++j) heights[j] = up.dot(points[j]);
+  std::vector<double> sorted = heights;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<double> w(n, 1.0);
+  if (n == 0) return w;
+  const double lo = sorted[(n - 1) / 4], hi = sorted[(3 * (n - 1)) / 4];
+  if (!(hi > lo)) return w;
+  for (int j = 0; j < n; ++j) w[j] = std::clamp((heights[j] - lo) / (hi - lo), 0.0, 1.0);
+  return w;
+}
+
 std::vector<NodeParameters> HeadMotionPrior(const DeformationGraph& graph,
                                             const std::vector<NodeParameters>& last,
                                             const std::vector<NodeParameters>& predicted,
                                             const HeadMotion& head) {
   const int n = graph.num_nodes();
-  if (n == 0 || static_cast<int>(last.size()) != n || static_cast<int>(predicted.size()) != n)
+  if (n == 0 || static_cast<int>(last.size()) != n || static_cast<int>(predicted.size()) != n ||
+      !head.motion) {
     return predicted;
-  std::vector<double> heights(n);
-  for (int j = 0; j < n; ++j) {
-    const Eigen::Vector3d moved =
-        graph.nodes()[j] + Eigen::Vector3d(last[j][9], last[j][10], last[j][11]);
-    heights[j] = head.up.dot(moved);
   }
-  std::vector<double> sorted = heights;
-  std::sort(sorted.begin(), sorted.end());
-  const double lo = sorted[(n - 1) / 4], hi = sorted[(3 * (n - 1)) / 4];
-  const Eigen::Matrix3d r = head.motion.linear();
-  const Eigen::Vector3d t_head = head.motion.translation();
+  std::vector<Eigen::Vector3d> moved(n);
+  for (int j = 0; j < n; ++j) {
+    moved[j] = graph.nodes()[j] + Eigen::Vector3d(last[j][9], last[j][10], last[j][11]);
+  }
+  const std::vector<double> weights = HeightWeights(moved, head.up);
+  const Eigen::Matrix3d r = head.motion->linear();
+  const Eigen::Vector3d t_head = head.motion->translation();
   std::vector<NodeParameters> out = predicted;
   for (int j = 0; j < n; ++j) {
-    const double w = hi > lo ? std::clamp((heights[j] - lo) / (hi - lo), 0.0, 1.0) : 1.0;
+    const double w = weights[j];
     if (w <= 0) continue;
     Eigen::Matrix3d a;
     for (int k = 0; k < 9; ++k) a(k / 3, k % 3) = last[j][k];

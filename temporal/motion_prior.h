@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <vector>
 
 #include "temporal/deformation_graph.h"
@@ -68,17 +69,25 @@ std::vector<NodeParameters> TpsMotionPrior(const DeformationGraph& graph,
                                            const TpsPriorOptions& options,
                                            TpsPriorSummary* summary = nullptr);
 
-// The head's rigid motion from the last tracked frame to this one (world frame; e.g. the
-// poses of temporal/head_tracker.h), and the world's up direction.
+// What the head pose (e.g. temporal/head_tracker.h) tells the tracker about a frame: the
+// head's rigid motion from the last tracked frame to this one and its pose at this frame
+// (world_from_head), each when known, and the world's up direction.
 struct HeadMotion {
-  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
+  std::optional<Eigen::Isometry3d> motion;
+  std::optional<Eigen::Isometry3d> pose;
   Eigen::Vector3d up = Eigen::Vector3d::UnitY();
 };
 
 // The last frame's node parameters `last` moved rigidly by the head's motion (A ← R A,
 // t ← R (g + t) + T − g for a node at g), blended into the constant-velocity `predicted` by a
-// weight that rises with the node's height: 0 below the nodes' lower quartile along `up`, 1
-// above their upper quartile (the upper hair moves with the head; the hair below lags).
+// weight that rises with the node's height (HeightWeights): 0 below the nodes' lower quartile along
+// `up`, 1 above their upper quartile (the upper hair moves with the head; the hair below lags). Per
+// point, a weight that rises with its height along `up`: 0 at or below the points' lower quartile,
+// 1 at or above their upper quartile, linear between (all 1 when they are level).
+std::vector<double> HeightWeights(const std::vector<Eigen::Vector3d>& points,
+                                  const Eigen::Vector3d& up);
+
+// `predicted` unchanged when head.motion is unknown.
 std::vector<NodeParameters> HeadMotionPrior(const DeformationGraph& graph,
                                             const std::vector<NodeParameters>& last,
                                             const std::vector<NodeParameters>& predicted,

@@ -47,6 +47,7 @@ void NonRigidFitOptions::Validate() const {
   }
   if (!(ray_weight >= 0)) fail("ray_weight", std::to_string(ray_weight), "must be >= 0");
   if (!(ray_loss_m >= 0)) fail("ray_loss_m", std::to_string(ray_loss_m), "must be >= 0");
+  if (!(anchor_loss_m >= 0)) fail("anchor_loss_m", std::to_string(anchor_loss_m), "must be >= 0");
   if (!(max_detail_m >= 0)) fail("max_detail_m", std::to_string(max_detail_m), "must be >= 0");
   if (num_threads < 1 || num_threads > 64) {
     fail("num_threads", std::to_string(num_threads), "must be in [1, 64]");
@@ -185,7 +186,8 @@ std::vector<Correspondence> FindCorrespondences(const std::vector<Eigen::Vector3
 NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
                               const std::vector<std::array<int, 3>>& triangles,
                               const SurfaceSamples& target, const NonRigidFitOptions& options,
-                              const std::vector<RayConstraint>& rays) {
+                              const std::vector<RayConstraint>& rays,
+                              const std::vector<AnchorConstraint>& anchors) {
   options.Validate();
   if (vertices.empty() || target.points.empty()) {
     NonRigidFitResult result;
@@ -197,14 +199,15 @@ NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
     return result;
   }
   const DeformationGraph graph(vertices, options.graph);
-  return FitGraph(graph, triangles, target, options, graph.IdentityParameters(), rays);
+  return FitGraph(graph, triangles, target, options, graph.IdentityParameters(), rays, anchors);
 }
 
 NonRigidFitResult FitGraph(const DeformationGraph& graph,
                            const std::vector<std::array<int, 3>>& triangles,
                            const SurfaceSamples& target, const NonRigidFitOptions& options,
                            std::vector<NodeParameters> initial,
-                           const std::vector<RayConstraint>& rays) {
+                           const std::vector<RayConstraint>& rays,
+                           const std::vector<AnchorConstraint>& anchors) {
   options.Validate();
   assert(static_cast<int>(initial.size()) == graph.num_nodes());
   const auto start = std::chrono::steady_clock::now();
@@ -271,6 +274,26 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
                                    blocks);
         }
       }
+      for (const AnchorConstraint& anchor : anchors) {
+        if (anchor.vertex < 0 || anchor.vertex >= static_cast<int>(vertices.size()) ||
+            !(anchor.weight > 0)) {
+          continue;
+        }
+        const double sqrt_weight = std::sqrt(anchor.weight);
+        std::vector<Eigen::Vector3d> nodes;
+        std::vector<double*> blocks;
+        for (int j : graph.VertexNodes(anchor.vertex)) {
+          nodes.push_back(graph.nodes()[j]);
+          blocks.push_back(params[j].data());
+        }
+        problem.AddResidualBlock(
+            new internal::LinearVertexCost(sqrt_weight * Eigen::Matrix3d::Identity(), anchor.point,
+                                           vertices[anchor.vertex], std::move(nodes),
+                                           graph.VertexWeights(anchor.vertex)),
+            options.anchor_loss_m > 0 ? new ceres::HuberLoss(sqrt_weight * options.anchor_loss_m)
+                                      : nullptr,
+            blocks);
+      }
       const double rigid_scale =
           std::sqrt(options.rigid_weights[stage]) * options.graph.node_spacing_m;
       for (auto& p : params) {
@@ -324,6 +347,10 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
   result.summary.unmatched_share =
       1.0 - static_cast<double>(correspondences.size()) / vertices.size();
   result.summary.rays = options.ray_weight > 0 ? static_cast<int>(rays.size()) : 0;
+  result.summary.anchors = static_cast<int>(
+      std::count_if(anchors.begin(), anchors.end(), [&](const AnchorConstraint& a) {
+        return a.vertex >= 0 && a.vertex < static_cast<int>(vertices.size()) && a.weight > 0;
+      }));
   result.summary.mean_residual_m =
       correspondences.empty() ? 0.0 : residual_sum / correspondences.size();
   result.summary.seconds =

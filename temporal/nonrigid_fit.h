@@ -25,6 +25,14 @@ struct SurfaceSamples {
   std::vector<Eigen::Vector3d> normals;
 };
 
+// A soft pull of one vertex toward a point: where an outside estimate puts it, e.g. the
+// head's rigid motion since the template's frame (temporal/sequence_tracker.h).
+struct AnchorConstraint {
+  int vertex = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  double weight = 0.0;  // residual weight (residual in metres); >= 0
+};
+
 struct NonRigidFitOptions {
   DeformationGraphOptions graph;
   // Stiffness schedule, relaxed within the fit: one stage per entry. E_rigid
@@ -47,6 +55,9 @@ struct NonRigidFitOptions {
   // Huber scale of a ray's robust loss, metres (a wrong track pulls at most linearly);
   // >= 0, 0 = plain least squares.
   double ray_loss_m = 0.001;
+  // Huber scale of an anchor's robust loss (AnchorConstraint), metres: hair that moves away
+  // from its anchor is pulled at most linearly; >= 0, 0 = plain least squares.
+  double anchor_loss_m = 0.01;
   bool detail_step = true;      // per-vertex step along the normal at the end
   double max_detail_m = 0.002;  // bound of that step, metres; >= 0
   int num_threads = 2;          // Ceres threads; [1, 64]
@@ -61,6 +72,7 @@ struct NonRigidFitSummary {
   int num_nodes = 0;
   int solver_iterations = 0;  // Ceres iterations, summed
   int rays = 0;               // viewing rays of image tracks used
+  int anchors = 0;            // anchor constraints used
   double seconds = 0.0;
 };
 
@@ -82,11 +94,13 @@ std::vector<Eigen::Vector3d> VertexNormals(const std::vector<Eigen::Vector3d>& v
                                            const std::vector<std::array<int, 3>>& triangles);
 
 // Fits the mesh (`vertices`, `triangles`) to `target`, starting at `vertices`.
-// `rays` (optional) are image tracks of the vertices into the frame of `target`.
+// `rays` (optional) are image tracks of the vertices into the frame of `target`, `anchors`
+// (optional) soft pulls of vertices toward points, in every stage.
 NonRigidFitResult FitNonRigid(const std::vector<Eigen::Vector3d>& vertices,
                               const std::vector<std::array<int, 3>>& triangles,
                               const SurfaceSamples& target, const NonRigidFitOptions& options,
-                              const std::vector<RayConstraint>& rays = {});
+                              const std::vector<RayConstraint>& rays = {},
+                              const std::vector<AnchorConstraint>& anchors = {});
 
 // Fits the rest vertices of `graph` (a mesh with `triangles`) to `target`,
 // starting from node parameters `initial` (one per node; e.g. a
@@ -97,7 +111,8 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
                            const std::vector<std::array<int, 3>>& triangles,
                            const SurfaceSamples& target, const NonRigidFitOptions& options,
                            std::vector<NodeParameters> initial,
-                           const std::vector<RayConstraint>& rays = {});
+                           const std::vector<RayConstraint>& rays = {},
+                           const std::vector<AnchorConstraint>& anchors = {});
 
 struct RigidAlignOptions {
   int iterations = 20;           // ICP iterations; [1, 200]

@@ -34,6 +34,7 @@ void SequenceTrackerOptions::Validate() const {
   }
   if (!(keyframe_max_edge_stretch > 1))
     fail("keyframe_max_edge_stretch", keyframe_max_edge_stretch, "must be > 1");
+  if (!(head_anchor_weight >= 0)) fail("head_anchor_weight", head_anchor_weight, "must be >= 0");
   reregister_align.Validate();
   tps_prior.Validate();
 }
@@ -147,8 +148,25 @@ std::vector<Eigen::Vector3d> SequenceTracker::WithDetail(const NonRigidFitResult
   return out;
 }
 
+std::vector<AnchorConstraint> SequenceTracker::HeadAnchors(
+    const std::optional<HeadMotion>& head) const {
+  std::vector<AnchorConstraint> out;
+  if (!(options_.head_anchor_weight > 0) || !head || !head->pose ||
+      anchor_head_points_.size() != template_.vertices.size()) {
+    return out;
+  }
+  for (size_t v = 0; v < anchor_head_points_.size(); v += options_.fit.fit_vertex_stride) {
+    if (anchor_weights_[v] > 0) {
+      out.push_back({static_cast<int>(v), *head->pose * anchor_head_points_[v],
+                     options_.head_anchor_weight * anchor_weights_[v]});
+    }
+  }
+  return out;
+}
+
 TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target,
                                          const std::vector<RayConstraint>& rays,
+                                         const std::vector<AnchorConstraint>& anchors,
                                          const std::string& reason) {
   // Start from the last good pose; take the rigid alignment only where it
   // brings more vertices within the fit's correspondence radius (a jump), so a
@@ -164,7 +182,8 @@ TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target
       start = std::move(moved);
     }
   }
-  const NonRigidFitResult fit = FitNonRigid(start, template_.triangles, target, options_.fit, rays);
+  const NonRigidFitResult fit =
+      FitNonRigid(start, template_.triangles, target, options_.fit, rays, anchors);
   SetRest(fit.base_vertices);
   rest_unmatched_share_ = fit.summary.unmatched_share;
   ++key_frames_;
@@ -187,9 +206,30 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
                                     const SurfaceSamples& target,
                                     const std::vector<RayConstraint>& rays,
                                     const std::optional<HeadMotion>& head) {
+  TrackedFrame out = TrackOnce(frame, surface_vertices, surface_triangles, target, rays, head);
+  // Set up the head anchor at the first tracked frame with a pose: the hair's smooth
+  // vertices there, in the head frame.
+  if (!out.vertices.empty() && options_.head_anchor_weight > 0 && anchor_head_points_.empty() &&
+      head && head->pose) {
+    const Eigen::Isometry3d head_from_world = head->pose->inverse();
+    anchor_head_points_.reserve(previous_.size());
+    for (const Eigen::Vector3d& v : previous_) anchor_head_points_.push_back(head_from_world * v);
+    anchor_weights_ = HeightWeights(previous_, head->up);
+  }
+  return out;
+}
+
+TrackedFrame SequenceTracker::TrackOnce(int frame,
+                                        const std::vector<Eigen::Vector3d>& surface_vertices,
+                                        const std::vector<std::array<int, 3>>& surface_triangles,
+                                        const SurfaceSamples& target,
+                                        const std::vector<RayConstraint>& rays,
+                                        const std::optional<HeadMotion>& head) {
   if (surface_triangles.empty() || target.points.empty()) return TrackedFrame{};
   if (template_.vertices.empty()) return StartTemplate(frame, surface_vertices, surface_triangles);
-  if (key_frames_ == 0) return ReRegister(frame, target, rays, "given template registered");
+  const std::vector<AnchorConstraint> anchors = HeadAnchors(head);
+  if (key_frames_ == 0)
+    return ReRegister(frame, target, rays, anchors, "given template registered");
   std::vector<NodeParameters> initial = params_;
   if (options_.constant_velocity && previous_params_.size() == params_.size()) {
     for (size_t j = 0; j < initial.size(); ++j) {
@@ -199,8 +239,8 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
   if (options_.head_prior && head) initial = HeadMotionPrior(*graph_, params_, initial, *head);
   TpsPriorSummary prior;
   initial = TpsMotionPrior(*graph_, initial, rays, options_.tps_prior, &prior);
-  NonRigidFitResult fit =
-      FitGraph(*graph_, template_.triangles, target, tracked_fit_, std::move(initial), rays);
+  NonRigidFitResult fit = FitGraph(*graph_, template_.triangles, target, tracked_fit_,
+                                   std::move(initial), rays, anchors);
   // Quality and the state use the smooth graph deformation: the per-vertex
   // detail step is output only, so its noise does not accumulate over frames.
   const double stretch =
@@ -216,7 +256,7 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
   } else if (stretch > options_.keyframe_max_edge_stretch) {
     reason = "edge stretch " + std::to_string(stretch);
   }
-  if (!reason.empty()) return ReRegister(frame, target, rays, reason);
+  if (!reason.empty()) return ReRegister(frame, target, rays, anchors, reason);
 
   TrackedFrame out;
   out.frame = frame;
@@ -288,6 +328,8 @@ void SequenceTracker::SaveState(internal::StateWriter* writer) const {
   w.Put<int32_t>(segment_);
   w.Put<double>(rest_unmatched_share_);
   w.PutVector(detail_m_);
+  w.PutVector(anchor_head_points_);
+  w.PutVector(anchor_weights_);
 }
 
 void SequenceTracker::LoadState(internal::StateReader* reader) {
@@ -302,6 +344,12 @@ void SequenceTracker::LoadState(internal::StateReader* reader) {
   segment_ = r.Get<int32_t>();
   rest_unmatched_share_ = r.Get<double>();
   std::vector<double> detail = r.GetVector<double>();
+  std::vector<Eigen::Vector3d> anchor_points = r.GetPoints();
+  std::vector<double> anchor_weights = r.GetVector<double>();
+  if (anchor_weights.size() != anchor_points.size() ||
+      (!anchor_points.empty() && anchor_points.size() != template_.vertices.size())) {
+    throw FormatError(r.source(), "tracking state's head anchor does not match its template");
+  }
   graph_.reset();
   if (!template_.vertices.empty()) {
     SetRest(template_.vertices);  // the graph is a deterministic function of the rest shape
@@ -316,6 +364,8 @@ void SequenceTracker::LoadState(internal::StateReader* reader) {
   previous_params_ = std::move(previous_params);
   previous_ = std::move(previous);
   detail_m_ = std::move(detail);
+  anchor_head_points_ = std::move(anchor_points);
+  anchor_weights_ = std::move(anchor_weights);
 }
 
 }  // namespace hair4d

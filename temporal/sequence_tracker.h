@@ -58,6 +58,11 @@ struct SequenceTrackerOptions {
   // The head's motion since the last frame (when the caller gives it) moves the prediction,
   // toward the upper hair (HeadMotionPrior); not at key-frames.
   bool head_prior = false;
+  // Pull of the upper hair toward where the head's rigid motion since the frame the pull was
+  // set up (the template's, when a pose is known there) puts it: the weight of each anchored
+  // vertex (every fit.fit_vertex_stride-th, scaled by HeightWeights), residual in metres,
+  // Huber scale fit.anchor_loss_m; in every fit, key-frames' too; >= 0, 0 = off.
+  double head_anchor_weight = 0.0;
 
   // Throws OptionsError naming the field, value and rule.
   void Validate() const;
@@ -106,7 +111,8 @@ class SequenceTracker {
   // frame with no surface returns an empty TrackedFrame and leaves the state
   // unchanged.
   // `head` (optional): the head's motion since the last frame, which moves the prediction
-  // (HeadMotionPrior) when options.head_prior is on.
+  // (HeadMotionPrior) when options.head_prior is on, and its pose, which anchors the upper
+  // hair when options.head_anchor_weight is above 0.
   TrackedFrame Track(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
                      const std::vector<std::array<int, 3>>& surface_triangles,
                      const SurfaceSamples& target, const std::vector<RayConstraint>& rays = {},
@@ -128,8 +134,15 @@ class SequenceTracker {
  private:
   TrackedFrame StartTemplate(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
                              const std::vector<std::array<int, 3>>& surface_triangles);
+  TrackedFrame TrackOnce(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
+                         const std::vector<std::array<int, 3>>& surface_triangles,
+                         const SurfaceSamples& target, const std::vector<RayConstraint>& rays,
+                         const std::optional<HeadMotion>& head);
   TrackedFrame ReRegister(int frame, const SurfaceSamples& target,
-                          const std::vector<RayConstraint>& rays, const std::string& reason);
+                          const std::vector<RayConstraint>& rays,
+                          const std::vector<AnchorConstraint>& anchors, const std::string& reason);
+  // The head anchor's pulls at this frame (empty when off, not set up, or no pose).
+  std::vector<AnchorConstraint> HeadAnchors(const std::optional<HeadMotion>& head) const;
   // Makes `rest` the template's rest shape: rest edges, graph, identity parameters.
   void SetRest(const std::vector<Eigen::Vector3d>& rest);
   // The output vertices of `fit`: its smooth vertices plus the running detail
@@ -147,6 +160,10 @@ class SequenceTracker {
   double rest_unmatched_share_ = 0.0;  // unmatched share of the last key-frame's fit
   std::vector<double> detail_m_;       // running detail offset per vertex, metres
   NonRigidFitOptions tracked_fit_;     // fit with the last `tracked_stages` stages only
+  // The head anchor: each vertex's position in the head frame when it was set up, and its
+  // weight (0 = not anchored); empty until then.
+  std::vector<Eigen::Vector3d> anchor_head_points_;
+  std::vector<double> anchor_weights_;
 };
 
 }  // namespace hair4d

@@ -732,11 +732,27 @@ TEST_F(Pipeline, HeadPoseOfAFolderAndAStoppedPassResumesToTheSameFile) {
   }
   // Track follows the head itself; with --no-head-pose the prior reads OUT/head/.
   EXPECT_TRUE(track["frames"]["1"].contains("head")) << track["frames"]["1"].dump();
+  // The head anchor pulls the upper hair of every frame after the first (the pose of the
+  // first frame sets it up), from the file as well.
+  fs::remove_all(out / "sequence");
+  fs::remove(out / "track.json");
+  r = RunCommand(
+      Hair4d("track --quiet --no-head-pose --head-anchor-weight 10 --recon " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json anchored = nlohmann::json::parse(ReadFile(out / "track.json"));
+  for (int f = 1; f < kFrames; ++f) {
+    EXPECT_GT(anchored["frames"][std::to_string(f)].value("head_anchors", 0), 0) << "frame " << f;
+  }
+  ExpectError(RunCommand(Hair4d("track --head-anchor-weight -1 --recon " + out.string())),
+              "--head-anchor-weight");
   fs::remove_all(out / "head");
   fs::remove_all(out / "sequence");
   fs::remove(out / "track.json");
   ExpectError(RunCommand(Hair4d("track --head-prior --no-head-pose --recon " + out.string())),
               "hair4d head");
+  ExpectError(
+      RunCommand(Hair4d("track --head-anchor-weight 1 --no-head-pose --recon " + out.string())),
+      "hair4d head");
   ExpectError(RunCommand(Hair4d("head --out " + (local_.path() / "nothing").string())), "run.json");
 }
 

@@ -117,7 +117,7 @@ TEST(SequencePipeline, StatesOfOtherVersionsAndCorruptStatesAreRefusedByName) {
   }
   std::string newer = state;
   newer[4] = static_cast<char>(newer[4] + 1);  // the version word follows the magic
-  EXPECT_NE(LoadError(newer).find("format 3"), std::string::npos) << LoadError(newer);
+  EXPECT_NE(LoadError(newer).find("format 4"), std::string::npos) << LoadError(newer);
   const std::string cut = LoadError(state.substr(0, state.size() / 2));
   EXPECT_EQ(cut.rfind("tracker_state.bin: tracking state is", 0), 0u) << cut;  // truncated, corrupt
   EXPECT_NE(LoadError("not a state at all").find("not a hair4d tracking state"), std::string::npos);

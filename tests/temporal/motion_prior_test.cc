@@ -126,8 +126,8 @@ TEST(HeadMotionPrior, MovesTheUpperNodesWithTheHeadAndLeavesTheLowerOnes) {
   for (NodeParameters& p : predicted) p[9] += 0.001;  // the prediction: 1 mm along x
   HeadMotion head;
   head.motion = Eigen::Isometry3d::Identity();
-  head.motion.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  head.motion.translation() = Eigen::Vector3d(0.0, 0.004, -0.003);
+  head.motion->linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  head.motion->translation() = Eigen::Vector3d(0.0, 0.004, -0.003);
   const std::vector<NodeParameters> out = HeadMotionPrior(graph, last, predicted, head);
   ASSERT_EQ(out.size(), last.size());
   std::vector<double> heights;
@@ -141,10 +141,10 @@ TEST(HeadMotionPrior, MovesTheUpperNodesWithTheHeadAndLeavesTheLowerOnes) {
     const Eigen::Vector3d moved = g + Eigen::Vector3d(out[j][9], out[j][10], out[j][11]);
     if (heights[j] >= hi) {
       ++upper;
-      EXPECT_LT((moved - head.motion * g).norm(), 1e-12) << j;
+      EXPECT_LT((moved - *head.motion * g).norm(), 1e-12) << j;
       Eigen::Matrix3d a;
       for (int k = 0; k < 9; ++k) a(k / 3, k % 3) = out[j][k];
-      EXPECT_LT((a - head.motion.linear()).norm(), 1e-12) << j;
+      EXPECT_LT((a - head.motion->linear()).norm(), 1e-12) << j;
     } else if (heights[j] <= lo) {
       ++lower;
       EXPECT_EQ(out[j], predicted[j]) << j;
@@ -155,7 +155,7 @@ TEST(HeadMotionPrior, MovesTheUpperNodesWithTheHeadAndLeavesTheLowerOnes) {
   // A vertex among upper nodes only moves rigidly.
   const std::vector<Eigen::Vector3d> deformed = graph.DeformAll(out);
   const int top = static_cast<int>(sheet.size()) - 31;  // the top row's middle vertex
-  EXPECT_LT((deformed[top] - head.motion * sheet[top]).norm(), 1e-9);
+  EXPECT_LT((deformed[top] - *head.motion * sheet[top]).norm(), 1e-9);
 }
 
 TEST(TpsPriorOptions, OutOfRangeValuesAreNamed) {

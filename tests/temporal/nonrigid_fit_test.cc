@@ -164,6 +164,55 @@ TEST(FitNonRigid, ViewingRaysFixTheSlideTheDepthCannotSee) {
             depth_only.vertices);
 }
 
+TEST(FitNonRigid, AnchorsFixTheSlideTheDepthCannotSeeAndAFarAnchorPullsOnlyLinearly) {
+  // The flat patch of the test above, sliding 3 mm within its plane; anchors at every 16th
+  // vertex's true position (as the head's rigid motion gives them) fix the slide. A tenth of
+  // them placed 3.6 cm off (hair that moved away from the head) moves the fit a little under
+  // a 3 mm Huber loss, and several times more under plain least squares.
+  Patch patch = MakePatch();
+  for (auto& v : patch.vertices) v.z() = 0.8;
+  const Eigen::Vector3d slide(0.003, 0.001, 0.0);
+  std::vector<Eigen::Vector3d> truth;
+  for (const auto& v : patch.vertices) truth.push_back(v + slide);
+  SurfaceSamples target;
+  for (int r = -100; r <= 100; ++r) {
+    for (int c = -100; c <= 100; ++c) {
+      target.points.push_back({c * 0.0005, r * 0.0005, 0.8});
+      target.normals.push_back(Eigen::Vector3d::UnitZ());
+    }
+  }
+  std::vector<AnchorConstraint> anchors, some_far;
+  for (size_t v = 0; v < truth.size(); v += 16) {
+    anchors.push_back({static_cast<int>(v), truth[v], 1.0});
+    some_far.push_back(anchors.back());
+    if (some_far.size() % 10 == 0) some_far.back().point += Eigen::Vector3d(0.03, -0.02, 0);
+  }
+  const NonRigidFitOptions options;
+  const NonRigidFitResult depth_only =
+      FitNonRigid(patch.vertices, patch.triangles, target, options);
+  const NonRigidFitResult anchored =
+      FitNonRigid(patch.vertices, patch.triangles, target, options, {}, anchors);
+  EXPECT_GT(MedianInnerError(depth_only.vertices, truth), 2.5e-3);
+  EXPECT_LT(MedianInnerError(anchored.vertices, truth), 0.3e-3);
+  EXPECT_EQ(anchored.summary.anchors, static_cast<int>(anchors.size()));
+
+  NonRigidFitOptions robust = options;
+  robust.anchor_loss_m = 0.003;
+  const double huber = MedianInnerError(
+      FitNonRigid(patch.vertices, patch.triangles, target, robust, {}, some_far).vertices, truth);
+  NonRigidFitOptions plain = options;
+  plain.anchor_loss_m = 0;
+  const double least_squares = MedianInnerError(
+      FitNonRigid(patch.vertices, patch.triangles, target, plain, {}, some_far).vertices, truth);
+  EXPECT_LT(huber, 1.0e-3) << "least squares " << least_squares;
+  EXPECT_GT(least_squares, 2 * huber) << "Huber " << huber;
+
+  std::vector<AnchorConstraint> weightless = anchors;
+  for (AnchorConstraint& a : weightless) a.weight = 0;
+  EXPECT_EQ(FitNonRigid(patch.vertices, patch.triangles, target, options, {}, weightless).vertices,
+            depth_only.vertices);
+}
+
 TEST(FitGraph, ContinuesFromGivenParametersOnTheSameGraph) {
   // Two steps of a growing bend on one graph built on the rest patch: the
   // second fit starts from the first's parameters, as the tracker does.

@@ -142,6 +142,70 @@ TEST(SequenceTracker, TheTpsPriorMovesTrackedFramesAndKeepsThemOnTheMotion) {
   }
 }
 
+// A flat sheet sliding within its own plane (which its depth cannot show), with the head
+// pose that moves it: the head anchor makes the tracker follow the slide, and its state
+// resumes bit for bit.
+TEST(SequenceTracker, TheHeadAnchorFollowsASlideTheDepthCannotSeeAndResumes) {
+  constexpr int kFrames = 8;
+  auto slide = [](int f) {
+    return Eigen::Isometry3d(Eigen::Translation3d(0.0008 * f, 0.0004 * f, 0.0));
+  };
+  auto flat = [&](int f) {
+    Surface s = MovedSheet(slide(f));
+    for (auto& v : s.vertices) v.z() = 0.8;
+    s.samples.points = s.vertices;
+    s.samples.normals = VertexNormals(s.vertices, s.triangles);
+    return s;
+  };
+  auto head = [&](int f) {
+    HeadMotion h;
+    h.pose = slide(f) * Eigen::Translation3d(0.01, 0.02, 0.7);  // any head centre
+    if (f > 0)
+      h.motion = *h.pose * (slide(f - 1) * Eigen::Translation3d(0.01, 0.02, 0.7)).inverse();
+    return h;
+  };
+  std::vector<double> median_error;
+  for (double weight : {0.0, 1.0}) {
+    SequenceTrackerOptions options;
+    options.head_anchor_weight = weight;
+    SequenceTracker tracker{options}, resumed{options};
+    TrackedFrame first, last;
+    std::string state;
+    for (int f = 0; f < kFrames; ++f) {
+      const Surface s = flat(f);
+      TrackedFrame t = tracker.Track(f, s.vertices, s.triangles, s.samples, {}, head(f));
+      ASSERT_FALSE(t.vertices.empty());
+      if (f == 0) first = t;
+      if (f > 0) EXPECT_EQ(t.fit.anchors > 0, weight > 0) << "frame " << f;
+      if (f == 3) {
+        internal::StateWriter writer;
+        tracker.SaveState(&writer);
+        state = writer.bytes();
+        internal::StateReader reader(state, "state.bin");
+        resumed.LoadState(&reader);
+        EXPECT_TRUE(reader.done());
+      }
+      if (f > 3) {
+        EXPECT_EQ(resumed.Track(f, s.vertices, s.triangles, s.samples, {}, head(f)).vertices,
+                  t.vertices)
+            << "frame " << f;
+      }
+      last = t;
+    }
+    std::vector<double> errors;
+    for (size_t v = 0; v < first.vertices.size(); ++v) {
+      const Eigen::Vector3d expected = slide(kFrames - 1) * first.vertices[v];
+      if (std::abs(expected.x()) > 0.02 || std::abs(expected.y()) > 0.02) continue;
+      errors.push_back((last.vertices[v] - expected).norm());
+    }
+    ASSERT_GT(errors.size(), 100u);
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    median_error.push_back(errors[errors.size() / 2]);
+  }
+  EXPECT_GT(median_error[0], 3e-3) << "without the anchor the slide (6.3 mm) is not seen";
+  EXPECT_LT(median_error[1], 0.6e-3) << "without the anchor " << median_error[0];
+}
+
 TEST(SequenceTracker, AJumpMakesAKeyFrameThatKeepsTopologyAndIdsAndReRegisters) {
   constexpr double kMaxMedianError_m = 1e-3;
   SequenceTracker tracker{SequenceTrackerOptions{}};
@@ -340,9 +404,19 @@ TEST(SequenceTrackerOptions, DetailSmoothingAndTrackedStagesOutsideTheirRangeAre
     options.tracked_stages = bad;
     expect_named(options, "tracked_stages");
   }
+  for (double bad : {-1.0, std::nan("")}) {
+    SequenceTrackerOptions options;
+    options.head_anchor_weight = bad;
+    expect_named(options, "head_anchor_weight");
+    options.head_anchor_weight = 1.0;
+    options.fit.anchor_loss_m = bad;
+    expect_named(options, "anchor_loss_m");
+  }
   SequenceTrackerOptions options;
   options.detail_smoothing = 1.0;
   options.tracked_stages = 3;
+  options.head_anchor_weight = 0.0;
+  options.fit.anchor_loss_m = 0.0;
   EXPECT_NO_THROW(options.Validate());
 }
 

@@ -291,6 +291,12 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
             "SequenceTrackerOptions.head_anchor_weight",
             "Pull of the upper hair toward the head's rigid motion since the template's frame "
             "(the head pose), per anchored vertex, >= 0, 0 = off");
+  t->NegatedFlag("head_anchor_along_surface", &s.head_anchor_along_surface,
+                 "The head anchor pulls in depth too, not only along the surface");
+  t->Double("head_anchor_smoothing", &s.head_anchor_smoothing,
+            "SequenceTrackerOptions.head_anchor_smoothing",
+            "Share of each frame's head pose the anchor's constant-velocity filter takes, "
+            "(0, 1], 1 = the raw poses");
   t->Double("head_anchor_loss_m", &s.fit.anchor_loss_m, "NonRigidFitOptions.anchor_loss_m",
             "Huber scale of the head anchor's pull, m, >= 0, 0 = plain least squares");
   t->Flag("tps_prior", &s.tps_prior.enabled,

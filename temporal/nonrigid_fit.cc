@@ -286,8 +286,12 @@ NonRigidFitResult FitGraph(const DeformationGraph& graph,
           nodes.push_back(graph.nodes()[j]);
           blocks.push_back(params[j].data());
         }
+        Eigen::Matrix<double, Eigen::Dynamic, 3> across =
+            anchor.normal.squaredNorm() > 0
+                ? internal::AcrossRay(anchor.normal)
+                : Eigen::Matrix<double, Eigen::Dynamic, 3>(Eigen::Matrix3d::Identity());
         problem.AddResidualBlock(
-            new internal::LinearVertexCost(sqrt_weight * Eigen::Matrix3d::Identity(), anchor.point,
+            new internal::LinearVertexCost(sqrt_weight * across, anchor.point,
                                            vertices[anchor.vertex], std::move(nodes),
                                            graph.VertexWeights(anchor.vertex)),
             options.anchor_loss_m > 0 ? new ceres::HuberLoss(sqrt_weight * options.anchor_loss_m)

@@ -31,6 +31,9 @@ struct AnchorConstraint {
   int vertex = -1;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   double weight = 0.0;  // residual weight (residual in metres); >= 0
+  // When not zero, a unit surface normal: only the offset across it (along the surface)
+  // pulls, and the depth samples alone set the vertex's depth along it.
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
 };
 
 struct NonRigidFitOptions {

@@ -35,6 +35,9 @@ void SequenceTrackerOptions::Validate() const {
   if (!(keyframe_max_edge_stretch > 1))
     fail("keyframe_max_edge_stretch", keyframe_max_edge_stretch, "must be > 1");
   if (!(head_anchor_weight >= 0)) fail("head_anchor_weight", head_anchor_weight, "must be >= 0");
+  if (!(head_anchor_smoothing > 0 && head_anchor_smoothing <= 1)) {
+    fail("head_anchor_smoothing", head_anchor_smoothing, "must be in (0, 1]");
+  }
   reregister_align.Validate();
   tps_prior.Validate();
 }
@@ -149,19 +152,69 @@ std::vector<Eigen::Vector3d> SequenceTracker::WithDetail(const NonRigidFitResult
 }
 
 std::vector<AnchorConstraint> SequenceTracker::HeadAnchors(
-    const std::optional<HeadMotion>& head) const {
+    const std::optional<Eigen::Isometry3d>& pose) const {
   std::vector<AnchorConstraint> out;
-  if (!(options_.head_anchor_weight > 0) || !head || !head->pose ||
+  if (!(options_.head_anchor_weight > 0) || !pose ||
       anchor_head_points_.size() != template_.vertices.size()) {
     return out;
   }
   for (size_t v = 0; v < anchor_head_points_.size(); v += options_.fit.fit_vertex_stride) {
     if (anchor_weights_[v] > 0) {
-      out.push_back({static_cast<int>(v), *head->pose * anchor_head_points_[v],
-                     options_.head_anchor_weight * anchor_weights_[v]});
+      AnchorConstraint anchor;
+      anchor.vertex = static_cast<int>(v);
+      anchor.point = *pose * anchor_head_points_[v];
+      anchor.weight = options_.head_anchor_weight * anchor_weights_[v];
+      if (options_.head_anchor_along_surface) {
+        anchor.normal = pose->linear() * anchor_head_normals_[v];
+      }
+      out.push_back(anchor);
     }
   }
   return out;
+}
+
+namespace {
+
+Eigen::Matrix3d ExpRotation(const Eigen::Vector3d& w) {
+  const double angle = w.norm();
+  return angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
+                   : Eigen::Matrix3d::Identity();
+}
+
+Eigen::Vector3d LogRotation(const Eigen::Matrix3d& r) {
+  const Eigen::AngleAxisd aa(r);
+  return aa.angle() * aa.axis();
+}
+
+}  // namespace
+
+std::optional<Eigen::Isometry3d> SequenceTracker::SmoothHeadPose(
+    const std::optional<HeadMotion>& head) {
+  if (!(options_.head_anchor_weight > 0) || !head || !head->pose) return std::nullopt;
+  if (!smoothed_pose_ || smoothed_frames_ == 1) {
+    // The first pose starts the filter, the second gives its velocity.
+    if (smoothed_pose_) {
+      smoothed_angular_ = LogRotation(head->pose->linear() * smoothed_pose_->linear().transpose());
+      smoothed_linear_ = head->pose->translation() - smoothed_pose_->translation();
+    }
+    smoothed_pose_ = *head->pose;
+    ++smoothed_frames_;
+    return smoothed_pose_;
+  }
+  ++smoothed_frames_;
+  const double alpha = options_.head_anchor_smoothing;
+  const double beta = alpha * alpha / (2 - alpha);
+  const Eigen::Matrix3d predicted_r = ExpRotation(smoothed_angular_) * smoothed_pose_->linear();
+  const Eigen::Vector3d predicted_t = smoothed_pose_->translation() + smoothed_linear_;
+  const Eigen::Vector3d innovation_r = LogRotation(head->pose->linear() * predicted_r.transpose());
+  const Eigen::Vector3d innovation_t = head->pose->translation() - predicted_t;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = ExpRotation(alpha * innovation_r) * predicted_r;
+  pose.translation() = predicted_t + alpha * innovation_t;
+  smoothed_angular_ += beta * innovation_r;
+  smoothed_linear_ += beta * innovation_t;
+  smoothed_pose_ = pose;
+  return pose;
 }
 
 TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target,
@@ -206,14 +259,17 @@ TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d
                                     const SurfaceSamples& target,
                                     const std::vector<RayConstraint>& rays,
                                     const std::optional<HeadMotion>& head) {
-  TrackedFrame out = TrackOnce(frame, surface_vertices, surface_triangles, target, rays, head);
+  const std::optional<Eigen::Isometry3d> anchor_pose = SmoothHeadPose(head);
+  TrackedFrame out =
+      TrackOnce(frame, surface_vertices, surface_triangles, target, rays, head, anchor_pose);
   // Set up the head anchor at the first tracked frame with a pose: the hair's smooth
   // vertices there, in the head frame.
-  if (!out.vertices.empty() && options_.head_anchor_weight > 0 && anchor_head_points_.empty() &&
-      head && head->pose) {
-    const Eigen::Isometry3d head_from_world = head->pose->inverse();
+  if (!out.vertices.empty() && anchor_pose && anchor_head_points_.empty()) {
+    const Eigen::Isometry3d head_from_world = anchor_pose->inverse();
     anchor_head_points_.reserve(previous_.size());
     for (const Eigen::Vector3d& v : previous_) anchor_head_points_.push_back(head_from_world * v);
+    anchor_head_normals_ = VertexNormals(previous_, template_.triangles);
+    for (Eigen::Vector3d& n : anchor_head_normals_) n = head_from_world.linear() * n;
     anchor_weights_ = HeightWeights(previous_, head->up);
   }
   return out;
@@ -224,10 +280,11 @@ TrackedFrame SequenceTracker::TrackOnce(int frame,
                                         const std::vector<std::array<int, 3>>& surface_triangles,
                                         const SurfaceSamples& target,
                                         const std::vector<RayConstraint>& rays,
-                                        const std::optional<HeadMotion>& head) {
+                                        const std::optional<HeadMotion>& head,
+                                        const std::optional<Eigen::Isometry3d>& anchor_pose) {
   if (surface_triangles.empty() || target.points.empty()) return TrackedFrame{};
   if (template_.vertices.empty()) return StartTemplate(frame, surface_vertices, surface_triangles);
-  const std::vector<AnchorConstraint> anchors = HeadAnchors(head);
+  const std::vector<AnchorConstraint> anchors = HeadAnchors(anchor_pose);
   if (key_frames_ == 0)
     return ReRegister(frame, target, rays, anchors, "given template registered");
   std::vector<NodeParameters> initial = params_;
@@ -329,7 +386,15 @@ void SequenceTracker::SaveState(internal::StateWriter* writer) const {
   w.Put<double>(rest_unmatched_share_);
   w.PutVector(detail_m_);
   w.PutVector(anchor_head_points_);
+  w.PutVector(anchor_head_normals_);
   w.PutVector(anchor_weights_);
+  w.Put<int32_t>(smoothed_frames_);
+  w.Put<uint8_t>(smoothed_pose_ ? 1 : 0);
+  if (smoothed_pose_) {
+    for (int k = 0; k < 16; ++k) w.Put(smoothed_pose_->matrix().data()[k]);
+  }
+  for (int k = 0; k < 3; ++k) w.Put(smoothed_angular_[k]);
+  for (int k = 0; k < 3; ++k) w.Put(smoothed_linear_[k]);
 }
 
 void SequenceTracker::LoadState(internal::StateReader* reader) {
@@ -345,8 +410,20 @@ void SequenceTracker::LoadState(internal::StateReader* reader) {
   rest_unmatched_share_ = r.Get<double>();
   std::vector<double> detail = r.GetVector<double>();
   std::vector<Eigen::Vector3d> anchor_points = r.GetPoints();
+  std::vector<Eigen::Vector3d> anchor_normals = r.GetPoints();
   std::vector<double> anchor_weights = r.GetVector<double>();
+  const int smoothed_frames = r.Get<int32_t>();
+  std::optional<Eigen::Isometry3d> smoothed_pose;
+  if (r.Get<uint8_t>() != 0) {
+    Eigen::Matrix4d m;
+    for (int k = 0; k < 16; ++k) m.data()[k] = r.Get<double>();
+    smoothed_pose = Eigen::Isometry3d(m);
+  }
+  Eigen::Vector3d smoothed_angular, smoothed_linear;
+  for (int k = 0; k < 3; ++k) smoothed_angular[k] = r.Get<double>();
+  for (int k = 0; k < 3; ++k) smoothed_linear[k] = r.Get<double>();
   if (anchor_weights.size() != anchor_points.size() ||
+      anchor_normals.size() != anchor_points.size() ||
       (!anchor_points.empty() && anchor_points.size() != template_.vertices.size())) {
     throw FormatError(r.source(), "tracking state's head anchor does not match its template");
   }
@@ -365,7 +442,12 @@ void SequenceTracker::LoadState(internal::StateReader* reader) {
   previous_ = std::move(previous);
   detail_m_ = std::move(detail);
   anchor_head_points_ = std::move(anchor_points);
+  anchor_head_normals_ = std::move(anchor_normals);
   anchor_weights_ = std::move(anchor_weights);
+  smoothed_frames_ = smoothed_frames;
+  smoothed_pose_ = smoothed_pose;
+  smoothed_angular_ = smoothed_angular;
+  smoothed_linear_ = smoothed_linear;
 }
 
 }  // namespace hair4d

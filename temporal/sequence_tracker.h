@@ -20,6 +20,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <memory>
 #include <optional>
@@ -63,6 +64,13 @@ struct SequenceTrackerOptions {
   // vertex (every fit.fit_vertex_stride-th, scaled by HeightWeights), residual in metres,
   // Huber scale fit.anchor_loss_m; in every fit, key-frames' too; >= 0, 0 = off.
   double head_anchor_weight = 0.0;
+  // The head anchor pulls along the surface only (across the vertex's normal at the set-up,
+  // moved by the head), leaving the depth to the depth samples.
+  bool head_anchor_along_surface = true;
+  // The anchor follows the head pose through a constant-velocity (alpha-beta) filter, which
+  // takes this share of each frame's innovation (beta = alpha^2 / (2 - alpha)): the particle
+  // filter's frame-to-frame noise is several times the head's; (0, 1], 1 = the raw poses.
+  double head_anchor_smoothing = 0.5;
 
   // Throws OptionsError naming the field, value and rule.
   void Validate() const;
@@ -137,12 +145,16 @@ class SequenceTracker {
   TrackedFrame TrackOnce(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
                          const std::vector<std::array<int, 3>>& surface_triangles,
                          const SurfaceSamples& target, const std::vector<RayConstraint>& rays,
-                         const std::optional<HeadMotion>& head);
+                         const std::optional<HeadMotion>& head,
+                         const std::optional<Eigen::Isometry3d>& anchor_pose);
   TrackedFrame ReRegister(int frame, const SurfaceSamples& target,
                           const std::vector<RayConstraint>& rays,
                           const std::vector<AnchorConstraint>& anchors, const std::string& reason);
-  // The head anchor's pulls at this frame (empty when off, not set up, or no pose).
-  std::vector<AnchorConstraint> HeadAnchors(const std::optional<HeadMotion>& head) const;
+  // The head anchor's pulls at this frame for the (smoothed) head pose `pose`; empty when
+  // off, not set up, or without a pose.
+  std::vector<AnchorConstraint> HeadAnchors(const std::optional<Eigen::Isometry3d>& pose) const;
+  // The head pose the anchor uses at this frame: `head`'s, through the alpha-beta filter.
+  std::optional<Eigen::Isometry3d> SmoothHeadPose(const std::optional<HeadMotion>& head);
   // Makes `rest` the template's rest shape: rest edges, graph, identity parameters.
   void SetRest(const std::vector<Eigen::Vector3d>& rest);
   // The output vertices of `fit`: its smooth vertices plus the running detail
@@ -160,10 +172,16 @@ class SequenceTracker {
   double rest_unmatched_share_ = 0.0;  // unmatched share of the last key-frame's fit
   std::vector<double> detail_m_;       // running detail offset per vertex, metres
   NonRigidFitOptions tracked_fit_;     // fit with the last `tracked_stages` stages only
-  // The head anchor: each vertex's position in the head frame when it was set up, and its
-  // weight (0 = not anchored); empty until then.
-  std::vector<Eigen::Vector3d> anchor_head_points_;
+  // The head anchor: each vertex's position and normal in the head frame when it was set up,
+  // and its weight (0 = not anchored); empty until then.
+  std::vector<Eigen::Vector3d> anchor_head_points_, anchor_head_normals_;
   std::vector<double> anchor_weights_;
+  // The alpha-beta filter of the anchor's head pose: the last filtered pose, and its angular
+  // (rad, on the left) and linear (m) velocity per frame.
+  std::optional<Eigen::Isometry3d> smoothed_pose_;
+  int smoothed_frames_ = 0;  // poses the filter has taken
+  Eigen::Vector3d smoothed_angular_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d smoothed_linear_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace hair4d

@@ -207,6 +207,29 @@ TEST(FitNonRigid, AnchorsFixTheSlideTheDepthCannotSeeAndAFarAnchorPullsOnlyLinea
   EXPECT_LT(huber, 1.0e-3) << "least squares " << least_squares;
   EXPECT_GT(least_squares, 2 * huber) << "Huber " << huber;
 
+  // Anchors 4 mm off the surface (a head pose wrong in depth): along the surface they still
+  // fix the slide and leave the depth to the samples; in full they pull the graph (before the
+  // detail step) off them.
+  std::vector<AnchorConstraint> deep = anchors, deep_across = anchors;
+  for (size_t i = 0; i < anchors.size(); ++i) {
+    deep[i].point.z() += 0.004;
+    deep_across[i] = deep[i];
+    deep_across[i].normal = Eigen::Vector3d::UnitZ();
+  }
+  auto depth_error = [&](const NonRigidFitResult& fit) {
+    std::vector<double> dz;
+    for (const Eigen::Vector3d& v : fit.base_vertices) dz.push_back(std::abs(v.z() - 0.8));
+    std::nth_element(dz.begin(), dz.begin() + dz.size() / 2, dz.end());
+    return dz[dz.size() / 2];
+  };
+  const NonRigidFitResult across =
+      FitNonRigid(patch.vertices, patch.triangles, target, options, {}, deep_across);
+  const NonRigidFitResult full =
+      FitNonRigid(patch.vertices, patch.triangles, target, options, {}, deep);
+  EXPECT_LT(MedianInnerError(across.vertices, truth), 0.3e-3);
+  EXPECT_LT(depth_error(across), 0.2e-3);
+  EXPECT_GT(depth_error(full), 1e-3) << "along the surface " << depth_error(across);
+
   std::vector<AnchorConstraint> weightless = anchors;
   for (AnchorConstraint& a : weightless) a.weight = 0;
   EXPECT_EQ(FitNonRigid(patch.vertices, patch.triangles, target, options, {}, weightless).vertices,

@@ -206,6 +206,58 @@ TEST(SequenceTracker, TheHeadAnchorFollowsASlideTheDepthCannotSeeAndResumes) {
   EXPECT_LT(median_error[1], 0.6e-3) << "without the anchor " << median_error[0];
 }
 
+// The same sliding sheet with head poses that carry noise (0.5 mm and 0.3 deg per frame, as the
+// particle filter's exceed the head's): the alpha-beta filter of the anchor's pose makes the
+// tracked vertices steadier than the raw poses do, and still follows the slide.
+TEST(SequenceTracker, TheHeadAnchorsPoseFilterLowersTheJitterOfNoisyPoses) {
+  constexpr int kFrames = 10;
+  auto slide = [](int f) {
+    return Eigen::Isometry3d(Eigen::Translation3d(0.0008 * f, 0.0004 * f, 0.0));
+  };
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<Eigen::Isometry3d> poses;
+  for (int f = 0; f < kFrames; ++f) {
+    Eigen::Isometry3d pose = slide(f) * Eigen::Translation3d(0.0, 0.0, 0.7);
+    const Eigen::Vector3d w(noise(rng), noise(rng), noise(rng));
+    pose.linear() = Eigen::AngleAxisd(0.3 * M_PI / 180 * w.norm(), w.normalized()) * pose.linear();
+    pose.translation() += 0.0005 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    poses.push_back(pose);
+  }
+  std::vector<double> jitter, error;
+  for (double smoothing : {1.0, 0.5}) {
+    SequenceTrackerOptions options;
+    options.head_anchor_weight = 10;
+    options.head_anchor_smoothing = smoothing;
+    SequenceTracker tracker{options};
+    std::vector<std::vector<Eigen::Vector3d>> frames;
+    for (int f = 0; f < kFrames; ++f) {
+      Surface s = MovedSheet(slide(f));
+      for (auto& v : s.vertices) v.z() = 0.8;
+      s.samples.points = s.vertices;
+      s.samples.normals = VertexNormals(s.vertices, s.triangles);
+      HeadMotion head;
+      head.pose = poses[f];
+      frames.push_back(tracker.Track(f, s.vertices, s.triangles, s.samples, {}, head).vertices);
+      ASSERT_FALSE(frames.back().empty());
+    }
+    double sum = 0, err = 0;
+    int n = 0, m = 0;
+    for (size_t v = 0; v < frames[0].size(); ++v) {
+      if (std::abs(frames[0][v].x()) > 0.02 || std::abs(frames[0][v].y()) > 0.02) continue;
+      for (int f = 1; f + 1 < kFrames; ++f, ++n) {
+        sum += (frames[f + 1][v] - 2 * frames[f][v] + frames[f - 1][v]).norm();
+      }
+      err += (frames[kFrames - 1][v] - slide(kFrames - 1) * frames[0][v]).norm();
+      ++m;
+    }
+    jitter.push_back(sum / n);
+    error.push_back(err / m);
+  }
+  EXPECT_LT(jitter[1], 0.7 * jitter[0]) << "raw " << jitter[0] << " m, filtered " << jitter[1];
+  EXPECT_LT(error[1], 1.5e-3) << "the slide is 8 mm";
+}
+
 TEST(SequenceTracker, AJumpMakesAKeyFrameThatKeepsTopologyAndIdsAndReRegisters) {
   constexpr double kMaxMedianError_m = 1e-3;
   SequenceTracker tracker{SequenceTrackerOptions{}};

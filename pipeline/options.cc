@@ -297,6 +297,10 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
             "SequenceTrackerOptions.head_anchor_smoothing",
             "Share of each frame's head pose the anchor's constant-velocity filter takes, "
             "(0, 1], 1 = the raw poses");
+  t->Double("head_anchor_gate_m", &s.head_anchor_gate_m,
+            "SequenceTrackerOptions.head_anchor_gate_m",
+            "No head anchor in a frame whose image tracks lie farther from its targets (median), "
+            "m, > 0");
   t->Double("head_anchor_loss_m", &s.fit.anchor_loss_m, "NonRigidFitOptions.anchor_loss_m",
             "Huber scale of the head anchor's pull, m, >= 0, 0 = plain least squares");
   t->Flag("tps_prior", &s.tps_prior.enabled,

@@ -227,7 +227,13 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
   }
   step.figures.update(track_figures);
   if (options_.tracker.head_prior) step.figures["head_prior"] = head && head->motion;
-  if (options_.tracker.head_anchor_weight > 0) step.figures["head_anchors"] = tracked.fit.anchors;
+  if (options_.tracker.head_anchor_weight > 0) {
+    step.figures["head_anchors"] = tracked.fit.anchors;
+    step.figures["head_anchor_gated"] = tracked.head_anchor_gated;
+    if (std::isfinite(tracked.head_anchor_ray_median_m)) {
+      step.figures["head_anchor_ray_median_mm"] = tracked.head_anchor_ray_median_m * 1e3;
+    }
+  }
   if (!tracked.vertices.empty()) {
     // Anchor the image tracks here when there is no anchor yet, or when the anchor's
     // images no longer re-track most rays (the hair changed its look).

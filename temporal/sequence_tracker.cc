@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "core/geometry/nearest_neighbors.h"
 #include "core/util/error.h"
@@ -35,6 +36,7 @@ void SequenceTrackerOptions::Validate() const {
   if (!(keyframe_max_edge_stretch > 1))
     fail("keyframe_max_edge_stretch", keyframe_max_edge_stretch, "must be > 1");
   if (!(head_anchor_weight >= 0)) fail("head_anchor_weight", head_anchor_weight, "must be >= 0");
+  if (!(head_anchor_gate_m > 0)) fail("head_anchor_gate_m", head_anchor_gate_m, "must be > 0");
   if (!(head_anchor_smoothing > 0 && head_anchor_smoothing <= 1)) {
     fail("head_anchor_smoothing", head_anchor_smoothing, "must be in (0, 1]");
   }
@@ -175,6 +177,28 @@ std::vector<AnchorConstraint> SequenceTracker::HeadAnchors(
 
 namespace {
 
+// Median over the anchors that have viewing rays of the smallest distance of the anchor's
+// target from one of its vertex's rays; NaN when none has.
+double AnchorRayMedian(const std::vector<AnchorConstraint>& anchors,
+                       const std::vector<RayConstraint>& rays) {
+  if (anchors.empty() || rays.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::unordered_map<int, std::vector<const RayConstraint*>> by_vertex;
+  for (const RayConstraint& ray : rays) by_vertex[ray.vertex].push_back(&ray);
+  std::vector<double> distances;
+  for (const AnchorConstraint& anchor : anchors) {
+    const auto it = by_vertex.find(anchor.vertex);
+    if (it == by_vertex.end()) continue;
+    double best = std::numeric_limits<double>::infinity();
+    for (const RayConstraint* ray : it->second) {
+      const Eigen::Vector3d d = ray->direction.normalized();
+      best = std::min(best, (anchor.point - ray->origin).cross(d).norm());
+    }
+    distances.push_back(best);
+  }
+  if (distances.empty()) return std::numeric_limits<double>::quiet_NaN();
+  return Quantile(distances, 0.5, QuantileRule::kLower);
+}
+
 Eigen::Matrix3d ExpRotation(const Eigen::Vector3d& w) {
   const double angle = w.norm();
   return angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
@@ -284,9 +308,18 @@ TrackedFrame SequenceTracker::TrackOnce(int frame,
                                         const std::optional<Eigen::Isometry3d>& anchor_pose) {
   if (surface_triangles.empty() || target.points.empty()) return TrackedFrame{};
   if (template_.vertices.empty()) return StartTemplate(frame, surface_vertices, surface_triangles);
-  const std::vector<AnchorConstraint> anchors = HeadAnchors(anchor_pose);
-  if (key_frames_ == 0)
-    return ReRegister(frame, target, rays, anchors, "given template registered");
+  std::vector<AnchorConstraint> anchors = HeadAnchors(anchor_pose);
+  const double ray_median_m = AnchorRayMedian(anchors, rays);
+  const bool gated = ray_median_m > options_.head_anchor_gate_m;
+  if (gated) anchors.clear();
+  auto with_gate = [&](TrackedFrame frame) {
+    frame.head_anchor_ray_median_m = ray_median_m;
+    frame.head_anchor_gated = gated;
+    return frame;
+  };
+  if (key_frames_ == 0) {
+    return with_gate(ReRegister(frame, target, rays, anchors, "given template registered"));
+  }
   std::vector<NodeParameters> initial = params_;
   if (options_.constant_velocity && previous_params_.size() == params_.size()) {
     for (size_t j = 0; j < initial.size(); ++j) {
@@ -313,7 +346,7 @@ TrackedFrame SequenceTracker::TrackOnce(int frame,
   } else if (stretch > options_.keyframe_max_edge_stretch) {
     reason = "edge stretch " + std::to_string(stretch);
   }
-  if (!reason.empty()) return ReRegister(frame, target, rays, anchors, reason);
+  if (!reason.empty()) return with_gate(ReRegister(frame, target, rays, anchors, reason));
 
   TrackedFrame out;
   out.frame = frame;
@@ -325,6 +358,8 @@ TrackedFrame SequenceTracker::TrackOnce(int frame,
   out.fit = fit.summary;
   out.edge_stretch_p95 = stretch;
   out.tps_prior = prior;
+  out.head_anchor_ray_median_m = ray_median_m;
+  out.head_anchor_gated = gated;
   previous_params_ = std::move(params_);
   params_ = std::move(fit.parameters);
   previous_ = fit.base_vertices;

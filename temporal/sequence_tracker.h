@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -71,6 +72,10 @@ struct SequenceTrackerOptions {
   // takes this share of each frame's innovation (beta = alpha^2 / (2 - alpha)): the particle
   // filter's frame-to-frame noise is several times the head's; (0, 1], 1 = the raw poses.
   double head_anchor_smoothing = 0.5;
+  // The anchor is left out of a frame whose anchored vertices' image tracks disagree with it:
+  // the median distance of their targets from their viewing rays above this, metres (a lost
+  // head pose); > 0.
+  double head_anchor_gate_m = 0.008;
 
   // Throws OptionsError naming the field, value and rule.
   void Validate() const;
@@ -92,6 +97,10 @@ struct TrackedFrame {
   NonRigidFitSummary fit;
   double edge_stretch_p95 = 1.0;
   TpsPriorSummary tps_prior;  // the motion prior of a tracked frame (not kept in the state)
+  // The head anchor's targets: median distance from their vertices' viewing rays, metres (NaN
+  // without anchors or rays), and whether the gate left them out (not kept in the state).
+  double head_anchor_ray_median_m = std::numeric_limits<double>::quiet_NaN();
+  bool head_anchor_gated = false;
 };
 
 // Serialisation of one tracked frame (used by the tracker and filter states).

@@ -57,14 +57,16 @@ std::unique_ptr<SequencePipeline> OpenSequence(const OutputFolder& folder,
   if (const std::optional<std::string> bytes = folder.ReadSequenceState()) {
     sequence->LoadState(*bytes, folder.SequenceStatePath().string());
   }
-  if ((options.track.tracker.head_prior || options.track.tracker.head_anchor_weight > 0) &&
-      !options.track.head_pose) {
-    const fs::path path = folder.path() / "head" / "head_pose.json";
+  // Without the head stage, the head pose comes from OUT/head/: --head-prior needs it; the
+  // head anchor (on by default) uses it where it exists.
+  const fs::path head_pose_path = folder.path() / "head" / "head_pose.json";
+  if (!options.track.head_pose &&
+      (options.track.tracker.head_prior ||
+       (options.track.tracker.head_anchor_weight > 0 && fs::exists(head_pose_path)))) {
+    const fs::path& path = head_pose_path;
     if (!fs::exists(path)) {
       throw IoError(path.string(),
-                    "is missing: --head-prior and --head-anchor-weight need the head pose; run "
-                    "`hair4d head "
-                    "--out " +
+                    "is missing: --head-prior needs the head pose; run `hair4d head --out " +
                         folder.path().string() + "` first");
     }
     auto poses = std::make_shared<HeadPoseFile>(ReadHeadPoseFile(path));

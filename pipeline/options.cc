@@ -290,7 +290,8 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
   t->Double("head_anchor_weight", &s.head_anchor_weight,
             "SequenceTrackerOptions.head_anchor_weight",
             "Pull of the upper hair toward the head's rigid motion since the template's frame "
-            "(the head pose), per anchored vertex, >= 0, 0 = off");
+            "(the head pose; with --no-head-pose, OUT/head/ where it exists), per anchored "
+            "vertex, >= 0, 0 = off");
   t->NegatedFlag("head_anchor_along_surface", &s.head_anchor_along_surface,
                  "The head anchor pulls in depth too, not only along the surface");
   t->Double("head_anchor_smoothing", &s.head_anchor_smoothing,

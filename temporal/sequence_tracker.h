@@ -64,7 +64,7 @@ struct SequenceTrackerOptions {
   // set up (the template's, when a pose is known there) puts it: the weight of each anchored
   // vertex (every fit.fit_vertex_stride-th, scaled by HeightWeights), residual in metres,
   // Huber scale fit.anchor_loss_m; in every fit, key-frames' too; >= 0, 0 = off.
-  double head_anchor_weight = 0.0;
+  double head_anchor_weight = 1.0;
   // The head anchor pulls along the surface only (across the vertex's normal at the set-up,
   // moved by the head), leaving the depth to the depth samples.
   bool head_anchor_along_surface = true;

@@ -750,9 +750,13 @@ TEST_F(Pipeline, HeadPoseOfAFolderAndAStoppedPassResumesToTheSameFile) {
   fs::remove(out / "track.json");
   ExpectError(RunCommand(Hair4d("track --head-prior --no-head-pose --recon " + out.string())),
               "hair4d head");
-  ExpectError(
-      RunCommand(Hair4d("track --head-anchor-weight 1 --no-head-pose --recon " + out.string())),
-      "hair4d head");
+  // The anchor, on by default, goes without where there is no head pose.
+  r = RunCommand(Hair4d("track --quiet --no-head-pose --recon " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json unanchored = nlohmann::json::parse(ReadFile(out / "track.json"));
+  for (int f = 1; f < kFrames; ++f) {
+    EXPECT_EQ(unanchored["frames"][std::to_string(f)].value("head_anchors", -1), 0) << f;
+  }
   ExpectError(RunCommand(Hair4d("head --out " + (local_.path() / "nothing").string())), "run.json");
 }
 

@@ -312,10 +312,10 @@ TrackedFrame SequenceTracker::TrackOnce(int frame,
   const double ray_median_m = AnchorRayMedian(anchors, rays);
   const bool gated = ray_median_m > options_.head_anchor_gate_m;
   if (gated) anchors.clear();
-  auto with_gate = [&](TrackedFrame frame) {
-    frame.head_anchor_ray_median_m = ray_median_m;
-    frame.head_anchor_gated = gated;
-    return frame;
+  auto with_gate = [&](TrackedFrame tracked) {
+    tracked.head_anchor_ray_median_m = ray_median_m;
+    tracked.head_anchor_gated = gated;
+    return tracked;
   };
   if (key_frames_ == 0) {
     return with_gate(ReRegister(frame, target, rays, anchors, "given template registered"));

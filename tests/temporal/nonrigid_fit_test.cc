@@ -127,23 +127,36 @@ TEST(FitNonRigid, TracksASmoothBend) {
   EXPECT_EQ(fit.vertices.size(), patch.vertices.size());
 }
 
-TEST(FitNonRigid, ViewingRaysFixTheSlideTheDepthCannotSee) {
-  // A flat patch slides 3 mm within its own plane: the depth samples of the
-  // moved patch are the same plane, so a point-to-plane fit cannot see the
-  // motion. Rays from a camera at the origin through each vertex's true new
-  // position (perfect image tracks of every 3rd vertex) fix it.
-  Patch patch = MakePatch();
-  for (auto& v : patch.vertices) v.z() = 0.8;
-  const Eigen::Vector3d slide(0.003, 0.001, 0.0);
-  std::vector<Eigen::Vector3d> truth;
-  for (const auto& v : patch.vertices) truth.push_back(v + slide);
+// A flat patch at z = 0.8 m sliding 3 mm within its own plane: the depth samples of the
+// moved patch are the same plane (0.5 mm apart), so a point-to-plane fit cannot see the motion.
+struct FlatSlide {
+  Patch patch;
+  std::vector<Eigen::Vector3d> truth;  // each vertex after the slide
   SurfaceSamples target;
+};
+
+FlatSlide MakeFlatSlide() {
+  FlatSlide s;
+  s.patch = MakePatch();
+  for (auto& v : s.patch.vertices) v.z() = 0.8;
+  const Eigen::Vector3d slide(0.003, 0.001, 0.0);
+  for (const auto& v : s.patch.vertices) s.truth.push_back(v + slide);
   for (int r = -100; r <= 100; ++r) {
     for (int c = -100; c <= 100; ++c) {
-      target.points.push_back({c * 0.0005, r * 0.0005, 0.8});
-      target.normals.push_back(Eigen::Vector3d::UnitZ());
+      s.target.points.push_back({c * 0.0005, r * 0.0005, 0.8});
+      s.target.normals.push_back(Eigen::Vector3d::UnitZ());
     }
   }
+  return s;
+}
+
+TEST(FitNonRigid, ViewingRaysFixTheSlideTheDepthCannotSee) {
+  // The flat slide: rays from a camera at the origin through each vertex's true new
+  // position (perfect image tracks of every 3rd vertex) fix it.
+  const FlatSlide scene = MakeFlatSlide();
+  const Patch& patch = scene.patch;
+  const std::vector<Eigen::Vector3d>& truth = scene.truth;
+  const SurfaceSamples& target = scene.target;
   std::vector<RayConstraint> rays;
   for (size_t v = 0; v < truth.size(); v += 3) {
     rays.push_back({static_cast<int>(v), Eigen::Vector3d::Zero(), truth[v].normalized()});
@@ -165,22 +178,14 @@ TEST(FitNonRigid, ViewingRaysFixTheSlideTheDepthCannotSee) {
 }
 
 TEST(FitNonRigid, AnchorsFixTheSlideTheDepthCannotSeeAndAFarAnchorPullsOnlyLinearly) {
-  // The flat patch of the test above, sliding 3 mm within its plane; anchors at every 16th
+  // The flat slide; anchors at every 16th
   // vertex's true position (as the head's rigid motion gives them) fix the slide. A tenth of
   // them placed 3.6 cm off (hair that moved away from the head) moves the fit a little under
   // a 3 mm Huber loss, and several times more under plain least squares.
-  Patch patch = MakePatch();
-  for (auto& v : patch.vertices) v.z() = 0.8;
-  const Eigen::Vector3d slide(0.003, 0.001, 0.0);
-  std::vector<Eigen::Vector3d> truth;
-  for (const auto& v : patch.vertices) truth.push_back(v + slide);
-  SurfaceSamples target;
-  for (int r = -100; r <= 100; ++r) {
-    for (int c = -100; c <= 100; ++c) {
-      target.points.push_back({c * 0.0005, r * 0.0005, 0.8});
-      target.normals.push_back(Eigen::Vector3d::UnitZ());
-    }
-  }
+  const FlatSlide scene = MakeFlatSlide();
+  const Patch& patch = scene.patch;
+  const std::vector<Eigen::Vector3d>& truth = scene.truth;
+  const SurfaceSamples& target = scene.target;
   std::vector<AnchorConstraint> anchors, some_far;
   for (size_t v = 0; v < truth.size(); v += 16) {
     anchors.push_back({static_cast<int>(v), truth[v], 1.0});

@@ -15,12 +15,13 @@ struct HeadCommandArgs {
   std::string frames;
   bool quiet = false;
   PipelineOptions options;
+  HeadPassInput input;
 };
 
 int RunHead(const HeadCommandArgs& args) {
   ConsoleReporter console("head", args.quiet);
   const HeadPassReport report =
-      RunHeadPass(args.out, args.frames, args.options, console.Callbacks());
+      RunHeadPass(args.out, args.frames, args.options, console.Callbacks(), args.input);
   console.Finish();
   const int written = report.with_pose + report.without_pose;
   std::printf(
@@ -45,8 +46,14 @@ void AddHeadCommand(CLI::App& root, CommandRun* run) {
       "The head's rigid pose per frame (a particle filter over the views), from an "
       "output folder");
   app->add_option("--out", args->out,
-                  "Output folder of `hair4d run` or `hair4d reconstruct` (needs depth/)")
+                  "Output folder of `hair4d run` or `hair4d reconstruct` (needs depth/); with "
+                  "--template, any folder")
       ->required();
+  app->add_option("--capture", args->input.capture,
+                  "Capture folder; with --template (otherwise OUT/run.json names it)");
+  app->add_option("--template", args->input.template_file,
+                  "Start from this template file (hair4d template) at its frame instead of "
+                  "OUT/depth/: a take's head track for its chunks (run --head-poses)");
   app->add_option("--frames", args->frames, "Frame range A:B, half-open (default: all)");
   app->add_flag("--quiet", args->quiet, "No progress output");
   auto table = std::make_shared<OptionTable>(MakeOptionTable(&args->options, PipelineKnobs::kHead));
@@ -57,7 +64,11 @@ void AddHeadCommand(CLI::App& root, CommandRun* run) {
       "world_from_head, whose frame is the proxy's centre and the world's axes at the first\n"
       "frame; ess, confidence, views used and empty), OUT/head/head_NNNNNN.vtp (the proxy\n"
       "ellipsoid moved by the pose), OUT/head/head.pvd and OUT/head.json. The same seed gives\n"
-      "the same poses; a killed run resumes to the same files.");
+      "the same poses; a killed run resumes to the same files.\n"
+      "With --capture C --template T: one head track over the take from T's frame, before\n"
+      "its chunks run; each chunk then runs `hair4d run --frames A:B --template T\n"
+      "--head-poses OUT/head/head_pose.json`, so their head poses, head anchors and template\n"
+      "registrations share the one track (workflow/Snakefile does this).");
   app->callback([args, table, run] { *run = [args] { return RunHead(*args); }; });
 }
 

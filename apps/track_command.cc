@@ -81,6 +81,9 @@ void AddTemplateOption(CLI::App* app, PipelineOptions* options) {
   app->add_option("--template", options->template_file,
                   "Track this template file (hair4d template) instead of one built on the first "
                   "frame; for chunks of one take");
+  app->add_option("--head-poses", options->head_pose_file,
+                  "Head poses to use instead of the head stage (head/head_pose.json of `hair4d "
+                  "head`); with --template, those of the take's head pass");
 }
 
 }  // namespace

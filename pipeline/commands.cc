@@ -59,15 +59,20 @@ std::unique_ptr<SequencePipeline> OpenSequence(const OutputFolder& folder,
   }
   // Without the head stage, the head pose comes from OUT/head/: --head-prior needs it; the
   // head anchor (on by default) uses it where it exists.
-  const fs::path head_pose_path = folder.path() / "head" / "head_pose.json";
-  if (!options.track.head_pose &&
-      (options.track.tracker.head_prior ||
-       (options.track.tracker.head_anchor_weight > 0 && fs::exists(head_pose_path)))) {
+  // --head-poses FILE replaces both.
+  const bool given_poses = !options.head_pose_file.empty();
+  const fs::path head_pose_path =
+      given_poses ? fs::path(options.head_pose_file) : folder.path() / "head" / "head_pose.json";
+  if (given_poses || (!options.track.head_pose && (options.track.tracker.head_prior ||
+                                                   (options.track.tracker.head_anchor_weight > 0 &&
+                                                    fs::exists(head_pose_path))))) {
     const fs::path& path = head_pose_path;
     if (!fs::exists(path)) {
       throw IoError(path.string(),
-                    "is missing: --head-prior needs the head pose; run `hair4d head --out " +
-                        folder.path().string() + "` first");
+                    given_poses ? "is missing (--head-poses)"
+                                : "is missing: --head-prior needs the head pose; run `hair4d "
+                                  "head --out " +
+                                      folder.path().string() + "` first");
     }
     auto poses = std::make_shared<HeadPoseFile>(ReadHeadPoseFile(path));
     sequence->SetHeadPoses([poses](int frame) -> std::optional<Eigen::Isometry3d> {
@@ -127,6 +132,11 @@ json JournalOptions(const PipelineOptions& options, PipelineKnobs knobs) {
     ReadTemplateFile(options.template_file);  // a clear error before any work
     out["template"] = {{"file", fs::absolute(options.template_file).string()},
                        {"digest", FileDigest(options.template_file)}};
+  }
+  if (!options.head_pose_file.empty()) {
+    ReadHeadPoseFile(options.head_pose_file);  // a clear error before any work
+    out["head_poses"] = {{"file", fs::absolute(options.head_pose_file).string()},
+                         {"digest", FileDigest(options.head_pose_file)}};
   }
   return out;
 }

@@ -13,6 +13,7 @@
 #include "pipeline/head_pose_file.h"
 #include "pipeline/output_folder.h"
 #include "pipeline/run_journal.h"
+#include "pipeline/template_file.h"
 #include "temporal/state_codec.h"
 
 namespace hair4d {
@@ -80,24 +81,44 @@ void WriteHeadFrame(const fs::path& out, const HeadProxy& proxy, const HeadStep&
 }
 
 HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
-                           const PipelineOptions& pipeline_options, const RunCallbacks& callbacks) {
+                           const PipelineOptions& pipeline_options, const RunCallbacks& callbacks,
+                           const HeadPassInput& input) {
   ValidateOptions(pipeline_options, PipelineKnobs::kHead);
   HeadTrackerOptions options = pipeline_options.track.head;
   options.num_threads = pipeline_options.num_threads;
+  const bool from_template = !input.template_file.empty();
+  if (from_template && input.capture.empty()) {
+    throw OptionsError("--capture", "is needed with --template (the capture to track)");
+  }
+  std::optional<TemplateFile> given;
+  if (from_template) given = ReadTemplateFile(input.template_file);
   const fs::path capture_dir =
-      CaptureOfOutput(out, "not an output folder of `hair4d run` or `reconstruct`");
+      from_template ? input.capture
+                    : CaptureOfOutput(out, "not an output folder of `hair4d run` or `reconstruct`");
   CaptureReader capture = CaptureReader::Open(capture_dir);
   const OutputFolder folder(out, capture.rig());
-  const std::vector<int> references = folder.ReferencesOnDisk();
-  if (references.empty()) {
+  const std::vector<int> references =
+      from_template ? std::vector<int>{} : folder.ReferencesOnDisk();
+  if (!from_template && references.empty()) {
     throw IoError((out / "depth").string(),
                   "no depth maps (depth/<cam>/NNNNNN.exr): run `hair4d run` or `hair4d "
-                  "reconstruct` first");
+                  "reconstruct` first, or give --capture and --template");
   }
-  const FrameRange range = ParseFrameRange(frames, capture.frame_count());
-  // The options the poses depend on (not the thread count).
+  const FrameRange range = ParseFrameRange(
+      frames.empty() && given ? std::to_string(given->frame) + ":" : frames, capture.frame_count());
+  if (given && range.first != given->frame) {
+    throw OptionsError("--frames", frames + " must start at the template's frame " +
+                                       std::to_string(given->frame) + " (" +
+                                       input.template_file.string() + ")");
+  }
+  // The options the poses depend on (not the thread count), and a template's source.
   json journal_options = OptionsJson(pipeline_options, PipelineKnobs::kHead);
   journal_options.erase("threads");
+  if (given) {
+    journal_options["capture"] = fs::absolute(capture_dir).string();
+    journal_options["template"] = {{"file", fs::absolute(input.template_file).string()},
+                                   {"digest", FileDigest(input.template_file)}};
+  }
   RunJournal journal(out, "head", journal_options, "head.json");
   fs::create_directories(out / "head");
   const double rate = capture.rig().frame_rate_hz;
@@ -144,15 +165,21 @@ HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
     }
     frame.masks = set.masks;
     std::vector<DepthMap> depths;
-    bool has_depth = true;
+    bool has_depth = !from_template;
     for (int r : references) has_depth = has_depth && fs::exists(folder.DepthPath(r, f));
     if (has_depth) depths = folder.ReadDepthMaps(references, f);
     frame.depths = has_depth ? &depths : nullptr;
+    if (given && f == given->frame) frame.points = &given->mesh.vertices;
     const Timer timer;
     const HeadStep step = tracker->Track(frame);
     const double seconds = timer.ElapsedSeconds();
     tracking_seconds += seconds;
     tracker_frame = f;
+    if (!tracker->started() && given) {
+      throw IoError(input.template_file.string(),
+                    "gives the head tracker too few surface points seen by the cameras at frame " +
+                        std::to_string(f));
+    }
     if (!tracker->started()) {
       throw IoError(folder.DepthPath(references.front(), f).string(),
                     "gives no surface to anchor the head tracker on (no depth at frame " +

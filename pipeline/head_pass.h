@@ -32,10 +32,23 @@ struct HeadPassReport {
 void WriteHeadFrame(const std::filesystem::path& out, const HeadProxy& proxy, const HeadStep& step,
                     double frame_rate_hz);
 
-// `out` is a folder `hair4d run` or `reconstruct` wrote (its run.json names the capture);
-// `frames` "A:B" or empty = every frame with depth maps. Throws IoError naming OUT/depth
-// when there are none.
+// Where a head pass gets its capture and its first surface: by default an output folder's
+// run.json and depth maps. With `template_file`: the capture `capture` and a tracking
+// template (template_file.h), whose vertices at its frame are the appearance samples'
+// surface; the pass then starts at the template's frame and needs no depth (it never
+// re-anchors). That is a take's head track before its chunks run (workflow/Snakefile): every
+// chunk's `run --template T --head-poses` gets poses of the one track.
+struct HeadPassInput {
+  std::filesystem::path capture;        // with template_file; else run.json's
+  std::filesystem::path template_file;  // empty: OUT/depth/
+};
+
+// `out` is a folder `hair4d run` or `reconstruct` wrote (its run.json names the capture), or
+// any folder with input.template_file; `frames` "A:B" or empty = every frame with depth maps
+// (from the template's frame to the last with a template). Throws IoError naming OUT/depth
+// when there are none, OptionsError when a template's pass would not start at its frame.
 HeadPassReport RunHeadPass(const std::filesystem::path& out, const std::string& frames,
-                           const PipelineOptions& options, const RunCallbacks& callbacks);
+                           const PipelineOptions& options, const RunCallbacks& callbacks,
+                           const HeadPassInput& input = {});
 
 }  // namespace hair4d

@@ -118,6 +118,7 @@ TrackOptions PipelineOptions::TrackWithThreads() const {
   TrackOptions o = track;
   o.tracker.fit.num_threads = num_threads;
   o.head.num_threads = num_threads;
+  if (!head_pose_file.empty()) o.head_pose = false;  // the given poses replace the head stage
   return o;
 }
 

@@ -105,6 +105,9 @@ struct PipelineOptions {
   // `run`, `track`: the template file to track (template_file.h); empty = build one on the first
   // frame. run.json records its path and digest.
   std::string template_file;
+  // `run`, `track`: head poses to use instead of the head stage (head_pose_file.h; a take's
+  // `hair4d head --template` pass); empty = the head stage, or OUT/head/ without it.
+  std::string head_pose_file;
   int num_threads = 2;  // worker threads of every stage; [1, 64]
 
   // The options as the stages run them: num_threads in every stage's struct.

@@ -136,7 +136,11 @@ SequenceFrame SequencePipeline::Release(const TrackedFrame& frame) {
 }
 
 void SequencePipeline::StartFrom(const TemplateMesh& given, int given_frame) {
-  tracker_.StartFrom(given);
+  // With the caller's head poses (a take's head pass), the template's frame has one of the
+  // same track as this run's frames.
+  std::optional<Eigen::Isometry3d> given_pose;
+  if (!head_ && head_poses_) given_pose = head_poses_(given_frame);
+  tracker_.StartFrom(given, given_pose);
   given_frame_ = given_frame;
   anchor_frame_ = given_frame;
   anchor_vertices_ = given.vertices;
@@ -227,6 +231,9 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
   }
   step.figures.update(track_figures);
   if (options_.tracker.head_prior) step.figures["head_prior"] = head && head->motion;
+  if (tracked.given_rays_dropped >= 0) {
+    step.figures["given_rays_dropped"] = tracked.given_rays_dropped;
+  }
   if (options_.tracker.head_anchor_weight > 0) {
     step.figures["head_anchors"] = tracked.fit.anchors;
     step.figures["head_anchor_gated"] = tracked.head_anchor_gated;

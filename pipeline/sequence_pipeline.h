@@ -49,7 +49,9 @@ class SequencePipeline {
   // instead of a template built on the first frame, which registers it
   // (SequenceTracker::StartFrom) helped by image tracks of its vertices from `given_frame`'s
   // images, the image tracks' first anchor. Call before the first Process, or after a LoadState
-  // whose tracker has not registered it yet (registered()).
+  // whose tracker has not registered it yet (registered()). With head poses given
+  // (SetHeadPoses, before this call) that have a pose at `given_frame`, the registration
+  // starts from the head's motion since then and the head anchor comes from the template.
   void StartFrom(const TemplateMesh& given, int given_frame);
   bool registered() const { return tracker_.key_frames() > 0; }
   // The template the first frame of a run would build from its depth maps and surface (what

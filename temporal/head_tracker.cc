@@ -131,20 +131,29 @@ HeadTracker::HeadTracker(const HeadTrackerOptions& options, std::vector<Camera> 
   up_ = up_.norm() > 0 ? up_.normalized() : Eigen::Vector3d::UnitY();
 }
 
-bool HeadTracker::Anchor(const HeadFrame& frame, const std::vector<cv::Mat>& band,
-                         const Eigen::Isometry3d& world_from_head) {
-  if (frame.depths == nullptr) return false;
-  // Every valid depth pixel of every reference view, then a fixed stride down to the
-  // sample count (the order is the views', rows', columns').
+std::vector<Eigen::Vector3d> HeadTracker::SurfacePoints(const HeadFrame& frame, int stride) {
   std::vector<Eigen::Vector3d> points;
-  for (const DepthMap& depth : *frame.depths) {
-    for (int y = 0; y < depth.height(); ++y) {
-      const float* row = depth.depth_m.ptr<float>(y);
-      for (int x = 0; x < depth.width(); ++x) {
-        if (!std::isnan(row[x])) points.push_back(depth.camera.BackProject({x, y}, row[x]));
+  if (frame.depths != nullptr) {
+    for (const DepthMap& depth : *frame.depths) {
+      for (int y = 0; y < depth.height(); y += stride) {
+        const float* row = depth.depth_m.ptr<float>(y);
+        for (int x = 0; x < depth.width(); x += stride) {
+          if (!std::isnan(row[x])) points.push_back(depth.camera.BackProject({x, y}, row[x]));
+        }
       }
     }
+  } else if (frame.points != nullptr) {
+    points = *frame.points;
   }
+  return points;
+}
+
+bool HeadTracker::Anchor(const HeadFrame& frame, const std::vector<cv::Mat>& band,
+                         const Eigen::Isometry3d& world_from_head) {
+  // Every valid depth pixel of every reference view (or the given points), then a fixed
+  // stride down to the sample count (the order is the views', rows', columns').
+  std::vector<Eigen::Vector3d> points = SurfacePoints(frame, 1);
+  if (points.empty()) return false;
   if (points.size() < static_cast<size_t>(kMinViewSamples)) return false;
   // The upper share of the points (along the cameras' mean up direction): hair near the
   // roots, which moves with the head; lower hair lags and sways.
@@ -164,9 +173,11 @@ bool HeadTracker::Anchor(const HeadFrame& frame, const std::vector<cv::Mat>& ban
   const size_t stride = std::max<size_t>(1, points.size() / options_.appearance_points);
   // Camera index of each depth map (by name), for the depth agreement test.
   std::vector<const DepthMap*> depth_of_camera(cameras_.size(), nullptr);
-  for (const DepthMap& depth : *frame.depths) {
-    for (size_t c = 0; c < cameras_.size(); ++c) {
-      if (cameras_[c].name == depth.camera.name) depth_of_camera[c] = &depth;
+  if (frame.depths != nullptr) {
+    for (const DepthMap& depth : *frame.depths) {
+      for (size_t c = 0; c < cameras_.size(); ++c) {
+        if (cameras_[c].name == depth.camera.name) depth_of_camera[c] = &depth;
+      }
     }
   }
   const Eigen::Isometry3d head_from_world = world_from_head.inverse();
@@ -324,16 +335,7 @@ HeadStep HeadTracker::Track(const HeadFrame& frame) {
 
   if (!started()) {
     // The first frame with depth: the proxy, the head frame and the first anchor.
-    if (frame.depths == nullptr || frame.depths->empty()) return step;
-    std::vector<Eigen::Vector3d> points;
-    for (const DepthMap& depth : *frame.depths) {
-      for (int y = 0; y < depth.height(); y += 2) {
-        for (int x = 0; x < depth.width(); x += 2) {
-          const float d = depth.depth_m.at<float>(y, x);
-          if (!std::isnan(d)) points.push_back(depth.camera.BackProject({x, y}, d));
-        }
-      }
-    }
+    const std::vector<Eigen::Vector3d> points = SurfacePoints(frame, 2);
     if (points.size() < static_cast<size_t>(kMinViewSamples)) return step;
     // The head frame's origin (HeadCentre): the centroid of the surface points, or the
     // least-squares sphere through them (|p − c|² = r² is linear in c and r² − |c|²).

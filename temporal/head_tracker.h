@@ -83,12 +83,17 @@ struct HeadTrackerOptions {
 
 // One frame's views: grey images (CV_8U), masks (CV_8U, 255 = hair; empty vector when the
 // capture has none), one per camera of `cameras`, and the frame's depth maps (reference
-// views, any subset of the cameras), used to anchor the appearance samples.
+// views, any subset of the cameras), used to anchor the appearance samples, or its surface
+// points.
 struct HeadFrame {
   int frame = 0;
   std::vector<cv::Mat> grey;
   std::vector<cv::Mat> masks;
   const std::vector<DepthMap>* depths = nullptr;
+  // Instead of depth maps: the hair's surface points (world, metres; e.g. a tracking
+  // template's vertices at its frame). Used where `depths` is null; seen in a view where they
+  // face it (no depth test).
+  const std::vector<Eigen::Vector3d>* points = nullptr;
 };
 
 // The ellipsoid proxy in the head frame: centre (0 at the first frame's anchor), principal
@@ -144,7 +149,10 @@ class HeadTracker {
     std::vector<float> reference;
   };
 
-  // Appearance samples from the frame's depth maps at `pose`; false when there are none.
+  // The frame's surface points: its depth maps' valid pixels (every `stride`-th row and
+  // column), else its given points; empty without either.
+  static std::vector<Eigen::Vector3d> SurfacePoints(const HeadFrame& frame, int stride);
+  // Appearance samples from the frame's surface points at `pose`; false when there are none.
   bool Anchor(const HeadFrame& frame, const std::vector<cv::Mat>& band,
               const Eigen::Isometry3d& world_from_head);
   // Per view: log-likelihood of `particle`, NCC and inside share (NaN where not used).

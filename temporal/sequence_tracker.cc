@@ -84,7 +84,8 @@ void SequenceTracker::SetRest(const std::vector<Eigen::Vector3d>& rest) {
   previous_ = rest;
 }
 
-void SequenceTracker::StartFrom(const TemplateMesh& given) {
+void SequenceTracker::StartFrom(const TemplateMesh& given,
+                                const std::optional<Eigen::Isometry3d>& given_pose) {
   if (key_frames_ > 0) throw OptionsError("template", "given after the first tracked frame");
   if (given.vertices.empty() || given.triangles.empty()) {
     throw OptionsError("template", "has no vertices or triangles");
@@ -98,6 +99,7 @@ void SequenceTracker::StartFrom(const TemplateMesh& given) {
   rest_unmatched_share_ = 0.0;
   detail_m_.assign(template_.vertices.size(), 0.0);
   segment_ = 0;
+  given_pose_ = given_pose;
 }
 
 TrackedFrame SequenceTracker::StartTemplate(
@@ -244,11 +246,12 @@ std::optional<Eigen::Isometry3d> SequenceTracker::SmoothHeadPose(
 TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target,
                                          const std::vector<RayConstraint>& rays,
                                          const std::vector<AnchorConstraint>& anchors,
-                                         const std::string& reason) {
+                                         const std::string& reason,
+                                         const std::vector<Eigen::Vector3d>* from) {
   // Start from the last good pose; take the rigid alignment only where it
   // brings more vertices within the fit's correspondence radius (a jump), so a
   // key-frame for a slowly growing residual does not slide the template.
-  std::vector<Eigen::Vector3d> start = previous_;
+  std::vector<Eigen::Vector3d> start = from != nullptr ? *from : previous_;
   const Eigen::Isometry3d motion = RigidAlign(start, target, options_.reregister_align);
   std::vector<Eigen::Vector3d> moved(start.size());
   for (size_t i = 0; i < start.size(); ++i) moved[i] = motion * start[i];
@@ -278,24 +281,36 @@ TrackedFrame SequenceTracker::ReRegister(int frame, const SurfaceSamples& target
   return out;
 }
 
+void SequenceTracker::SetUpHeadAnchor(const std::vector<Eigen::Vector3d>& vertices,
+                                      const Eigen::Isometry3d& pose, const Eigen::Vector3d& up) {
+  const Eigen::Isometry3d head_from_world = pose.inverse();
+  anchor_head_points_.clear();
+  anchor_head_points_.reserve(vertices.size());
+  for (const Eigen::Vector3d& v : vertices) anchor_head_points_.push_back(head_from_world * v);
+  anchor_head_normals_ = VertexNormals(vertices, template_.triangles);
+  for (Eigen::Vector3d& n : anchor_head_normals_) n = head_from_world.linear() * n;
+  anchor_weights_ = HeightWeights(vertices, up);
+}
+
 TrackedFrame SequenceTracker::Track(int frame, const std::vector<Eigen::Vector3d>& surface_vertices,
                                     const std::vector<std::array<int, 3>>& surface_triangles,
                                     const SurfaceSamples& target,
                                     const std::vector<RayConstraint>& rays,
                                     const std::optional<HeadMotion>& head) {
   const std::optional<Eigen::Isometry3d> anchor_pose = SmoothHeadPose(head);
+  // A given template with its frame's head pose: the anchor comes from the template there.
+  if (key_frames_ == 0 && given_pose_ && anchor_pose && anchor_head_points_.empty() &&
+      !template_.vertices.empty()) {
+    SetUpHeadAnchor(template_.vertices, *given_pose_, head->up);
+  }
   TrackedFrame out =
       TrackOnce(frame, surface_vertices, surface_triangles, target, rays, head, anchor_pose);
-  // Set up the head anchor at the first tracked frame with a pose: the hair's smooth
-  // vertices there, in the head frame.
+  // Otherwise the head anchor is set up at the first tracked frame with a pose: the hair's
+  // smooth vertices there, in the head frame.
   if (!out.vertices.empty() && anchor_pose && anchor_head_points_.empty()) {
-    const Eigen::Isometry3d head_from_world = anchor_pose->inverse();
-    anchor_head_points_.reserve(previous_.size());
-    for (const Eigen::Vector3d& v : previous_) anchor_head_points_.push_back(head_from_world * v);
-    anchor_head_normals_ = VertexNormals(previous_, template_.triangles);
-    for (Eigen::Vector3d& n : anchor_head_normals_) n = head_from_world.linear() * n;
-    anchor_weights_ = HeightWeights(previous_, head->up);
+    SetUpHeadAnchor(previous_, *anchor_pose, head->up);
   }
+  if (!out.vertices.empty()) given_pose_.reset();
   return out;
 }
 
@@ -308,8 +323,26 @@ TrackedFrame SequenceTracker::TrackOnce(int frame,
                                         const std::optional<Eigen::Isometry3d>& anchor_pose) {
   if (surface_triangles.empty() || target.points.empty()) return TrackedFrame{};
   if (template_.vertices.empty()) return StartTemplate(frame, surface_vertices, surface_triangles);
+  // A given template with its frame's head pose starts where the head's motion since then
+  // takes it. Its image tracks span all the frames in between, and those that end far from
+  // where the head put their vertex have locked onto look-alike hair: they are left out.
+  std::vector<Eigen::Vector3d> head_start;
+  std::vector<RayConstraint> kept_rays;
+  const std::vector<RayConstraint>* used_rays = &rays;
+  if (key_frames_ == 0 && given_pose_ && anchor_pose) {
+    const Eigen::Isometry3d motion = *anchor_pose * given_pose_->inverse();
+    head_start.resize(previous_.size());
+    for (size_t i = 0; i < head_start.size(); ++i) head_start[i] = motion * previous_[i];
+    for (const RayConstraint& ray : rays) {
+      const Eigen::Vector3d d = ray.direction.normalized();
+      if ((head_start[ray.vertex] - ray.origin).cross(d).norm() <= options_.head_anchor_gate_m) {
+        kept_rays.push_back(ray);
+      }
+    }
+    used_rays = &kept_rays;
+  }
   std::vector<AnchorConstraint> anchors = HeadAnchors(anchor_pose);
-  const double ray_median_m = AnchorRayMedian(anchors, rays);
+  const double ray_median_m = AnchorRayMedian(anchors, *used_rays);
   const bool gated = ray_median_m > options_.head_anchor_gate_m;
   if (gated) anchors.clear();
   auto with_gate = [&](TrackedFrame tracked) {
@@ -318,6 +351,13 @@ TrackedFrame SequenceTracker::TrackOnce(int frame,
     return tracked;
   };
   if (key_frames_ == 0) {
+    if (!head_start.empty()) {
+      TrackedFrame out =
+          with_gate(ReRegister(frame, target, kept_rays, anchors,
+                               "given template registered from the head pose", &head_start));
+      out.given_rays_dropped = static_cast<int>(rays.size() - kept_rays.size());
+      return out;
+    }
     return with_gate(ReRegister(frame, target, rays, anchors, "given template registered"));
   }
   std::vector<NodeParameters> initial = params_;

@@ -74,7 +74,8 @@ struct SequenceTrackerOptions {
   double head_anchor_smoothing = 0.5;
   // The anchor is left out of a frame whose anchored vertices' image tracks disagree with it:
   // the median distance of their targets from their viewing rays above this, metres (a lost
-  // head pose); > 0.
+  // head pose); > 0. A given template registered from the head pose drops the image tracks
+  // that end farther than this from where the head put their vertex.
   double head_anchor_gate_m = 0.008;
 
   // Throws OptionsError naming the field, value and rule.
@@ -101,6 +102,10 @@ struct TrackedFrame {
   // without anchors or rays), and whether the gate left them out (not kept in the state).
   double head_anchor_ray_median_m = std::numeric_limits<double>::quiet_NaN();
   bool head_anchor_gated = false;
+  // A given template registered from the head pose: its image tracks left out for ending
+  // farther than head_anchor_gate_m from where the head put their vertex; -1 for any other
+  // frame (not in the state).
+  int given_rays_dropped = -1;
 };
 
 // Serialisation of one tracked frame (used by the tracker and filter states).
@@ -120,7 +125,13 @@ class SequenceTracker {
   // key-frame does (rigid alignment, then a fresh non-rigid fit). Its vertex count, triangles
   // and ids are kept, so runs over different frame ranges share them. Before the first frame
   // only; throws OptionsError for an empty template or one whose ids do not match its vertices.
-  void StartFrom(const TemplateMesh& given);
+  // `given_pose` (optional): the head pose (world_from_head) at the template's frame, from the
+  // same head track as the poses Track() will get. Then the head anchor is set up from the
+  // template there, and the registration starts from the template moved by the head's motion
+  // since that frame (so a chunk of a take starts where the head went, not only on the
+  // surface).
+  void StartFrom(const TemplateMesh& given,
+                 const std::optional<Eigen::Isometry3d>& given_pose = std::nullopt);
 
   // Processes the next frame: `surface_*` is its per-frame mesh (templates are
   // built from it), `target` its oriented samples, `rays` (optional) image
@@ -156,9 +167,14 @@ class SequenceTracker {
                          const SurfaceSamples& target, const std::vector<RayConstraint>& rays,
                          const std::optional<HeadMotion>& head,
                          const std::optional<Eigen::Isometry3d>& anchor_pose);
+  // `start` (optional): where the fit starts instead of the last frame's vertices.
   TrackedFrame ReRegister(int frame, const SurfaceSamples& target,
                           const std::vector<RayConstraint>& rays,
-                          const std::vector<AnchorConstraint>& anchors, const std::string& reason);
+                          const std::vector<AnchorConstraint>& anchors, const std::string& reason,
+                          const std::vector<Eigen::Vector3d>* start = nullptr);
+  // Sets up the head anchor from `vertices` (template order) at head pose `pose`.
+  void SetUpHeadAnchor(const std::vector<Eigen::Vector3d>& vertices, const Eigen::Isometry3d& pose,
+                       const Eigen::Vector3d& up);
   // The head anchor's pulls at this frame for the (smoothed) head pose `pose`; empty when
   // off, not set up, or without a pose.
   std::vector<AnchorConstraint> HeadAnchors(const std::optional<Eigen::Isometry3d>& pose) const;
@@ -191,6 +207,8 @@ class SequenceTracker {
   int smoothed_frames_ = 0;  // poses the filter has taken
   Eigen::Vector3d smoothed_angular_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d smoothed_linear_ = Eigen::Vector3d::Zero();
+  // StartFrom's head pose at the template's frame, until the template is registered.
+  std::optional<Eigen::Isometry3d> given_pose_;
 };
 
 }  // namespace hair4d

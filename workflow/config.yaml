@@ -30,6 +30,15 @@ overlap_frames: 5
 # The frame the shared tracking template is built from (`hair4d template --frame`).
 template_frame: 0
 
+# One head pose track over each take (`hair4d head --template`, from the template's frame on;
+# about 0.04-0.1 s a frame), given to every chunk (`run --head-poses`): a chunk then starts
+# where the head's motion takes the template and anchors its hair to the same track, so chunks
+# agree at their seams (back rig, 60 frames: 2.4 mm displacement error against 9.6 mm
+# without; docs/BENCHMARKS.md). head_args: extra arguments of `hair4d head`, e.g. the fast
+# head options of docs/BENCHMARKS.md for fast head motion.
+head: true
+head_args: []
+
 # The hair4d binary; default <repo>/build/apps/hair4d. On a cluster: a path every node sees.
 # hair4d: /shared/hair4d/build/apps/hair4d
 
@@ -61,6 +70,7 @@ report: true
 resources:
   seconds_per_frame:
     template: 5.0       # one frame, full label range
+    head: 0.1           # the take's head pass
     chunk: 2.5          # reconstruct + track
     merge: 0.05         # hard links
     strands: 0.5        # mean 0.2-0.5, max 1.3 s
@@ -69,6 +79,7 @@ resources:
     report: 0.1
   mem_mb:
     template: 1000
+    head: 500
     chunk: 1000
     merge: 500
     strands: 1000

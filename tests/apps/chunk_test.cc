@@ -263,6 +263,60 @@ TEST_F(Chunks, MergeRefusesChunksOfOtherTemplatesAndUnfinishedRuns) {
       "belongs to another command");
 }
 
+// A take's head pass from the template (`hair4d head --capture --template`), then chunks with
+// its poses (`run --head-poses`): each chunk starts from the head's motion since the template's
+// frame, its head anchor comes from the template, and it runs no head stage of its own.
+TEST_F(Chunks, ATakesHeadPassPlacesTheChunksOnOneHeadTrack) {
+  const fs::path head = local_.path() / "head";
+  Check(Hair4d("head --quiet --capture " + Capture().string() + " --template " +
+               Template().string() + " --out " + head.string()));
+  const fs::path poses = head / "head" / "head_pose.json";
+  const json track = ReadJson(poses);
+  ASSERT_EQ(track["frames"].size(), static_cast<size_t>(kFrames));
+  for (const json& f : track["frames"]) EXPECT_TRUE(f.contains("pose")) << f.dump();
+  const std::string with_poses =
+      " --template " + Template().string() + " --head-poses " + poses.string();
+  const fs::path mid = local_.path() / "mid", whole = local_.path() / "whole";
+  Check(Hair4d("run --quiet --no-strands --capture " + Capture().string() + " --frames 3:6" +
+               with_poses + " --out " + mid.string()));
+  Check(Hair4d("run --quiet --no-strands --capture " + Capture().string() + with_poses + " --out " +
+               whole.string()));
+  const json run = ReadJson(mid / "run.json");
+  EXPECT_EQ(run["options"]["head_poses"]["file"], fs::absolute(poses).string());
+  const json& first = run["frames"]["3"]["track"];
+  EXPECT_EQ(first["key_frame_reason"], "given template registered from the head pose");
+  EXPECT_GT(first["head_anchors"].get<int>(), 0);
+  EXPECT_FALSE(fs::exists(mid / "head")) << "the given poses replace the head stage";
+  // The chunk lands where the whole run on the same head track has each vertex.
+  const PolyData a = ReadPolyData(mid / "sequence" / "hair_000003.vtp");
+  const PolyData b = ReadPolyData(whole / "sequence" / "hair_000003.vtp");
+  ASSERT_EQ(a.points.size(), b.points.size());
+  std::vector<double> apart;
+  for (size_t v = 0; v < a.points.size(); ++v) apart.push_back((a.points[v] - b.points[v]).norm());
+  std::nth_element(apart.begin(), apart.begin() + apart.size() / 2, apart.end());
+  EXPECT_LT(apart[apart.size() / 2], 1e-3);
+
+  // Bad input, each named.
+  ExpectError(RunCommand(Hair4d("head --quiet --capture " + Capture().string() + " --template " +
+                                Template().string() + " --frames 2:6 --out " +
+                                (local_.path() / "h2").string())),
+              "must start at the template's frame 0");
+  ExpectError(RunCommand(Hair4d("head --quiet --template " + Template().string() + " --out " +
+                                (local_.path() / "h3").string())),
+              "--capture");
+  const fs::path missing = local_.path() / "missing.json";
+  ExpectError(RunCommand(Hair4d("run --quiet --no-strands --capture " + Capture().string() +
+                                " --frames 0:1 --head-poses " + missing.string() + " --out " +
+                                (local_.path() / "c1").string())),
+              missing.string());
+  const fs::path broken = local_.path() / "broken.json";
+  WriteFileAtomically(broken, "{ not json");
+  ExpectError(RunCommand(Hair4d("run --quiet --no-strands --capture " + Capture().string() +
+                                " --frames 0:1 --head-poses " + broken.string() + " --out " +
+                                (local_.path() / "c2").string())),
+              broken.string());
+}
+
 TEST_F(Chunks, TemplateErrorsNameTheFile) {
   const fs::path out = local_.path() / "c";
   const fs::path missing = local_.path() / "missing.vtp";

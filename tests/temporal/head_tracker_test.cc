@@ -123,9 +123,12 @@ double RotationErrorDeg(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) 
 }
 
 // Runs frames [0, n) and returns the steps; errors are of the motion since frame 0 (the
-// tracker's head frame is the world's axes at its proxy centre there).
+// tracker's head frame is the world's axes at its proxy centre there). With `points_only`, the
+// first frame gives the surface points of its depth maps instead of the maps, and no later
+// frame gives either (a take's head pass from a template).
 std::vector<HeadStep> RunFrames(const Scene& scene, int n, const HeadTrackerOptions& options,
-                                HeadTracker* given = nullptr, int first = 0) {
+                                HeadTracker* given = nullptr, int first = 0,
+                                bool points_only = false) {
   std::optional<HeadTracker> own;
   if (given == nullptr) own.emplace(options, scene.cameras);
   HeadTracker& tracker = given != nullptr ? *given : *own;
@@ -137,6 +140,19 @@ std::vector<HeadStep> RunFrames(const Scene& scene, int n, const HeadTrackerOpti
     frame.grey = frames.grey;
     frame.masks = frames.masks;
     frame.depths = &frames.depths;
+    std::vector<Eigen::Vector3d> points;
+    if (points_only) {
+      frame.depths = nullptr;
+      for (const DepthMap& depth : frames.depths) {
+        for (int y = 0; y < depth.height(); ++y) {
+          for (int x = 0; x < depth.width(); ++x) {
+            const float d = depth.depth_m.at<float>(y, x);
+            if (f == first && !std::isnan(d)) points.push_back(depth.camera.BackProject({x, y}, d));
+          }
+        }
+      }
+      if (f == first) frame.points = &points;
+    }
     steps.push_back(tracker.Track(frame));
   }
   return steps;
@@ -167,6 +183,32 @@ TEST(HeadTracker, FollowsARigidMotionAtConstantVelocity) {
   }
   // The true motion is large: 38 degrees by the last frame.
   EXPECT_GT(RotationErrorDeg(scene.pose(24), scene.pose(0)), 35.0);
+}
+
+// A take's head pass before its chunks: surface points at the first frame (a template's
+// vertices) and no depth after it, so it never re-anchors; it follows the motion all the same.
+TEST(HeadTracker, SurfacePointsInsteadOfDepthStartATrackThatFollows) {
+  Scene scene;
+  scene.pose = [](int f) {
+    return PoseAt(Eigen::Vector3d(0.004, 0.026, 0.0) * f, Eigen::Vector3d(0.001 * f, 0, 0));
+  };
+  const std::vector<HeadStep> steps = RunFrames(scene, 15, TestOptions(), nullptr, 0, true);
+  EXPECT_TRUE(steps.front().anchored);
+  for (const HeadStep& s : steps) {
+    EXPECT_EQ(s.anchored, s.frame == 0) << "no depth, no re-anchoring: frame " << s.frame;
+    // It lags while it learns the velocity (measured: 4.7 deg, 5.4 mm at frame 6; from depth
+    // 3.7 deg, 3.6 mm), then holds the motion (1.2 deg, 2.0 mm at frame 14).
+    if (s.frame < 11) ExpectNear(scene, steps.front(), s, 6.0, 6.5);
+    if (s.frame >= 11) ExpectNear(scene, steps.front(), s, 2.0, 2.5);
+  }
+  // Neither depth nor points: nothing to start from.
+  HeadTracker tracker(TestOptions(), scene.cameras);
+  const Frames frames = FrameOf(scene, 0);
+  HeadFrame bare;
+  bare.grey = frames.grey;
+  bare.masks = frames.masks;
+  EXPECT_FALSE(tracker.Track(bare).pose);
+  EXPECT_FALSE(tracker.started());
 }
 
 TEST(HeadTracker, StaysPutOnAStaticScene) {

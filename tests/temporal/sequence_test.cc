@@ -2,6 +2,8 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <random>
 
 #include "core/util/error.h"
@@ -145,25 +147,49 @@ TEST(SequenceTracker, TheTpsPriorMovesTrackedFramesAndKeepsThemOnTheMotion) {
 // A flat sheet sliding within its own plane (which its depth cannot show), with the head
 // pose that moves it: the head anchor makes the tracker follow the slide, and its state
 // resumes bit for bit.
+// A flat sheet (z = 0.8 m) sliding in its own plane, 0.9 mm a frame: a motion its depth
+// cannot see; and a head whose pose slides with it (any head centre).
+Eigen::Isometry3d Slide(int frame) {
+  return Eigen::Isometry3d(Eigen::Translation3d(0.0008 * frame, 0.0004 * frame, 0.0));
+}
+
+Surface FlatSheet(int frame) {
+  Surface s = MovedSheet(Slide(frame));
+  for (auto& v : s.vertices) v.z() = 0.8;
+  s.samples.points = s.vertices;
+  s.samples.normals = VertexNormals(s.vertices, s.triangles);
+  return s;
+}
+
+Eigen::Isometry3d SlidingHeadPose(int frame) {
+  return Slide(frame) * Eigen::Translation3d(0.01, 0.02, 0.7);
+}
+
+HeadMotion SlidingHead(int frame) {
+  HeadMotion h;
+  h.pose = SlidingHeadPose(frame);
+  if (frame > 0) h.motion = *h.pose * SlidingHeadPose(frame - 1).inverse();
+  return h;
+}
+
+// Median distance of `vertices` from where `motion` takes `start`'s, over the sheet's middle.
+double MedianErrorInTheMiddle(const std::vector<Eigen::Vector3d>& start,
+                              const std::vector<Eigen::Vector3d>& vertices,
+                              const Eigen::Isometry3d& motion) {
+  std::vector<double> errors;
+  for (size_t v = 0; v < start.size(); ++v) {
+    const Eigen::Vector3d expected = motion * start[v];
+    if (std::abs(expected.x()) > 0.02 || std::abs(expected.y()) > 0.02) continue;
+    errors.push_back((vertices[v] - expected).norm());
+  }
+  EXPECT_GT(errors.size(), 100u);
+  if (errors.empty()) return std::numeric_limits<double>::infinity();
+  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+  return errors[errors.size() / 2];
+}
+
 TEST(SequenceTracker, TheHeadAnchorFollowsASlideTheDepthCannotSeeAndResumes) {
   constexpr int kFrames = 8;
-  auto slide = [](int f) {
-    return Eigen::Isometry3d(Eigen::Translation3d(0.0008 * f, 0.0004 * f, 0.0));
-  };
-  auto flat = [&](int f) {
-    Surface s = MovedSheet(slide(f));
-    for (auto& v : s.vertices) v.z() = 0.8;
-    s.samples.points = s.vertices;
-    s.samples.normals = VertexNormals(s.vertices, s.triangles);
-    return s;
-  };
-  auto head = [&](int f) {
-    HeadMotion h;
-    h.pose = slide(f) * Eigen::Translation3d(0.01, 0.02, 0.7);  // any head centre
-    if (f > 0)
-      h.motion = *h.pose * (slide(f - 1) * Eigen::Translation3d(0.01, 0.02, 0.7)).inverse();
-    return h;
-  };
   std::vector<double> median_error;
   for (double weight : {0.0, 1.0}) {
     SequenceTrackerOptions options;
@@ -172,8 +198,8 @@ TEST(SequenceTracker, TheHeadAnchorFollowsASlideTheDepthCannotSeeAndResumes) {
     TrackedFrame first, last;
     std::string state;
     for (int f = 0; f < kFrames; ++f) {
-      const Surface s = flat(f);
-      TrackedFrame t = tracker.Track(f, s.vertices, s.triangles, s.samples, {}, head(f));
+      const Surface s = FlatSheet(f);
+      TrackedFrame t = tracker.Track(f, s.vertices, s.triangles, s.samples, {}, SlidingHead(f));
       ASSERT_FALSE(t.vertices.empty());
       if (f == 0) first = t;
       if (f > 0) EXPECT_EQ(t.fit.anchors > 0, weight > 0) << "frame " << f;
@@ -186,21 +212,14 @@ TEST(SequenceTracker, TheHeadAnchorFollowsASlideTheDepthCannotSeeAndResumes) {
         EXPECT_TRUE(reader.done());
       }
       if (f > 3) {
-        EXPECT_EQ(resumed.Track(f, s.vertices, s.triangles, s.samples, {}, head(f)).vertices,
+        EXPECT_EQ(resumed.Track(f, s.vertices, s.triangles, s.samples, {}, SlidingHead(f)).vertices,
                   t.vertices)
             << "frame " << f;
       }
       last = t;
     }
-    std::vector<double> errors;
-    for (size_t v = 0; v < first.vertices.size(); ++v) {
-      const Eigen::Vector3d expected = slide(kFrames - 1) * first.vertices[v];
-      if (std::abs(expected.x()) > 0.02 || std::abs(expected.y()) > 0.02) continue;
-      errors.push_back((last.vertices[v] - expected).norm());
-    }
-    ASSERT_GT(errors.size(), 100u);
-    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
-    median_error.push_back(errors[errors.size() / 2]);
+    median_error.push_back(
+        MedianErrorInTheMiddle(first.vertices, last.vertices, Slide(kFrames - 1)));
   }
   EXPECT_GT(median_error[0], 3e-3) << "without the anchor the slide (6.3 mm) is not seen";
   EXPECT_LT(median_error[1], 0.6e-3) << "without the anchor " << median_error[0];
@@ -211,14 +230,11 @@ TEST(SequenceTracker, TheHeadAnchorFollowsASlideTheDepthCannotSeeAndResumes) {
 // tracked vertices steadier than the raw poses do, and still follows the slide.
 TEST(SequenceTracker, TheHeadAnchorsPoseFilterLowersTheJitterOfNoisyPoses) {
   constexpr int kFrames = 10;
-  auto slide = [](int f) {
-    return Eigen::Isometry3d(Eigen::Translation3d(0.0008 * f, 0.0004 * f, 0.0));
-  };
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::vector<Eigen::Isometry3d> poses;
   for (int f = 0; f < kFrames; ++f) {
-    Eigen::Isometry3d pose = slide(f) * Eigen::Translation3d(0.0, 0.0, 0.7);
+    Eigen::Isometry3d pose = Slide(f) * Eigen::Translation3d(0.0, 0.0, 0.7);
     const Eigen::Vector3d w(noise(rng), noise(rng), noise(rng));
     pose.linear() = Eigen::AngleAxisd(0.3 * M_PI / 180 * w.norm(), w.normalized()) * pose.linear();
     pose.translation() += 0.0005 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
@@ -232,10 +248,7 @@ TEST(SequenceTracker, TheHeadAnchorsPoseFilterLowersTheJitterOfNoisyPoses) {
     SequenceTracker tracker{options};
     std::vector<std::vector<Eigen::Vector3d>> frames;
     for (int f = 0; f < kFrames; ++f) {
-      Surface s = MovedSheet(slide(f));
-      for (auto& v : s.vertices) v.z() = 0.8;
-      s.samples.points = s.vertices;
-      s.samples.normals = VertexNormals(s.vertices, s.triangles);
+      const Surface s = FlatSheet(f);
       HeadMotion head;
       head.pose = poses[f];
       frames.push_back(tracker.Track(f, s.vertices, s.triangles, s.samples, {}, head).vertices);
@@ -248,7 +261,7 @@ TEST(SequenceTracker, TheHeadAnchorsPoseFilterLowersTheJitterOfNoisyPoses) {
       for (int f = 1; f + 1 < kFrames; ++f, ++n) {
         sum += (frames[f + 1][v] - 2 * frames[f][v] + frames[f - 1][v]).norm();
       }
-      err += (frames[kFrames - 1][v] - slide(kFrames - 1) * frames[0][v]).norm();
+      err += (frames[kFrames - 1][v] - Slide(kFrames - 1) * frames[0][v]).norm();
       ++m;
     }
     jitter.push_back(sum / n);
@@ -330,6 +343,36 @@ TEST(SequenceTracker, AGivenTemplateIsRegisteredAtTheFirstFrameWithItsIdsKept) {
   SequenceTracker other{SequenceTrackerOptions{}};
   given.vertex_ids.pop_back();
   EXPECT_THROW(other.StartFrom(given), OptionsError);
+}
+
+// A chunk of a take starting at frame 6 with the template of frame 0, on the sheet that slides
+// in its own plane: registration alone lands where the depth fits (the slide, 5.4 mm by then,
+// unseen); with the head pose of the template's frame (the take's head track), the template
+// starts where the head took it and the head anchor comes from the template itself.
+TEST(SequenceTracker, AGivenTemplateWithItsFramesHeadPoseStartsWhereTheHeadWent) {
+  SequenceTracker builder{SequenceTrackerOptions{}};
+  const Surface a = FlatSheet(0);
+  const TrackedFrame t0 = builder.Track(0, a.vertices, a.triangles, a.samples);
+  const TemplateMesh given{t0.vertices, t0.triangles, t0.vertex_ids};
+  const Surface b = FlatSheet(6), c = FlatSheet(7);
+  std::vector<double> error;
+  for (const bool with_pose : {false, true}) {
+    SequenceTracker tracker{SequenceTrackerOptions{}};
+    tracker.StartFrom(given, with_pose ? std::optional(SlidingHeadPose(0)) : std::nullopt);
+    const TrackedFrame t6 =
+        tracker.Track(6, b.vertices, b.triangles, b.samples, {}, SlidingHead(6));
+    EXPECT_EQ(t6.key_frame_reason, with_pose ? "given template registered from the head pose"
+                                             : "given template registered");
+    EXPECT_EQ(t6.fit.anchors > 0, with_pose) << "the anchor is there from the registration on";
+    EXPECT_EQ(t6.vertex_ids, given.vertex_ids);
+    const TrackedFrame t7 =
+        tracker.Track(7, c.vertices, c.triangles, c.samples, {}, SlidingHead(7));
+    EXPECT_FALSE(t7.key_frame) << t7.key_frame_reason;
+    EXPECT_GT(t7.fit.anchors, 0);
+    error.push_back(MedianErrorInTheMiddle(given.vertices, t7.vertices, Slide(7)));
+  }
+  EXPECT_GT(error[0], 3e-3) << "without the pose the slide (6.3 mm at frame 7) is unseen";
+  EXPECT_LT(error[1], 0.6e-3) << "without the pose " << error[0] << " m";
 }
 
 // The samples of `s` with x < `max_x` only: depth covering part of the template.

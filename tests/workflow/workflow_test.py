@@ -82,6 +82,7 @@ def Summary(workdir, configfile):
 def ExpectedJobs(take, chunks, eval_=True, strands=True, report=True, out="results"):
     jobs = {
         ("template", f"{out}/work/{take}/template.vtp"),
+        ("head", f"{out}/work/{take}/head.done"),
         ("merge", f"{out}/work/{take}/merge.done"),
     }
     jobs |= {("chunk", f"{out}/work/{take}/chunks/{a}_{b}.done") for a, b in chunks}
@@ -154,6 +155,8 @@ class DryRun(TempDirTest):
             self.assertIn(f"--out results/work/{take}/chunks/{first}_{end} ", command)
             chunks.append((take, int(first), int(end)))
             self.assertIn(f"--template results/work/{take}/template.vtp ", command)
+            # Every chunk on the take's one head track.
+            self.assertIn(f"--head-poses results/work/{take}/head/head/head_pose.json ", command)
             self.assertIn("--no-strands", command)
             self.assertIn("--no-image-tracks", command)
         self.assertEqual(
@@ -176,7 +179,7 @@ class DryRun(TempDirTest):
     def test_without_strands_eval_or_report(self):
         rows = Summary(self.dir, self.Config(strands=False, report=False))
         rules = sorted({rule for rule, _, _ in rows})
-        self.assertEqual(rules, ["chunk", "eval", "merge", "template"])
+        self.assertEqual(rules, ["chunk", "eval", "head", "merge", "template"])
         r = Snakemake(self.dir, self.Config(strands=False, eval_sequence_only=False), "-n", "-p")
         evals = Commands(r.stdout, "eval")
         self.assertEqual(len(evals), 1, r.stdout)
@@ -442,6 +445,9 @@ class EndToEnd(TempDirTest):
             strands = PvdEntries(os.path.join(out, "strands", "strands.pvd"))
             self.assertEqual(len(strands), self.FRAMES, take)
             self.assertTrue(os.path.exists(os.path.join(work, take, "strands.done")))
+            # The take's one head track, beside its frames.
+            with open(os.path.join(out, "head", "head_pose.json")) as f:
+                self.assertEqual(len(json.load(f)["frames"]), self.FRAMES, take)
             self.assertEqual(os.path.exists(os.path.join(out, "eval.json")), take == "a")
             page = os.path.join(out, "report", "index.html")
             self.assertEqual(os.path.exists(page), report)

@@ -16,7 +16,7 @@ frames="${HAIR4D_BENCH_FRAMES:-10}"
 mkdir -p "$dir"
 echo "bench: $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores, $(free -g | awk '/Mem/ {print $2}') GiB"
 
-[ "${1:-}" = "--pipeline" ] || for b in synth_render_bench orientation_bench cost_bench stereo_mrf_bench; do
+[ "${1:-}" = "--pipeline" ] || for b in synth_render_bench orientation_bench cost_bench stereo_mrf_bench head_tracker_bench; do
   [ -x "$build/tests/bench/$b" ] || continue
   echo "== $b"
   "$build/tests/bench/$b" --benchmark_out="$dir/$b.json" --benchmark_out_format=json

@@ -2,6 +2,7 @@
 hair4d_add_benchmark(NAME stereo_mrf_bench SRCS mrf_bench.cc DEPS hair4d_stereo)
 hair4d_add_benchmark(NAME orientation_bench SRCS orientation_bench.cc DEPS hair4d_orientation)
 hair4d_add_benchmark(NAME synth_render_bench SRCS synth_render_bench.cc DEPS hair4d_synth)
+hair4d_add_benchmark(NAME head_tracker_bench SRCS head_tracker_bench.cc DEPS hair4d_temporal hair4d_synth)
 hair4d_add_benchmark(NAME cost_bench SRCS cost_bench.cc DEPS hair4d_stereo)
 add_executable(line_cost_harness line_cost_harness.cc)
 target_link_libraries(line_cost_harness PRIVATE hair4d_stereo hair4d_io hair4d_eval)

@@ -99,11 +99,15 @@ void PrintSequence(const json& s) {
               Get(s, "depth_flicker_mean_mm"));
   if (!s.contains("chunk_boundaries")) return;
   for (const json& b : s["chunk_boundaries"]) {
-    std::printf(
-        "  chunk seam at frame %d (%d frame steps): largest step %.2f mm median, %.1fx the "
-        "median frame-to-frame motion (%.2f mm); truth moved %.2f mm there\n",
-        b["frame"].get<int>(), b.value("seam_frames", 1), Get(b, "jump_median_mm"), Get(b, "ratio"),
-        Get(b, "frame_motion_median_mm"), Get(b, "true_motion_median_mm"));
+    std::printf("  chunk seam at frame %d (%d frame steps): largest step %.2f mm median, ",
+                b["frame"].get<int>(), b.value("seam_frames", 1), Get(b, "jump_median_mm"));
+    if (std::isfinite(Get(b, "ratio"))) {
+      std::printf("%.1fx the median frame-to-frame motion (%.2f mm)", Get(b, "ratio"),
+                  Get(b, "frame_motion_median_mm"));
+    } else {
+      std::printf("no frame steps outside the seam among the scored frames to compare with");
+    }
+    std::printf("; truth moved %.2f mm there\n", Get(b, "true_motion_median_mm"));
   }
 }
 

@@ -211,6 +211,14 @@ TEST_F(Chunks, OverlappingChunksAreBlendedAcrossTheSeam) {
   EXPECT_EQ(run["overlap_frames"], 2);
   EXPECT_EQ(run["frames"].size(), static_cast<size_t>(kFrames));
   EXPECT_TRUE(run["frames"]["2"]["track"]["key_frame_reason"] != "given template registered");
+  // Scored over the blended frames only, no frame step lies outside the seam to compare it
+  // with: the seam's line says so instead of printing "nan".
+  const CommandResult e = RunCommand(Hair4d("eval --quiet --sequence-only --frames 0:4 --capture " +
+                                            Capture().string() + " --out " + take.string()));
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  EXPECT_NE(e.output.find("chunk seam at frame 1 (3 frame steps)"), std::string::npos) << e.output;
+  EXPECT_NE(e.output.find("no frame steps outside the seam"), std::string::npos) << e.output;
+  EXPECT_EQ(e.output.find("nan"), std::string::npos) << e.output;
 }
 
 TEST_F(Chunks, MergeRefusesGapsOverlapsAndMissingFramesByName) {

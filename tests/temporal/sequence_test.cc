@@ -202,7 +202,9 @@ TEST(SequenceTracker, TheHeadAnchorFollowsASlideTheDepthCannotSeeAndResumes) {
       TrackedFrame t = tracker.Track(f, s.vertices, s.triangles, s.samples, {}, SlidingHead(f));
       ASSERT_FALSE(t.vertices.empty());
       if (f == 0) first = t;
-      if (f > 0) EXPECT_EQ(t.fit.anchors > 0, weight > 0) << "frame " << f;
+      if (f > 0) {
+        EXPECT_EQ(t.fit.anchors > 0, weight > 0) << "frame " << f;
+      }
       if (f == 3) {
         internal::StateWriter writer;
         tracker.SaveState(&writer);

@@ -16,8 +16,8 @@ out: results
 
 # Frames per chunk job, >= 1; the last chunk of a take takes the remainder. 50 frames run
 # about 2.5 minutes on 2 threads (docs/BENCHMARKS.md). Each chunk registers the template
-# afresh at its first frame; with overlap_frames the seam costs little (200 frames in chunks
-# of 50: jitter 1.35x one run's; docs/notes/2026-12-20-chunks.md). At least the take's length
+# afresh at its first frame; with overlap_frames and the head track the seam costs little (200
+# frames in chunks of 50: jitter 1.2-1.5x one run's; docs/BENCHMARKS.md). At least the take's length
 # gives one chunk per take.
 chunk_frames: 50
 

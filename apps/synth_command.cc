@@ -123,6 +123,10 @@ void AddSynthCommand(CLI::App& root, CommandRun* run) {
   app->add_option("--noise", args->options.render.noise_sigma,
                   "Gaussian sensor noise sigma in grey levels, 0-50")
       ->capture_default_str();
+  app->add_option("--noise-grain", args->options.render.noise_grain_px,
+                  "Noise correlation length in pixels (Gaussian sigma of the blurred noise, "
+                  "rescaled to --noise), 0-8; 0 = white")
+      ->capture_default_str();
   app->add_flag("--motion-blur", args->options.motion_blur,
                 "Average 5 sub-frame renders over 40% of the frame interval (ground truth stays "
                 "at the frame time)");

@@ -319,6 +319,13 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
          "Triangulated tracks in the thin-plate spline's solve, [4, 4000]");
   t->Int("filter_radius_frames", &k.filter.radius_frames, "TrajectoryFilterOptions.radius_frames",
          "Trajectory de-noising half-window, frames; 0 = off, up to 10");
+  t->Double("filter_sigma_time_frames", &k.filter.sigma_time_frames,
+            "TrajectoryFilterOptions.sigma_time_frames",
+            "Trajectory de-noising time kernel's sigma, frames, > 0");
+  t->Double("filter_sigma_range_m", &k.filter.sigma_range_m,
+            "TrajectoryFilterOptions.sigma_range_m",
+            "Trajectory de-noising range kernel's sigma on the deviation from constant velocity, "
+            "m, > 0");
   t->Int("sample_stride_px", &k.samples.stride_px, "DepthSampleOptions.stride_px",
          "Depth pixels used as fitting targets: every n-th in x and y, [1, 16]");
   t->NegatedFlag("image_tracks", &k.image_tracks,
@@ -327,6 +334,11 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
                  "Chain image tracks frame to frame only: no re-track from an anchor frame");
   t->Int("ray_stride", &k.tracks.vertex_stride, "ImageTrackOptions.vertex_stride",
          "Image tracks of every n-th template vertex, [1, 64]");
+  t->Int("track_window_px", &k.tracks.window_px, "ImageTrackOptions.window_px",
+         "Lucas-Kanade window of the image tracks, px, odd, [5, 63]");
+  t->Double("track_forward_backward_px", &k.tracks.max_forward_backward_px,
+            "ImageTrackOptions.max_forward_backward_px",
+            "Drop an image track that tracked back lands farther from its start, px, > 0");
   t->Double("key_agreement_px", &k.tracks.max_key_disagreement_px,
             "ImageTrackOptions.max_key_disagreement_px",
             "Keep a re-track from the anchor frame that lands this close to the chained track, "

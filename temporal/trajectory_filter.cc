@@ -1,6 +1,7 @@
 #include "temporal/trajectory_filter.h"
 
 #include <cmath>
+#include <vector>
 
 #include "core/util/error.h"
 #include "temporal/state_codec.h"
@@ -36,33 +37,55 @@ TrackedFrame TrajectoryFilter::Filtered(size_t index) const {
            window_[i].segment == centre.segment &&
            window_[i].vertices.size() == centre.vertices.size();
   };
-  // Use the largest symmetric window inside the segment, so the filter stays
-  // unbiased for linear motion near segment ends too.
-  int radius = 0;
-  while (radius < r && same_segment(static_cast<long>(index) - radius - 1) &&
-         same_segment(static_cast<long>(index) + radius + 1)) {
-    ++radius;
-  }
-  if (radius == 0) return out;
-  const TrackedFrame& before = window_[index - 1];
-  const TrackedFrame& after = window_[index + 1];
+  const long at = static_cast<long>(index);
+  int left = 0, right = 0;
+  while (left < r && same_segment(at - left - 1)) ++left;
+  while (right < r && same_segment(at + right + 1)) ++right;
+  if (left + right == 0) return out;
   const double inv_2st2 = 1.0 / (2 * options_.sigma_time_frames * options_.sigma_time_frames);
   const double inv_2sr2 = 1.0 / (2 * options_.sigma_range_m * options_.sigma_range_m);
+  // Time weights and the weighted-least-squares slope over the window, for the
+  // ends of a segment, where the window is one-sided.
+  std::vector<double> time_weight(static_cast<size_t>(left + right + 1));
+  double w_sum = 0, ws_sum = 0, wss_sum = 0;
+  for (int s = -left; s <= right; ++s) {
+    const double w = std::exp(-s * s * inv_2st2);
+    time_weight[static_cast<size_t>(s + left)] = w;
+    w_sum += w;
+    ws_sum += w * s;
+    wss_sum += w * s * s;
+  }
+  const double s_mean = ws_sum / w_sum;
+  const double s_var = wss_sum / w_sum - s_mean * s_mean;
+  const bool symmetric = left == right;
   for (size_t v = 0; v < centre.vertices.size(); ++v) {
     const Eigen::Vector3d x = centre.vertices[v];
-    const Eigen::Vector3d velocity = 0.5 * (after.vertices[v] - before.vertices[v]);
+    Eigen::Vector3d velocity;
+    if (symmetric) {
+      velocity = 0.5 * (window_[index + 1].vertices[v] - window_[index - 1].vertices[v]);
+    } else {
+      Eigen::Vector3d y_mean = Eigen::Vector3d::Zero(), sy = Eigen::Vector3d::Zero();
+      for (int s = -left; s <= right; ++s) {
+        const double w = time_weight[static_cast<size_t>(s + left)];
+        const Eigen::Vector3d& y = window_[index + s].vertices[v];
+        y_mean += w * y;
+        sy += w * s * y;
+      }
+      y_mean /= w_sum;
+      velocity = (sy / w_sum - s_mean * y_mean) / s_var;
+    }
     Eigen::Vector3d sum = x;
     double weight_sum = 1.0;
-    for (int s = 1; s <= radius; ++s) {
-      for (int sign : {-1, 1}) {
-        const Eigen::Vector3d& y = window_[index + sign * s].vertices[v];
-        const double deviation2 = (y - x - (sign * s) * velocity).squaredNorm();
-        const double w = std::exp(-s * s * inv_2st2 - deviation2 * inv_2sr2);
-        // Compare against the constant-velocity path: add y − s·v so that a
-        // symmetric pair sums to 2x for linear motion.
-        sum += w * (y - (sign * s) * velocity);
-        weight_sum += w;
-      }
+    for (int s = -left; s <= right; ++s) {
+      if (s == 0) continue;
+      const Eigen::Vector3d& y = window_[index + s].vertices[v];
+      const double deviation2 = (y - x - s * velocity).squaredNorm();
+      const double w =
+          time_weight[static_cast<size_t>(s + left)] * std::exp(-deviation2 * inv_2sr2);
+      // Compare against the constant-velocity path: add y − s·v, so that linear
+      // motion passes unchanged whatever the weights.
+      sum += w * (y - s * velocity);
+      weight_sum += w;
     }
     out.vertices[v] = sum / weight_sum;
   }

@@ -2,10 +2,14 @@
 // (ALGORITHM.md §8.4). Each vertex position becomes a weighted mean over the
 // window, weights w_s = exp(−s²/2σ_t²) · exp(−|r_s|²/2σ_r²), where
 // r_s = x_{t+s} − x_t − s·v_t is the deviation from the local constant-velocity
-// path (v_t the central difference). The window is symmetric, so linear motion
-// passes unchanged; the range term keeps real detail (a deviation much larger
-// than σ_r is not averaged away). Frames only mix within one template segment
-// (same topology). Streaming: a frame leaves the filter `radius` frames late.
+// path, and each neighbour enters as x_{t+s} − s·v_t, so linear motion passes
+// unchanged. Inside a segment the window is symmetric and v_t is the central
+// difference; near a segment's (or the sequence's) ends it is one-sided and v_t
+// is the time-weighted least-squares slope over it (a local linear fit, which
+// keeps the first and last frames from being left unfiltered). The range term
+// keeps real detail (a deviation much larger than σ_r is not averaged away).
+// Frames only mix within one template segment (same topology). Streaming: a
+// frame leaves the filter `radius` frames late.
 #pragma once
 
 #include <deque>

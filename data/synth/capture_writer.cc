@@ -349,6 +349,7 @@ std::string SceneJson(const SynthCaptureOptions& o) {
   if (o.background_plates && o.rig != RigPreset::kCheckerboard)
     j["background_plates"] = "plates/<cam>.png";
   if (o.masks_in_groundtruth && o.rig != RigPreset::kCheckerboard) j["masks"] = "groundtruth/masks";
+  if (o.render.noise_grain_px > 0) j["render"]["noise_grain_px"] = o.render.noise_grain_px;
   return j.dump(2) + "\n";
 }
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "core/util/error.h"
@@ -130,19 +131,45 @@ const GammaTable& Gamma() {
   return table;
 }
 
+// Sensor noise of one channel: white, or white blurred by a Gaussian of `grain_px` and
+// rescaled to unit standard deviation (noise correlated over a few pixels).
+cv::Mat NoiseField(int width, int height, double grain_px, Random* rng) {
+  cv::Mat n(height, width, CV_32F);
+  for (int y = 0; y < height; ++y) {
+    float* row = n.ptr<float>(y);
+    for (int x = 0; x < width; ++x) row[x] = static_cast<float>(rng->Normal());
+  }
+  if (grain_px <= 0) return n;
+  const int radius = static_cast<int>(std::ceil(3 * grain_px));
+  const cv::Mat k = cv::getGaussianKernel(2 * radius + 1, grain_px, CV_64F);
+  // A separable kernel k x k leaves white noise with standard deviation sum(k_i^2).
+  const double std_after = k.dot(k);
+  cv::Mat blurred;
+  cv::sepFilter2D(n, blurred, CV_32F, k, k, cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
+  return blurred * (1.0 / std_after);
+}
+
 // Adds noise, encodes and writes a linear float image (3 channels, RGB) as BGR 8-bit.
 cv::Mat EncodeColor(const std::vector<Eigen::Vector3f>& linear, int width, int height,
-                    double noise_sigma, uint32_t noise_seed) {
+                    const RenderOptions& options, uint32_t noise_seed) {
   cv::Mat out(height, width, CV_8UC3);
   Random rng(noise_seed);
   const GammaTable& gamma = Gamma();
+  const double sigma = options.noise_sigma;
+  const bool grain = sigma > 0 && options.noise_grain_px > 0;
+  std::array<cv::Mat, 3> field;
+  if (grain)
+    for (cv::Mat& f : field) f = NoiseField(width, height, options.noise_grain_px, &rng);
   for (int y = 0; y < height; ++y) {
     cv::Vec3b* row = out.ptr<cv::Vec3b>(y);
     for (int x = 0; x < width; ++x) {
       const Eigen::Vector3f& c = linear[static_cast<size_t>(y) * width + x];
       for (int ch = 0; ch < 3; ++ch) {
         float v = gamma.Encode(c[ch]);
-        if (noise_sigma > 0) v += static_cast<float>(noise_sigma * rng.Normal());
+        if (grain)
+          v += static_cast<float>(sigma * field[ch].at<float>(y, x));
+        else if (sigma > 0)
+          v += static_cast<float>(sigma * rng.Normal());
         row[x][2 - ch] = static_cast<uchar>(std::clamp(std::lround(v), 0L, 255L));
       }
     }
@@ -434,6 +461,8 @@ void RenderOptions::Validate() const {
     fail("strand_width_px", Str(strand_width_px), "is outside [0.1, 3] px");
   if (!(noise_sigma >= 0 && noise_sigma <= 50))
     fail("noise_sigma", Str(noise_sigma), "is outside [0, 50] grey levels");
+  if (!(noise_grain_px >= 0 && noise_grain_px <= 8))
+    fail("noise_grain_px", Str(noise_grain_px), "is outside [0, 8] px");
   if (!(ambient >= 0 && ambient <= 2)) fail("ambient", Str(ambient), "is outside [0, 2]");
   if (!(shadow_extinction_width_m >= 0 && shadow_extinction_width_m <= 0.01))
     fail("shadow_extinction_width_m", Str(shadow_extinction_width_m), "is outside [0, 0.01] m");
@@ -659,7 +688,7 @@ RenderedView RenderHairView(const Camera& cam, const HairModel& model,
   }
   const float inv = 1.0f / static_cast<float>(subframes.size());
   for (Eigen::Vector3f& c : accum) c *= inv;
-  out.color = EncodeColor(accum, w, h, options.noise_sigma, noise_seed);
+  out.color = EncodeColor(accum, w, h, options, noise_seed);
   return out;
 }
 
@@ -680,7 +709,7 @@ std::vector<RenderedView> RenderHairViews(const Rig& rig, const HairModel& model
 cv::Mat RenderBackgroundPlate(const Camera& cam, const RenderOptions& options,
                               uint32_t noise_seed) {
   options.Validate();
-  return EncodeColor(BackgroundImage(cam), cam.width, cam.height, options.noise_sigma, noise_seed);
+  return EncodeColor(BackgroundImage(cam), cam.width, cam.height, options, noise_seed);
 }
 
 cv::Mat RenderBoardView(const Camera& cam, const Checkerboard& board,
@@ -733,7 +762,7 @@ cv::Mat RenderBoardView(const Camera& cam, const Checkerboard& board,
   }
   const float inv = 1.0f / static_cast<float>(world_from_board.size());
   for (Eigen::Vector3f& c : accum) c *= inv;
-  return EncodeColor(accum, w, h, options.noise_sigma, noise_seed);
+  return EncodeColor(accum, w, h, options, noise_seed);
 }
 
 }  // namespace hair4d::synth

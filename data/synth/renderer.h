@@ -55,6 +55,7 @@ struct RenderOptions {
   int supersampling = 3;         // odd, [1, 7]; subsamples per pixel per axis
   double strand_width_px = 0.6;  // nominal strand width at the output resolution, [0.1, 3]
   double noise_sigma = 0.0;      // Gaussian sensor noise, grey levels (0-255), [0, 50]
+  double noise_grain_px = 0.0;   // noise correlation length (Gaussian sigma), px, [0, 8]; 0 white
   double ambient = 0.35;         // ambient light level, [0, 2]
   double shadow_extinction_width_m = 2.0e-4;    // effective strand width for shadows, [0, 0.01] m
   double shadow_voxel_m = 0.006;                // voxel size of the shadow grid, [0.002, 0.05] m

@@ -610,6 +610,47 @@ TEST(TrajectoryFilter, ReducesJitterOfANoisyPath) {
   EXPECT_LT(filtered, 0.7 * raw);
 }
 
+// Mean |second difference| over the vertices at frame f, metres.
+double JitterAt(const std::vector<TrackedFrame>& frames, int f) {
+  double sum = 0;
+  const size_t n = frames[f].vertices.size();
+  for (size_t v = 0; v < n; ++v)
+    sum +=
+        (frames[f - 1].vertices[v] - 2 * frames[f].vertices[v] + frames[f + 1].vertices[v]).norm();
+  return sum / static_cast<double>(n);
+}
+
+TEST(TrajectoryFilter, SmoothsTheEndsOfASequenceAboutAsMuchAsItsMiddle) {
+  // 400 points moving along x with white noise: the two frames next to each end
+  // get a one-sided window (a local linear fit). Leaving them unfiltered, or
+  // shrinking the symmetric window there, left them 7x as jittery as the middle.
+  constexpr int kFrames = 20, kPoints = 400;
+  constexpr double kNoise_m = 0.0003;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, kNoise_m);
+  std::vector<TrackedFrame> input;
+  for (int f = 0; f < kFrames; ++f) {
+    TrackedFrame t = PointFrame(f, Eigen::Vector3d::Zero());
+    t.vertices.clear();
+    t.vertex_ids.clear();
+    for (int v = 0; v < kPoints; ++v) {
+      t.vertices.push_back(Eigen::Vector3d(0.002 * f, 0.01 * v, 0.8) +
+                           Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+      t.vertex_ids.push_back(v);
+    }
+    input.push_back(std::move(t));
+  }
+  const auto out = RunFilter(input);
+  ASSERT_EQ(out.size(), input.size());
+  double middle = 0;
+  for (int f = 8; f < 12; ++f) middle += JitterAt(out, f) / 4;
+  const double ends = (JitterAt(out, 1) + JitterAt(out, 2) + JitterAt(out, kFrames - 3) +
+                       JitterAt(out, kFrames - 2)) /
+                      4;
+  EXPECT_LT(ends, 3.0 * middle) << "ends " << ends << " m, middle " << middle << " m";
+  EXPECT_LT(middle, 0.1 * JitterAt(input, 10));
+}
+
 TEST(TrajectoryFilter, DoesNotMixSegments) {
   std::vector<TrackedFrame> input;
   for (int f = 0; f < 6; ++f) input.push_back(PointFrame(f, Eigen::Vector3d(0, 0, 0.8), 0));

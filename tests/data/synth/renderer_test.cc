@@ -288,6 +288,44 @@ TEST(Renderer, NoiseHasTheRequestedSigma) {
   EXPECT_NEAR(stddev[0], 4.0, 0.5);  // slightly below 4 where 0/255 clip
 }
 
+// Correlation of an image with itself shifted by `dx` pixels along x.
+double ShiftCorrelation(const cv::Mat& image, int dx) {
+  const cv::Mat a = image(cv::Rect(0, 0, image.cols - dx, image.rows));
+  const cv::Mat b = image(cv::Rect(dx, 0, image.cols - dx, image.rows));
+  cv::Scalar ma, sa, mb, sb;
+  cv::meanStdDev(a, ma, sa);
+  cv::meanStdDev(b, mb, sb);
+  return (a - ma[0]).dot(b - mb[0]) / (a.total() * sa[0] * sb[0]);
+}
+
+TEST(Renderer, GrainyNoiseKeepsItsSigmaAndIsCorrelatedOverItsGrain) {
+  const Scene s = MakeScene(RigPreset::kFront, 5);
+  RenderOptions white, grainy;
+  white.noise_sigma = grainy.noise_sigma = 4.0;
+  grainy.noise_grain_px = 2.0;
+  const std::vector<RenderedView> clean = Render(s);
+  auto noise_of = [&](const RenderOptions& o) {
+    cv::Mat diff;
+    cv::subtract(Render(s, o)[0].color, clean[0].color, diff, cv::noArray(), CV_32F);
+    std::vector<cv::Mat> channels;
+    cv::split(diff, channels);
+    return channels[1];
+  };
+  const cv::Mat w = noise_of(white), g = noise_of(grainy);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(g, mean, stddev);
+  EXPECT_NEAR(mean[0], 0.0, 0.5);
+  EXPECT_NEAR(stddev[0], 4.0, 0.6);
+  // Gaussian-blurred white noise of sigma s correlates as exp(-d^2 / 4 s^2):
+  // 0.94 at one pixel, 0.37 at four; white noise not at all.
+  EXPECT_NEAR(ShiftCorrelation(g, 1), 0.94, 0.05);
+  EXPECT_NEAR(ShiftCorrelation(g, 4), 0.37, 0.1);
+  EXPECT_NEAR(ShiftCorrelation(w, 1), 0.0, 0.05);
+  RenderOptions bad;
+  bad.noise_grain_px = 9;
+  EXPECT_THROW(bad.Validate(), OptionsError);
+}
+
 TEST(Renderer, MotionBlurChangesColourNotGroundTruth) {
   HairOptions o;
   o.strand_count = kStrands;

@@ -339,6 +339,16 @@ void AddTrackOptions(PipelineOptions* options, OptionTable* t) {
   t->Double("track_forward_backward_px", &k.tracks.max_forward_backward_px,
             "ImageTrackOptions.max_forward_backward_px",
             "Drop an image track that tracked back lands farther from its start, px, > 0");
+  t->Double("track_window_per_noise", &k.tracks.window_per_noise_grey,
+            "ImageTrackOptions.window_per_noise_grey",
+            "Image-track window growth per grey level of coarse image noise above the floor, "
+            "px; 0 = fixed, >= 0");
+  t->Double("track_noise_floor", &k.tracks.window_noise_floor_grey,
+            "ImageTrackOptions.window_noise_floor_grey",
+            "Coarse image noise up to which the image-track window keeps its size, grey "
+            "levels, >= 0");
+  t->Int("track_max_window_px", &k.tracks.max_window_px, "ImageTrackOptions.max_window_px",
+         "Largest image-track window the noise may grow it to, px, odd, [window, 63]");
   t->Double("key_agreement_px", &k.tracks.max_key_disagreement_px,
             "ImageTrackOptions.max_key_disagreement_px",
             "Keep a re-track from the anchor frame that lands this close to the chained track, "

@@ -92,6 +92,8 @@ std::vector<RayConstraint> SequencePipeline::ImageTracks(int frame, const FrameS
                                   {"rays", summary->tracked},
                                   {"anchored", summary->anchored},
                                   {"inconsistent", summary->inconsistent},
+                                  {"coarse_noise_grey", summary->max_noise_grey},
+                                  {"window_px", summary->max_window_px},
                                   {"anchor_frame", anchored ? anchor_frame_ : -1}};
   }
   previous_grey_ = std::move(current);

@@ -54,4 +54,9 @@ run_case back_curly --preset curly --rig back
 # ~10k e- full well at 4x gain, ~10 e- per grey level: shot noise 2.3-3.2 DN on hair at 20-40 %
 # of full scale, read noise ~0.3 DN) and motion blur over a 4 ms shutter (0.4 of the 10 ms frame interval).
 run_case front_noisy --preset demo --rig front --noise 3 --motion-blur
+# Render-like (issue 22): noise correlated over ~3 px, as a denoised path-traced render's or
+# compressed video's, at σ 8 grey levels, on the back of wavy hair. Over 20 frames it made the
+# tracker jitter at 2.25x the truth's before the noise-sized image-track window, close to the
+# 2.7x seen on independent path-traced renders (docs/notes/2026-12-25-grainy-noise.md).
+run_case back_grainy --preset wavy --rig back --noise 8 --noise-grain 3 --motion-blur
 echo "bench: results in $dir"

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <optional>
 
@@ -146,7 +147,13 @@ void TrackOneView(const std::vector<Eigen::Vector3d>& vertices,
   }
   if (start.empty()) return;
 
-  const cv::Size window(options.window_px, options.window_px);
+  const double noise = options.window_per_noise_grey > 0
+                           ? CoarseImageNoise(view.previous_grey, view.grey, view.previous_mask)
+                           : 0.0;
+  const int window_px = TrackWindowPx(options, noise);
+  summary->max_noise_grey = std::max(summary->max_noise_grey, noise);
+  summary->max_window_px = std::max(summary->max_window_px, window_px);
+  const cv::Size window(window_px, window_px);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
   std::vector<cv::Point2f> forward, back;
   std::vector<uint8_t> forward_ok, back_ok;
@@ -283,6 +290,38 @@ std::vector<RayConstraint> ConsistentRays(std::vector<TrackedRay> rays,
 
 }  // namespace
 
+double CoarseImageNoise(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& mask) {
+  if (previous.size() != current.size() || previous.type() != CV_8U || current.type() != CV_8U ||
+      (!mask.empty() && mask.size() != previous.size())) {
+    throw MismatchError("image noise", "the two frames (and the mask) must be CV_8U of one size");
+  }
+  cv::Mat difference;
+  cv::subtract(current, previous, difference, cv::noArray(), CV_32F);
+  cv::GaussianBlur(difference, difference, cv::Size(13, 13), 2.0, 2.0, cv::BORDER_REFLECT);
+  std::vector<float> magnitude;
+  magnitude.reserve(difference.total() / 4);
+  for (int y = 0; y < difference.rows; y += 2) {
+    const float* row = difference.ptr<float>(y);
+    const uint8_t* hair = mask.empty() ? nullptr : mask.ptr<uint8_t>(y);
+    for (int x = 0; x < difference.cols; x += 2) {
+      if (hair == nullptr || hair[x] == 0) magnitude.push_back(std::fabs(row[x]));
+    }
+  }
+  if (magnitude.empty()) return 0.0;
+  auto middle = magnitude.begin() + static_cast<long>(magnitude.size() / 2);
+  std::nth_element(magnitude.begin(), middle, magnitude.end());
+  return 1.4826 * static_cast<double>(*middle) / std::sqrt(2.0);
+}
+
+int TrackWindowPx(const ImageTrackOptions& options, double noise_grey) {
+  const double grown =
+      options.window_px +
+      options.window_per_noise_grey * std::max(0.0, noise_grey - options.window_noise_floor_grey);
+  const int odd =
+      options.window_px + 2 * static_cast<int>(std::lround((grown - options.window_px) / 2.0));
+  return std::min(odd, std::max(options.window_px, options.max_window_px));
+}
+
 void ImageTrackOptions::Validate() const {
   Require(vertex_stride >= 1 && vertex_stride <= 64, "vertex_stride", vertex_stride,
           "must be in [1, 64]");
@@ -300,6 +339,12 @@ void ImageTrackOptions::Validate() const {
   Require(max_multiview_px >= 0, "max_multiview_px", max_multiview_px, "must be >= 0");
   Require(max_key_disagreement_px > 0, "max_key_disagreement_px", max_key_disagreement_px,
           "must be > 0");
+  Require(window_per_noise_grey >= 0, "window_per_noise_grey", window_per_noise_grey,
+          "must be >= 0");
+  Require(window_noise_floor_grey >= 0, "window_noise_floor_grey", window_noise_floor_grey,
+          "must be >= 0");
+  Require(max_window_px >= window_px && max_window_px <= 63 && max_window_px % 2 == 1,
+          "max_window_px", max_window_px, "must be odd and in [window_px, 63]");
 }
 
 std::vector<RayConstraint> TrackVertexRays(const std::vector<Eigen::Vector3d>& vertices,

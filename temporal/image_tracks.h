@@ -64,6 +64,11 @@ struct ImageTrackOptions {
   // each must reproject within this many pixels, or the worst is dropped (both
   // of two); 0 = no check; >= 0.
   double max_multiview_px = 1.0;
+  // Window growth with the view's coarse image noise (CoarseImageNoise): pixels of window
+  // per grey level above window_noise_floor_grey, up to max_window_px; 0 = fixed; >= 0.
+  double window_per_noise_grey = 10.0;
+  double window_noise_floor_grey = 2.0;  // coarse noise that keeps window_px, grey levels; >= 0
+  int max_window_px = 41;                // odd, [window_px, 63]
 
   // Throws OptionsError naming the field, its value and the rule.
   void Validate() const;
@@ -85,7 +90,22 @@ struct ImageTrackSummary {
   int tracked = 0;       // of those, tracked forward and back, and consistent: the rays returned
   int anchored = 0;      // tracks re-tracked from the key frame
   int inconsistent = 0;  // tracks dropped because the views' rays of their vertex do not meet
+  double max_noise_grey = 0;  // the largest CoarseImageNoise of the views, grey levels
+  int max_window_px = 0;      // the largest Lucas–Kanade window the views used, pixels
 };
+
+// The image noise that a Lucas–Kanade window averages out least: the robust standard
+// deviation (1.4826·MAD/√2) of the difference of two frames blurred by a Gaussian of 2 px,
+// over the pixels that `mask` (CV_8U, 255 = hair; empty = every pixel) does not mark as
+// hair. White noise loses most of itself to the blur, noise correlated over a few pixels
+// (demosaicing, compression, a denoised render) keeps it. Grey levels; 0 on identical frames.
+// Throws MismatchError when the sizes or types differ.
+double CoarseImageNoise(const cv::Mat& previous, const cv::Mat& current, const cv::Mat& mask);
+
+// The window for a view of that noise: window_px + window_per_noise_grey · (noise − floor)
+// where the noise is above window_noise_floor_grey, rounded to an odd size, at most
+// max_window_px.
+int TrackWindowPx(const ImageTrackOptions& options, double noise_grey);
 
 // Rays at frame t for the template mesh (`vertices` at t−1, world metres, and
 // its `triangles`) in every view. With `key_vertices` (the same vertices at

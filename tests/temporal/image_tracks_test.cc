@@ -131,6 +131,104 @@ TEST(TrackVertexRays, HiddenOrMaskedVerticesGetNoRay) {
 // camera's frame-t image further in y, as if that view had followed another
 // strand. (Across the x baseline: a shift along it only moves the meeting
 // point in depth, which no ray test can see.)
+// `image` plus noise of `sigma` grey levels, white or blurred by a Gaussian of
+// `grain_px` and rescaled to `sigma`.
+cv::Mat WithNoise(const cv::Mat& image, double sigma, double grain_px, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  cv::Mat noise(image.size(), CV_32F);
+  for (int y = 0; y < noise.rows; ++y) {
+    for (int x = 0; x < noise.cols; ++x) noise.at<float>(y, x) = normal(rng);
+  }
+  if (grain_px > 0) {
+    cv::GaussianBlur(noise, noise, cv::Size(0, 0), grain_px);
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(noise, mean, stddev);
+    noise /= stddev[0];
+  }
+  cv::Mat out;
+  image.convertTo(out, CV_32F);
+  out += sigma * noise;
+  out.convertTo(out, CV_8U);
+  return out;
+}
+
+TEST(CoarseImageNoise, SeesNoiseCorrelatedOverPixelsMoreThanWhiteNoise) {
+  const TrackView view = SlidingPlane();
+  const cv::Mat& a = view.previous_grey;
+  EXPECT_EQ(CoarseImageNoise(a, a, cv::Mat()), 0.0);
+  const double white = CoarseImageNoise(WithNoise(a, 8, 0, 1), WithNoise(a, 8, 0, 2), cv::Mat());
+  const double grainy = CoarseImageNoise(WithNoise(a, 8, 3, 1), WithNoise(a, 8, 3, 2), cv::Mat());
+  // A 2 px blur keeps 1 / (2 sqrt(pi) 2) = 0.14 of white noise and 3 / sqrt(13) = 0.83
+  // of noise blurred by 3 px.
+  EXPECT_NEAR(white, 8 * 0.14, 0.4);
+  EXPECT_NEAR(grainy, 8 * 0.83, 1.5);
+  // Pixels the mask marks as hair do not count: a frame that changes only there is clean
+  // (and a change of less than half the other pixels would not count either).
+  cv::Mat changed = a.clone(), mask(a.size(), CV_8U, cv::Scalar(0));
+  changed(cv::Rect(0, 0, 320, 180)) = 0;
+  mask(cv::Rect(0, 0, 320, 180)) = 255;
+  EXPECT_EQ(CoarseImageNoise(a, changed, mask), 0.0);
+  EXPECT_GT(CoarseImageNoise(a, changed, cv::Mat()), 1.0);
+  EXPECT_THROW(CoarseImageNoise(a, cv::Mat(10, 10, CV_8U), cv::Mat()), MismatchError);
+}
+
+TEST(TrackVertexRays, AWindowThatGrowsWithGrainyNoiseFollowsTheMotionCloser) {
+  // The sliding plane in the middle of the view, marked as hair, before a still
+  // background (the rest of the plane's first image), where the noise is measured.
+  TrackView view = SlidingPlane();
+  const cv::Rect hair(60, 40, 200, 160);
+  view.previous_mask = cv::Mat(view.previous_grey.size(), CV_8U, cv::Scalar(0));
+  view.previous_mask(hair) = 255;
+  cv::Mat still = view.previous_grey.clone();
+  view.grey(hair).copyTo(still(hair));
+  view.grey = still;
+  const Mesh plane = PlaneMesh(kPlaneDepth_m);
+  ImageTrackOptions fixed;
+  fixed.vertex_stride = 1;
+  fixed.max_forward_backward_px = 2.0;
+  fixed.window_per_noise_grey = 0;
+  ImageTrackOptions growing = fixed;
+  growing.window_per_noise_grey = 10.0;
+  const Eigen::Vector3d slide(kShiftX_px * kPlaneDepth_m / kFocal_px,
+                              kShiftY_px * kPlaneDepth_m / kFocal_px, 0.0);
+  auto median_error_px = [&](const TrackView& v, const ImageTrackOptions& o, int* window) {
+    ImageTrackSummary summary;
+    const auto rays = TrackVertexRays(plane.vertices, plane.triangles, {v}, o, &summary);
+    *window = summary.max_window_px;
+    std::vector<double> error;
+    for (const RayConstraint& ray : rays)
+      error.push_back(DistanceFromRay(ray, plane.vertices[ray.vertex] + slide) * kFocal_px);
+    std::sort(error.begin(), error.end());
+    return error.empty() ? 1e9 : error[error.size() / 2];
+  };
+  int window = 0;
+  // Clean frames: the window stays as it is.
+  median_error_px(view, growing, &window);
+  EXPECT_EQ(window, 21);
+  view.previous_grey = WithNoise(view.previous_grey, 8, 3, 1);
+  view.grey = WithNoise(view.grey, 8, 3, 2);
+  const double fixed_px = median_error_px(view, fixed, &window);
+  EXPECT_EQ(window, 21);
+  const double grown_px = median_error_px(view, growing, &window);
+  EXPECT_GT(window, 31);
+  EXPECT_LT(grown_px, 0.8 * fixed_px) << "fixed " << fixed_px << " px, grown " << grown_px;
+}
+
+TEST(TrackWindowPx, GrowsWithTheNoiseAboveTheFloorOddAndCapped) {
+  ImageTrackOptions o;  // 21 px up to 2 grey levels, 10 px more per grey level above
+  EXPECT_EQ(TrackWindowPx(o, 0.5), 21);
+  EXPECT_EQ(TrackWindowPx(o, 2.0), 21);
+  EXPECT_EQ(TrackWindowPx(o, 3.0), 31);
+  EXPECT_EQ(TrackWindowPx(o, 3.2), 33);  // 33.0
+  EXPECT_EQ(TrackWindowPx(o, 3.3), 35);  // 34.0 rounds to the nearer odd size, up
+  EXPECT_EQ(TrackWindowPx(o, 20.0), 41);
+  o.window_per_noise_grey = 0;
+  EXPECT_EQ(TrackWindowPx(o, 20.0), 21);
+  o.max_window_px = 40;
+  EXPECT_THROW(o.Validate(), OptionsError);
+}
+
 std::vector<TrackView> ThreeViewsOfTheSlidingPlane(int odd_view, double extra_px) {
   constexpr int kPad = 60;
   std::mt19937 rng(5);

@@ -651,6 +651,30 @@ TEST(TrajectoryFilter, SmoothsTheEndsOfASequenceAboutAsMuchAsItsMiddle) {
   EXPECT_LT(middle, 0.1 * JitterAt(input, 10));
 }
 
+TEST(TrajectoryFilter, FollowsAStepInVelocityWithinItsRadius) {
+  // At rest for 20 frames, then 3 mm a frame along x: the window rounds the kink off
+  // and is exact again once it no longer spans it (radius 4 frames).
+  constexpr int kStep = 20, kRadius = 4;
+  constexpr double kSpeed_m = 0.003;
+  std::vector<TrackedFrame> input;
+  std::vector<double> truth;
+  for (int f = 0; f < 40; ++f) {
+    truth.push_back(f <= kStep ? 0.0 : kSpeed_m * (f - kStep));
+    input.push_back(PointFrame(f, Eigen::Vector3d(truth.back(), 0, 0.8)));
+  }
+  const auto out = RunFilter(input);
+  double worst_m = 0;
+  for (int f = 0; f < 40; ++f) {
+    const double error_m = std::fabs(out[f].vertices[0].x() - truth[f]);
+    if (std::abs(f - kStep) >= kRadius) {
+      EXPECT_LT(error_m, 1e-12) << "frame " << f;
+    }
+    worst_m = std::max(worst_m, error_m);
+  }
+  EXPECT_LT(worst_m, 0.8 * kSpeed_m);  // the kink is rounded by less than a frame's motion (0.61)
+  EXPECT_GT(worst_m, 0.0);             // and it is smoothed, not passed through
+}
+
 TEST(TrajectoryFilter, DoesNotMixSegments) {
   std::vector<TrackedFrame> input;
   for (int f = 0; f < 6; ++f) input.push_back(PointFrame(f, Eigen::Vector3d(0, 0, 0.8), 0));

@@ -319,7 +319,7 @@ int TrackWindowPx(const ImageTrackOptions& options, double noise_grey) {
       options.window_per_noise_grey * std::max(0.0, noise_grey - options.window_noise_floor_grey);
   const int odd =
       options.window_px + 2 * static_cast<int>(std::lround((grown - options.window_px) / 2.0));
-  return std::min(odd, std::max(options.window_px, options.max_window_px));
+  return std::min(odd, options.max_window_px);  // Validate: max_window_px >= window_px
 }
 
 void ImageTrackOptions::Validate() const {

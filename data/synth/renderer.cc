@@ -131,15 +131,14 @@ const GammaTable& Gamma() {
   return table;
 }
 
-// Sensor noise of one channel: white, or white blurred by a Gaussian of `grain_px` and
-// rescaled to unit standard deviation (noise correlated over a few pixels).
-cv::Mat NoiseField(int width, int height, double grain_px, Random* rng) {
+// Noise of one channel correlated over a few pixels: white noise blurred by a Gaussian of
+// `grain_px` (> 0) and rescaled to unit standard deviation.
+cv::Mat GrainyNoise(int width, int height, double grain_px, Random* rng) {
   cv::Mat n(height, width, CV_32F);
   for (int y = 0; y < height; ++y) {
     float* row = n.ptr<float>(y);
     for (int x = 0; x < width; ++x) row[x] = static_cast<float>(rng->Normal());
   }
-  if (grain_px <= 0) return n;
   const int radius = static_cast<int>(std::ceil(3 * grain_px));
   const cv::Mat k = cv::getGaussianKernel(2 * radius + 1, grain_px, CV_64F);
   // A separable kernel k x k leaves white noise with standard deviation sum(k_i^2).
@@ -159,7 +158,7 @@ cv::Mat EncodeColor(const std::vector<Eigen::Vector3f>& linear, int width, int h
   const bool grain = sigma > 0 && options.noise_grain_px > 0;
   std::array<cv::Mat, 3> field;
   if (grain)
-    for (cv::Mat& f : field) f = NoiseField(width, height, options.noise_grain_px, &rng);
+    for (cv::Mat& f : field) f = GrainyNoise(width, height, options.noise_grain_px, &rng);
   for (int y = 0; y < height; ++y) {
     cv::Vec3b* row = out.ptr<cv::Vec3b>(y);
     for (int x = 0; x < width; ++x) {

@@ -226,6 +226,15 @@ TEST(TrackWindowPx, GrowsWithTheNoiseAboveTheFloorOddAndCapped) {
   o.window_per_noise_grey = 0;
   EXPECT_EQ(TrackWindowPx(o, 20.0), 21);
   o.max_window_px = 40;
+  try {
+    o.Validate();
+    FAIL() << "no error";
+  } catch (const OptionsError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_window_px"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("must be odd"), std::string::npos) << e.what();
+  }
+  o = ImageTrackOptions();
+  o.window_per_noise_grey = -1;
   EXPECT_THROW(o.Validate(), OptionsError);
 }
 

@@ -323,7 +323,12 @@ TEST(Renderer, GrainyNoiseKeepsItsSigmaAndIsCorrelatedOverItsGrain) {
   EXPECT_NEAR(ShiftCorrelation(w, 1), 0.0, 0.05);
   RenderOptions bad;
   bad.noise_grain_px = 9;
-  EXPECT_THROW(bad.Validate(), OptionsError);
+  try {
+    bad.Validate();
+    FAIL() << "no error";
+  } catch (const OptionsError& e) {
+    EXPECT_EQ(std::string(e.what()), "RenderOptions.noise_grain_px: 9 is outside [0, 8] px");
+  }
 }
 
 TEST(Renderer, MotionBlurChangesColourNotGroundTruth) {

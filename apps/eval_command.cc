@@ -7,6 +7,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "core/io/vtk_polydata.h"
 #include "core/util/file_util.h"
 #include "core/util/progress.h"
 #include "pipeline/scoring.h"
@@ -175,6 +176,14 @@ int RunEval(const EvalArgs& args) {
   WriteFileAtomically(json_path, report.dump(2) + "\n");
   std::printf("\neval: wrote %s and %zu error images in %s\n", json_path.string().c_str(),
               result.images.size(), image_dir.string().c_str());
+  if (result.displacement_mesh) {
+    const fs::path mesh_path = image_dir / "displacement_error.vtp";
+    EnsureWritableDirectory(image_dir);
+    WritePolyData(mesh_path, *result.displacement_mesh);
+    std::printf(
+        "eval: wrote %s (the last scored frame; colour by displacement_error_mm in ParaView)\n",
+        mesh_path.string().c_str());
+  }
   return 0;
 }
 

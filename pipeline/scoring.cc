@@ -199,11 +199,41 @@ json ChunkBoundaries(const OutputFolder& out, const std::vector<int>& frames,
   return list;
 }
 
+// The last scored frame's mesh with each vertex's displacement error since the first frame
+// (what ScoreDisplacement takes the median of), for a look in ParaView at where it is.
+PolyData DisplacementMesh(int first_frame, const std::pair<int, PolyData>& last,
+                          const std::vector<Eigen::Vector3f>& first_vertices,
+                          const std::vector<Eigen::Vector3f>& last_vertices,
+                          const std::vector<Eigen::Vector3f>& first_truth,
+                          const std::vector<Eigen::Vector3f>& last_truth) {
+  PolyData mesh;
+  mesh.points = last.second.points;
+  mesh.triangles = last.second.triangles;
+  PointArray error_mm{"displacement_error_mm", 1, PointArray::Type::kFloat32, {}};
+  PointArray error{"displacement_error", 3, PointArray::Type::kFloat32, {}};
+  PointArray truth{"true_displacement", 3, PointArray::Type::kFloat32, {}};
+  PointArray match_mm{"truth_distance_mm", 1, PointArray::Type::kFloat32, {}};
+  for (size_t i = 0; i < mesh.points.size(); ++i) {
+    const Eigen::Vector3f dt = last_truth[i] - first_truth[i];
+    const Eigen::Vector3f e = (last_vertices[i] - first_vertices[i]) - dt;
+    error_mm.values.push_back(e.norm() * 1e3);
+    match_mm.values.push_back((first_vertices[i] - first_truth[i]).norm() * 1e3);
+    for (int k = 0; k < 3; ++k) {
+      error.values.push_back(e[k]);
+      truth.values.push_back(dt[k]);
+    }
+  }
+  mesh.point_arrays = {error_mm, error, truth, match_mm};
+  mesh.field_values = {{"frame", last.first}, {"first_frame", first_frame}};
+  return mesh;
+}
+
 // Temporal figures of OUT/sequence (issue "Temporal module"): constant topology,
 // mesh accuracy beside the independent per-frame meshes, displacement error,
 // jitter beside the truth's and the per-frame meshes', depth flicker.
 json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig& rig,
-                   const FrameRange& range, int accuracy_every, const ProgressFn& progress) {
+                   const FrameRange& range, int accuracy_every, const ProgressFn& progress,
+                   PolyData* displacement_mesh) {
   const std::vector<PvdEntry> entries = ReadPvd(out.PvdPath());
   std::vector<std::pair<int, PolyData>> frames;
   for (const PvdEntry& e : entries) {
@@ -292,6 +322,9 @@ json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig
   }
   const DisplacementScores d = ScoreDisplacement(first_vertices, vertex_paths.back(),
                                                  truth_paths.front(), truth_paths.back());
+  *displacement_mesh =
+      DisplacementMesh(frames[0].first, frames[segment_end - 1], first_vertices,
+                       vertex_paths.back(), truth_paths.front(), truth_paths.back());
   // The displacement error split along the reference camera's axis (depth)
   // and across it (image plane): image tracks see the second, depth maps the first.
   std::vector<double> error_depth, error_across;
@@ -806,8 +839,8 @@ EvalResult ScoreReconstruction(const EvalRequest& args, const ProgressFn& progre
                                  "`hair4d synth` on it with its options to write it)");
   }
   if (fs::exists(folder.PvdPath())) {
-    report["sequence"] =
-        ScoreSequence(folder, truth_dir, rig, range, args.accuracy_every, progress);
+    report["sequence"] = ScoreSequence(folder, truth_dir, rig, range, args.accuracy_every, progress,
+                                       &result.displacement_mesh.emplace());
   }
   return result;
 }

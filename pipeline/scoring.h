@@ -24,8 +24,11 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "core/io/vtk_polydata.h"
 
 namespace hair4d {
 
@@ -54,6 +57,10 @@ struct EvalResult {
   // "strands", "sequence".
   nlohmann::json report;
   std::vector<EvalImage> images;
+  // With a tracked sequence: the last scored frame of its first segment, with point data
+  // displacement_error_mm, displacement_error and true_displacement (m, since the first
+  // frame) and truth_distance_mm (the vertex to the true point it follows, first frame).
+  std::optional<PolyData> displacement_mesh;
 };
 
 // `progress(label, done, total)` after each scored frame (may be empty). Throws IoError /

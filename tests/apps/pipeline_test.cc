@@ -8,6 +8,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -22,6 +24,7 @@
 #include "core/io/vtk_polydata.h"
 #include "core/orientation/orientation_field.h"
 #include "core/util/file_util.h"
+#include "core/util/statistics.h"
 #include "tests/support/full_disk.h"
 #include "tests/support/temp_dir.h"
 
@@ -161,6 +164,25 @@ TEST_F(Pipeline, ReconstructTrackAndEvalProduceTheDocumentedOutputs) {
   EXPECT_TRUE(sequence["topology_constant"].is_boolean());
   EXPECT_GE(sequence["jitter_truth_mm"].get<double>(), 0.0);
   EXPECT_TRUE(sequence["displacement_error_median_mm"].is_number());
+  // Each vertex's displacement error, on the last frame's mesh: the figure is their median.
+  const PolyData last = ReadPolyData(out / "sequence" / pvd.back().file);
+  const PolyData error_mesh = ReadPolyData(out / "eval" / "displacement_error.vtp");
+  ASSERT_EQ(error_mesh.points.size(), last.points.size());
+  EXPECT_EQ(error_mesh.triangles, last.triangles);
+  const PointArray* error_mm = error_mesh.FindArray("displacement_error_mm");
+  const PointArray* error_vector = error_mesh.FindArray("displacement_error");
+  ASSERT_NE(error_mm, nullptr);
+  ASSERT_NE(error_vector, nullptr);
+  ASSERT_NE(error_mesh.FindArray("true_displacement"), nullptr);
+  ASSERT_NE(error_mesh.FindArray("truth_distance_mm"), nullptr);
+  std::vector<double> errors = error_mm->values;
+  for (size_t i = 0; i < errors.size(); ++i) {
+    const Eigen::Vector3d e(error_vector->values[3 * i], error_vector->values[3 * i + 1],
+                            error_vector->values[3 * i + 2]);
+    EXPECT_NEAR(e.norm() * 1e3, errors[i], 1e-3) << "vertex " << i;
+  }
+  EXPECT_NEAR(Quantile(errors, 0.5), sequence["displacement_error_median_mm"].get<double>(), 1e-3);
+  EXPECT_GT(*std::max_element(errors.begin(), errors.end()), 0.0);
 
   // --sequence-only scores the sequence alone, to the same figures.
   const fs::path sequence_json = local_.path() / "sequence_only.json";

@@ -144,7 +144,7 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
   // Depth-ordering tests (depth_ordering.h): each reference map against the support maps
   // or, with several reference views, against the others as the stereo made them.
   std::vector<FreeSpaceSummary> free_space(n);
-  std::vector<OcclusionSummary> occluded(n);
+  std::vector<OcclusionSummary> occluded(n), surface_hidden(n);
   if (options_.DepthOrdering()) {
     result.unchecked = depths;  // deep copies: depths[i] is edited in place
     for (DepthMap& map : result.unchecked) {
@@ -166,6 +166,18 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
         occluded[i] = CheckOcclusion(options_.occlusion, others, &depths[i]);
       }
       summaries[i].valid_pixels -= free_space[i].dropped_pixels + occluded[i].dropped_pixels;
+      if (options_.surface_occlusion_check) {
+        DepthMap outer = depths[i];
+        outer.depth_m = depths[i].depth_m.clone();
+        outer.confidence = cv::Mat();  // the map's own stays as it is
+        OcclusionOptions surface = options_.occlusion;
+        surface.min_views = options_.surface_occlusion_min_views;
+        surface.min_gap_m = options_.surface_occlusion_min_gap_m;
+        surface_hidden[i] = CheckOcclusion(surface, others, &outer);
+        // (NaN == NaN is false; NaN != NaN need not be true in OpenCV.)
+        const cv::Mat kept = outer.depth_m == outer.depth_m;
+        depths[i].hidden = (depths[i].depth_m == depths[i].depth_m) & ~kept;
+      }
     }
     seconds["free_space"] = timer.ElapsedSeconds();
   }
@@ -242,7 +254,8 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
         {"support_outside_mask_pixels", summary.view_support.outside_mask_pixels},
         {"free_space_dropped_pixels", free_space[i].dropped_pixels},
         {"occlusion_dropped_pixels", occluded[i].dropped_pixels},
-        {"occlusion_widened_pixels", widened[i]}};
+        {"occlusion_widened_pixels", widened[i]},
+        {"surface_hidden_pixels", surface_hidden[i].dropped_pixels}};
     if (options_.directions) {
       const StrandDirectionSummary& d = direction_summaries[i];
       views[rig_.cameras[r].name]["direction_pixels"] = d.direction_pixels;
@@ -256,10 +269,11 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
   }
   result.depth = std::move(depths);
 
-  // The per-frame surface: the union of the reference views' depth meshes.
+  // The per-frame surface: the union of the reference views' depth meshes (of their outer
+  // layer with the surface occlusion check).
   Timer mesh_timer;
   for (const DepthMap& depth : result.depth) {
-    PolyData part = DepthMapToMesh(mesh_options_, depth);
+    PolyData part = DepthMapToMesh(mesh_options_, OuterLayer(depth));
     const int offset = static_cast<int>(result.mesh.points.size());
     if (result.mesh.points.empty()) {
       result.mesh = std::move(part);

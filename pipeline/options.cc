@@ -91,6 +91,14 @@ void ReconstructOptions::Validate() const {
   warp.Validate();
   free_space.Validate();
   occlusion.Validate();
+  if (!(surface_occlusion_min_views >= 1 && surface_occlusion_min_views <= 16)) {
+    throw OptionsError("ReconstructOptions.surface_occlusion_min_views",
+                       std::to_string(surface_occlusion_min_views) + " must be in [1, 16]");
+  }
+  if (!(surface_occlusion_min_gap_m > 0)) {
+    throw OptionsError("ReconstructOptions.surface_occlusion_min_gap_m",
+                       NumberText(surface_occlusion_min_gap_m) + " must be > 0");
+  }
   support.Validate();
 }
 
@@ -258,6 +266,16 @@ void AddReconstructOptions(PipelineOptions* options, OptionTable* t) {
             "Another view's point hides a pixel this far in front of its depth, m, > 0");
   t->Int("occlusion_min_views", &r.occlusion.min_views, "OcclusionOptions.min_views",
          "Hiding views a pixel needs for either occlusion test, [1, 16]");
+  t->NegatedFlag("surface_occlusion_check", &r.surface_occlusion_check,
+                 "Mesh every depth pixel, also those other views' surfaces hide (default: "
+                 "the mesh and the tracker's template are the outer layer)");
+  t->Int("surface_occlusion_min_views", &r.surface_occlusion_min_views,
+         "ReconstructOptions.surface_occlusion_min_views",
+         "Hiding views that leave a depth pixel out of the mesh, [1, 16]");
+  t->Double("surface_occlusion_min_gap_m", &r.surface_occlusion_min_gap_m,
+            "ReconstructOptions.surface_occlusion_min_gap_m",
+            "How far in front of a depth pixel another view's surface leaves it out of the "
+            "mesh, m, > 0");
   t->Int("support_level", &r.support.level, "SupportMapOptions.level",
          "Support maps of the depth-ordering tests at 1/2^level resolution, [0, 3]");
   t->Int("support_interval", &r.support.solve_interval, "SupportMapOptions.solve_interval",

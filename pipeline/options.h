@@ -46,6 +46,13 @@ struct ReconstructOptions {
   bool occlusion_widening = true;  // with propagation: widen an occluded prediction's band
   bool occlusion_check = false;    // drop pixels another view's surface hides
   OcclusionOptions occlusion;      // both occlusion tests
+  // The mesh (meshes/, the tracker's template) leaves out the pixels that
+  // surface_occlusion_min_views other views' surfaces hide by surface_occlusion_min_gap_m:
+  // the outer layer of the hair. The depth maps (which mark them `hidden`) and the points
+  // keep them. Runs with the depth-ordering tests.
+  bool surface_occlusion_check = true;
+  int surface_occlusion_min_views = 1;        // hiding views a mesh pixel needs; [1, 16]
+  double surface_occlusion_min_gap_m = 0.04;  // how far in front they hide it, m; > 0
   SupportMapOptions support;
   bool save_orientation = false;  // write orientation/<cam>/<frame>.exr (+ levels, .png)
   // σ of SmoothOrientationField (confidence = coherence) on the written fields, pixels;

@@ -40,6 +40,7 @@ DepthMapFile DepthFileFor(const Rig& rig, const DepthMap& depth, int frame) {
   for (const Camera& camera : rig.cameras) file.header.source_views.push_back(camera.name);
   file.depth_m = depth.depth_m;
   file.confidence = depth.confidence;
+  if (!depth.hidden.empty()) depth.hidden.convertTo(file.hidden, CV_32F, 1.0 / 255.0);
   return file;
 }
 
@@ -354,6 +355,7 @@ DepthMap ReadDepthMapForCamera(const fs::path& path, const Camera& camera) {
   depth.camera = camera;
   depth.depth_m = file.depth_m;
   depth.confidence = file.confidence;
+  if (!file.hidden.empty()) depth.hidden = file.hidden > 0.5f;
   if (std::isfinite(file.header.depth_min_m) && std::isfinite(file.header.depth_max_m)) {
     depth.labels.depth_min_m = file.header.depth_min_m;
     depth.labels.depth_max_m = file.header.depth_max_m;

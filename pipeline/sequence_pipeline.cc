@@ -151,7 +151,7 @@ void SequencePipeline::StartFrom(const TemplateMesh& given, int given_frame) {
 PolyData SequencePipeline::TemplateSurface(const std::vector<DepthMap>& depths,
                                            const PolyData& mesh) const {
   if (depths.size() > 1 && !options_.template_all_views) {
-    return DepthMapToMesh(DepthMeshOptions{}, depths[0]);
+    return DepthMapToMesh(DepthMeshOptions{}, OuterLayer(depths[0]));
   }
   return mesh;
 }
@@ -162,9 +162,14 @@ TemplateMesh SequencePipeline::BuildTemplateFor(const std::vector<DepthMap>& dep
   return BuildTemplate(surface.points, surface.triangles, options_.tracker.template_options);
 }
 
-SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<DepthMap>& depths,
+SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<DepthMap>& all_layers,
                                                  const PolyData& mesh, const FrameSet* frames) {
   Step step;
+  // The outer layer of the hair (what the depth maps do not mark hidden): a vertex on a
+  // deeper layer that the views see through gaps follows the image motion of the hair in
+  // front of it (docs/notes/2026-12-25-displacement-tail.md).
+  std::vector<DepthMap> depths;
+  for (const DepthMap& d : all_layers) depths.push_back(OuterLayer(d));
   json track_figures = json::object();
   ImageTrackSummary track_summary;
   const std::vector<RayConstraint> rays =

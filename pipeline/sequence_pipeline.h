@@ -78,7 +78,8 @@ class SequencePipeline {
   const HeadProxy* head_proxy() const {
     return head_ && head_->started() ? &head_->proxy() : nullptr;
   }
-  // Tracks `frame` (increasing order). `depths`: every reference view's depth map;
+  // Tracks `frame` (increasing order). `depths`: every reference view's depth map (the
+  // pixels it marks hidden are left out: the tracker fits the outer layer);
   // `mesh`: the frame's surface over them; `frames`: the frame's images when the caller
   // has them (else read_frame is asked).
   Step Process(int frame, const std::vector<DepthMap>& depths, const PolyData& mesh,

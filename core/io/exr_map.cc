@@ -337,6 +337,10 @@ void WriteDepthMap(const fs::path& path, const DepthMapFile& map) {
     CheckFloatChannel(map.confidence, "confidence", map.depth_m.size(), subject);
     image.channels.push_back({"confidence", map.confidence});
   }
+  if (!map.hidden.empty()) {
+    CheckFloatChannel(map.hidden, "hidden", map.depth_m.size(), subject);
+    image.channels.push_back({"hidden", map.hidden});
+  }
   WriteExr(path, image);
 }
 
@@ -350,6 +354,10 @@ DepthMapFile ReadDepthMap(const fs::path& path) {
   if (image.HasChannel("confidence")) {
     map.confidence = image.Channel("confidence", subject);
     CheckFloatChannel(map.confidence, "confidence", map.depth_m.size(), subject);
+  }
+  if (image.HasChannel("hidden")) {
+    map.hidden = image.Channel("hidden", subject);
+    CheckFloatChannel(map.hidden, "hidden", map.depth_m.size(), subject);
   }
   return map;
 }

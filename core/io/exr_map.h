@@ -76,11 +76,12 @@ struct DepthMapFile {
   ExrHeader header;    // kind "depth"
   cv::Mat depth_m;     // CV_32F, NaN invalid
   cv::Mat confidence;  // CV_32F in [0,1]; may be empty (e.g. ground truth), then not stored
+  cv::Mat hidden;      // CV_32F, 1 = hidden by other views' surfaces, else 0; may be empty
 };
-// Writes channel "Z" (and "confidence" when present). An empty kind becomes
+// Writes channel "Z" (and "confidence", "hidden" when present). An empty kind becomes
 // "depth" and empty units "metres". Throws FormatError for wrong types/sizes.
 void WriteDepthMap(const std::filesystem::path& path, const DepthMapFile& map);
-// Requires "Z"; "confidence" is read when present, else left empty.
+// Requires "Z"; "confidence" and "hidden" are read when present, else left empty.
 DepthMapFile ReadDepthMap(const std::filesystem::path& path);
 
 // Complex orientation field of one view and pyramid level.

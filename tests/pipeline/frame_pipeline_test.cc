@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <set>
+#include <vector>
 
 #include "core/io/exr_map.h"
 #include "core/util/error.h"
@@ -83,6 +86,49 @@ TEST_F(FramePipelineTest, DepthOrderingTestsOnlyRemovePixels) {
                                                view["occlusion_dropped_pixels"].get<int>());
   EXPECT_GT(view["occlusion_dropped_pixels"].get<int>(), 0);
   EXPECT_EQ(view["valid_pixels"].get<int>(), Valid(r.depth[0].depth_m));
+}
+
+TEST_F(FramePipelineTest, TheMeshIsTheOuterLayerAndTheDepthMapKeepsWhatItHides) {
+  PipelineOptions options;
+  options.reconstruct.occlusion.min_gap_m = 0.01;  // more hidden pixels on the small capture
+  FramePipeline pipeline(capture_.rig(), options.ReconstructWithThreads());
+  const FrameResult outer = pipeline.Process(capture_.Read(0), FrameState());
+  options.reconstruct.surface_occlusion_check = false;
+  FramePipeline every_pixel(capture_.rig(), options.ReconstructWithThreads());
+  const FrameResult all = every_pixel.Process(capture_.Read(0), FrameState());
+  // The depth maps are the same, confidence too; the hidden pixels are marked.
+  ASSERT_EQ(outer.depth.size(), 1u);
+  const DepthMap& depth = outer.depth[0];
+  EXPECT_TRUE(SameMap(depth.depth_m, all.depth[0].depth_m));
+  EXPECT_TRUE(SameMap(depth.confidence, all.depth[0].confidence));
+  EXPECT_TRUE(all.depth[0].hidden.empty());
+  ASSERT_EQ(depth.hidden.type(), CV_8U);
+  const int hidden = outer.figures["views"]["cam0"]["surface_hidden_pixels"].get<int>();
+  EXPECT_GT(hidden, 0);
+  EXPECT_EQ(cv::countNonZero(depth.hidden), hidden);
+  EXPECT_EQ(cv::countNonZero(depth.hidden & ~(depth.depth_m == depth.depth_m)), 0);
+  // The mesh of every pixel has some of them; the outer layer's mesh has none.
+  auto meshed_hidden = [&](const PolyData& mesh) {
+    int n = 0;
+    for (double id : mesh.FindArray("vertex_id")->values) {
+      const int i = static_cast<int>(id);
+      n += depth.hidden.at<uint8_t>(i / depth.width(), i % depth.width()) != 0;
+    }
+    return n;
+  };
+  EXPECT_GT(meshed_hidden(all.mesh), 0);
+  EXPECT_EQ(meshed_hidden(outer.mesh), 0);
+  EXPECT_LT(outer.mesh.points.size(), all.mesh.points.size());
+  // The mark goes to the depth map's file and comes back.
+  const OutputFolder folder(dir_.path(), capture_.rig());
+  folder.WriteFrame(pipeline, outer);
+  const std::vector<DepthMap> read = folder.ReadDepthMaps(pipeline.references(), 0);
+  ASSERT_EQ(read.size(), 1u);
+  ASSERT_FALSE(read[0].hidden.empty());
+  EXPECT_EQ(cv::norm(read[0].hidden, depth.hidden, cv::NORM_INF), 0.0);
+  const DepthMap outer_layer = OuterLayer(read[0]);
+  EXPECT_EQ(Valid(outer_layer.depth_m), Valid(depth.depth_m) - hidden);
+  EXPECT_TRUE(outer_layer.hidden.empty());
 }
 
 TEST_F(FramePipelineTest, WithoutDepthOrderingThereAreNoSupportOrUncheckedMaps) {

@@ -52,7 +52,7 @@ struct ReconstructOptions {
   // keep them. Runs with the depth-ordering tests.
   bool surface_occlusion_check = true;
   int surface_occlusion_min_views = 1;        // hiding views a mesh pixel needs; [1, 16]
-  double surface_occlusion_min_gap_m = 0.04;  // how far in front they hide it, m; > 0
+  double surface_occlusion_min_gap_m = 0.02;  // how far in front they hide it, m; > 0
   SupportMapOptions support;
   bool save_orientation = false;  // write orientation/<cam>/<frame>.exr (+ levels, .png)
   // σ of SmoothOrientationField (confidence = coherence) on the written fields, pixels;

@@ -90,7 +90,7 @@ TEST_F(FramePipelineTest, DepthOrderingTestsOnlyRemovePixels) {
 
 TEST_F(FramePipelineTest, TheMeshIsTheOuterLayerAndTheDepthMapKeepsWhatItHides) {
   PipelineOptions options;
-  options.reconstruct.occlusion.min_gap_m = 0.01;  // more hidden pixels on the small capture
+  options.reconstruct.surface_occlusion_min_gap_m = 0.01;  // more hidden pixels here
   FramePipeline pipeline(capture_.rig(), options.ReconstructWithThreads());
   const FrameResult outer = pipeline.Process(capture_.Read(0), FrameState());
   options.reconstruct.surface_occlusion_check = false;

@@ -102,6 +102,8 @@ TEST(OptionTable, OutOfRangeFieldsAreRefusedByValidateNamingTheFlag) {
                         Case{"support_level", "4", "--support-level"},
                         Case{"support_interval", "0", "--support-interval"},
                         Case{"free_space_min_gap_m", "0", "--free-space-min-gap-m"},
+                        Case{"surface_occlusion_min_gap_m", "0", "--surface-occlusion-min-gap-m"},
+                        Case{"surface_occlusion_min_views", "0", "--surface-occlusion-min-views"},
                         Case{"node_spacing_m", "-1", "--node-spacing-m"},
                         Case{"anchor_refresh", "2", "--anchor-refresh"},
                         Case{"tps_regularisation_m", "-1", "--tps-regularisation-m"},

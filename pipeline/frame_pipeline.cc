@@ -174,7 +174,7 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
         surface.min_views = options_.surface_occlusion_min_views;
         surface.min_gap_m = options_.surface_occlusion_min_gap_m;
         surface_hidden[i] = CheckOcclusion(surface, others, &outer);
-        // (NaN == NaN is false; NaN != NaN need not be true in OpenCV.)
+        // (NaN == NaN is false; OpenCV's vectorised NaN != NaN is false too.)
         const cv::Mat kept = outer.depth_m == outer.depth_m;
         depths[i].hidden = (depths[i].depth_m == depths[i].depth_m) & ~kept;
       }

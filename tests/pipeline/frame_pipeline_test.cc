@@ -25,9 +25,10 @@ namespace fs = std::filesystem;
 // Bitwise equality of two float maps, NaN equal to NaN.
 bool SameMap(const cv::Mat& a, const cv::Mat& b) {
   if (a.size() != b.size() || a.type() != b.type()) return false;
-  const cv::Mat both_nan = (a != a) & (b != b);
-  const cv::Mat differ = (a != b) & ~both_nan;
-  return cv::countNonZero(differ) == 0;
+  // (OpenCV's vectorised float != is false where either side is NaN, so NaN is found by ==.)
+  const cv::Mat valid_a = a == a, valid_b = b == b;
+  if (cv::countNonZero(valid_a != valid_b) > 0) return false;
+  return cv::countNonZero((a != b) & valid_a) == 0;
 }
 
 int Valid(const cv::Mat& depth_m) { return cv::countNonZero(depth_m == depth_m); }
@@ -38,6 +39,19 @@ class FramePipelineTest : public ::testing::Test {
   CaptureReader capture_;
   testing::TempDir dir_;
 };
+
+TEST(SameMap, TellsANaNFromANumber) {
+  const cv::Mat a(48, 64, CV_32F, cv::Scalar(std::nanf("")));
+  cv::Mat b = a.clone();
+  EXPECT_TRUE(SameMap(a, b));
+  b.at<float>(3, 5) = 1.0f;
+  EXPECT_FALSE(SameMap(a, b));
+  EXPECT_FALSE(SameMap(b, a));
+  cv::Mat c(48, 64, CV_32F, cv::Scalar(2.0f)), d = c.clone();
+  d.at<float>(7, 9) = 2.5f;
+  EXPECT_TRUE(SameMap(c, c.clone()));
+  EXPECT_FALSE(SameMap(c, d));
+}
 
 TEST_F(FramePipelineTest, StateFromMemoryAndFromTheFolderGiveTheSameNextFrame) {
   PipelineOptions options;

@@ -96,6 +96,11 @@ void PrintSequence(const json& s) {
               Get(s, "jitter_mm"), Get(s, "jitter_truth_mm"), Get(s, "jitter_independent_mm"));
   std::printf("  mesh accuracy (median vertex-to-strand): %.2f mm tracked, %.2f mm independent\n",
               Get(s, "mesh_accuracy_median_mm"), Get(s, "independent_mesh_accuracy_median_mm"));
+  std::printf(
+      "  mesh coverage (share of %s's true hair within 5 mm of a vertex): %.1f %% tracked "
+      "(%d vertices), %.1f %% independent\n",
+      ref.c_str(), 100 * Get(s, "mesh_coverage_5mm"), s.value("vertices", 0),
+      100 * Get(s, "independent_mesh_coverage_5mm"));
   std::printf("  depth flicker (%s): %.2f mm mean |dz| between frames\n", ref.c_str(),
               Get(s, "depth_flicker_mean_mm"));
   if (!s.contains("chunk_boundaries")) return;

@@ -167,16 +167,19 @@ FrameResult FramePipeline::Process(FrameSet set, const FrameState& previous) {
       }
       summaries[i].valid_pixels -= free_space[i].dropped_pixels + occluded[i].dropped_pixels;
       if (options_.surface_occlusion_check) {
-        DepthMap outer = depths[i];
-        outer.depth_m = depths[i].depth_m.clone();
-        outer.confidence = cv::Mat();  // the map's own stays as it is
         OcclusionOptions surface = options_.occlusion;
-        surface.min_views = options_.surface_occlusion_min_views;
         surface.min_gap_m = options_.surface_occlusion_min_gap_m;
-        surface_hidden[i] = CheckOcclusion(surface, others, &outer);
-        // (NaN == NaN is false; OpenCV's vectorised NaN != NaN is false too.)
-        const cv::Mat kept = outer.depth_m == outer.depth_m;
-        depths[i].hidden = (depths[i].depth_m == depths[i].depth_m) & ~kept;
+        const cv::Mat count =
+            CountOccludingViews(surface, depths[i].camera, depths[i].depth_m, others);
+        depths[i].hidden = count >= options_.surface_occlusion_min_views;
+        // A pixel on its own view's outer layer stays: a strand in front of it in another
+        // view hides it from that view, not from this one.
+        if (options_.surface_occlusion_own_gap_m > 0) {
+          depths[i].hidden &=
+              BehindOwnEnvelope(depths[i].depth_m, options_.surface_occlusion_own_gap_m);
+        }
+        surface_hidden[i].checked_pixels = summaries[i].valid_pixels;
+        surface_hidden[i].dropped_pixels = cv::countNonZero(depths[i].hidden);
       }
     }
     seconds["free_space"] = timer.ElapsedSeconds();

@@ -99,6 +99,10 @@ void ReconstructOptions::Validate() const {
     throw OptionsError("ReconstructOptions.surface_occlusion_min_gap_m",
                        NumberText(surface_occlusion_min_gap_m) + " must be > 0");
   }
+  if (!(surface_occlusion_own_gap_m >= 0)) {
+    throw OptionsError("ReconstructOptions.surface_occlusion_own_gap_m",
+                       NumberText(surface_occlusion_own_gap_m) + " must be >= 0");
+  }
   support.Validate();
 }
 
@@ -276,6 +280,10 @@ void AddReconstructOptions(PipelineOptions* options, OptionTable* t) {
             "ReconstructOptions.surface_occlusion_min_gap_m",
             "How far in front of a depth pixel another view's surface leaves it out of the "
             "mesh, m, > 0");
+  t->Double("surface_occlusion_own_gap_m", &r.surface_occlusion_own_gap_m,
+            "ReconstructOptions.surface_occlusion_own_gap_m",
+            "How far behind its own map's near envelope (20 px) a hidden depth pixel must "
+            "also lie to be left out of the mesh, m, >= 0 (0: the other views alone)");
   t->Int("support_level", &r.support.level, "SupportMapOptions.level",
          "Support maps of the depth-ordering tests at 1/2^level resolution, [0, 3]");
   t->Int("support_interval", &r.support.solve_interval, "SupportMapOptions.solve_interval",

@@ -47,12 +47,14 @@ struct ReconstructOptions {
   bool occlusion_check = false;    // drop pixels another view's surface hides
   OcclusionOptions occlusion;      // both occlusion tests
   // The mesh (meshes/, the tracker's template) leaves out the pixels that
-  // surface_occlusion_min_views other views' surfaces hide by surface_occlusion_min_gap_m:
-  // the outer layer of the hair. The depth maps (which mark them `hidden`) and the points
-  // keep them. Runs with the depth-ordering tests.
+  // surface_occlusion_min_views other views' surfaces hide by surface_occlusion_min_gap_m
+  // and that lie surface_occlusion_own_gap_m behind their own map's near envelope
+  // (BehindOwnEnvelope): the outer layer of the hair. The depth maps (which mark them
+  // `hidden`) and the points keep them. Runs with the depth-ordering tests.
   bool surface_occlusion_check = true;
   int surface_occlusion_min_views = 1;        // hiding views a mesh pixel needs; [1, 16]
   double surface_occlusion_min_gap_m = 0.02;  // how far in front they hide it, m; > 0
+  double surface_occlusion_own_gap_m = 0.01;  // behind the own map's envelope, m; 0 = no test
   SupportMapOptions support;
   bool save_orientation = false;  // write orientation/<cam>/<frame>.exr (+ levels, .png)
   // σ of SmoothOrientationField (confidence = coherence) on the written fields, pixels;

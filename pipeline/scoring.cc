@@ -228,8 +228,17 @@ PolyData DisplacementMesh(int first_frame, const std::pair<int, PolyData>& last,
   return mesh;
 }
 
+// The true hair points of frame `f` that `camera` sees at its pixel centres.
+std::vector<Eigen::Vector3f> TrueHairPointsOf(const fs::path& truth_dir, const Camera& camera,
+                                              int f) {
+  const fs::path path = truth_dir / "depth" / camera.name / FrameFileName(f, ".exr");
+  const ExrImage truth = ReadExr(path);
+  const cv::Mat hair = HairMask(truth.Channel("hair", path.string()));
+  return BackProjectDepth(camera, truth.Channel("Z", path.string()), hair);
+}
+
 // Temporal figures of OUT/sequence (issue "Temporal module"): constant topology,
-// mesh accuracy beside the independent per-frame meshes, displacement error,
+// mesh accuracy and coverage beside the independent per-frame meshes, displacement error,
 // jitter beside the truth's and the per-frame meshes', depth flicker.
 json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig& rig,
                    const FrameRange& range, int accuracy_every, const ProgressFn& progress,
@@ -273,6 +282,7 @@ json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig
 
   std::vector<std::vector<Eigen::Vector3f>> vertex_paths, truth_paths, independent_paths;
   std::vector<double> tracked_accuracy, independent_accuracy, flicker;
+  std::vector<double> tracked_coverage, independent_coverage;
   cv::Mat previous_depth;
   const std::string ref = rig.cameras[0].name;
   for (size_t i = 0; i < segment_end; ++i) {
@@ -298,6 +308,12 @@ json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig
         tracked_accuracy.push_back(MedianOf(d) * 1e3);
         d = index_t.Distance(ToFloat(independent.points));
         independent_accuracy.push_back(MedianOf(d) * 1e3);
+        // Coverage of what the reference view sees: the mesh accuracy alone would reward a
+        // mesh that keeps only its best vertices.
+        const std::vector<Eigen::Vector3f> seen = TrueHairPointsOf(truth_dir, rig.cameras[0], f);
+        tracked_coverage.push_back(ScorePointCloud(vertices, {}, seen, index_t).completeness_5mm);
+        independent_coverage.push_back(
+            ScorePointCloud(ToFloat(independent.points), {}, seen, index_t).completeness_5mm);
       }
     }
     const fs::path depth_path = out.DepthPath(0, f);
@@ -361,6 +377,9 @@ json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig
                  {"jitter_independent_mm", MeanJitter(independent_paths) * 1e3},
                  {"mesh_accuracy_median_mm", mean(tracked_accuracy)},
                  {"independent_mesh_accuracy_median_mm", mean(independent_accuracy)},
+                 {"mesh_coverage_5mm", mean(tracked_coverage)},
+                 {"independent_mesh_coverage_5mm", mean(independent_coverage)},
+                 {"vertices", first_vertices.size()},
                  {"depth_flicker_mean_mm", mean(flicker)},
                  {"flicker_reference", ref}};
   std::vector<int> tracked_frames;
@@ -395,11 +414,7 @@ json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig
 std::vector<Eigen::Vector3f> TrueHairPoints(const fs::path& truth_dir, const Rig& rig, int f) {
   std::vector<Eigen::Vector3f> points;
   for (const Camera& camera : rig.cameras) {
-    const fs::path path = truth_dir / "depth" / camera.name / FrameFileName(f, ".exr");
-    const ExrImage truth = ReadExr(path);
-    const cv::Mat hair = HairMask(truth.Channel("hair", path.string()));
-    const std::vector<Eigen::Vector3f> seen =
-        BackProjectDepth(camera, truth.Channel("Z", path.string()), hair);
+    const std::vector<Eigen::Vector3f> seen = TrueHairPointsOf(truth_dir, camera, f);
     points.insert(points.end(), seen.begin(), seen.end());
   }
   return points;

@@ -427,7 +427,8 @@ def evaluation_section(figures, evaluation, out, capture):
                           "tracked sequence over time")
         keys = ["frames", "segments", "topology_constant", "displacement_error_median_mm",
                 "displacement_error_p90_mm", "jitter_mm", "jitter_truth_mm",
-                "jitter_independent_mm", "mesh_accuracy_median_mm", "depth_flicker_mean_mm",
+                "jitter_independent_mm", "mesh_accuracy_median_mm", "mesh_coverage_5mm",
+                "independent_mesh_coverage_5mm", "depth_flicker_mean_mm",
                 "flicker_reference"]
         body += table(["figure", "value"],
                       [(k, fmt(sequence[k])) for k in keys if k in sequence])

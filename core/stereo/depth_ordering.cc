@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "core/stereo/internal/drop_pixels.h"
 #include "core/util/error.h"
@@ -119,6 +120,66 @@ OcclusionSummary CheckOcclusion(const OcclusionOptions& options,
   DropPixels(depth, &summary.checked_pixels, &summary.dropped_pixels,
              [&](int x, int y, float) { return count.at<uchar>(y, x) >= options.min_views; });
   return summary;
+}
+
+namespace {
+constexpr int kEnvelopeBlock_px = 4;       // block side, pixels
+constexpr int kEnvelopeRadius_blocks = 5;  // window half-side, blocks
+constexpr double kEnvelopeQuantile = 0.3;  // of the window's block medians
+constexpr int kEnvelopeMinBlocks = 10;     // valid blocks a window needs
+
+// The `quantile` of `values` (reordered); NaN when there are fewer than `min_count`.
+float QuantileOrNaN(std::vector<float>* values, size_t min_count, double quantile) {
+  if (values->size() < std::max<size_t>(min_count, 1))
+    return std::numeric_limits<float>::quiet_NaN();
+  const auto k = values->begin() + static_cast<long>(quantile * (values->size() - 1));
+  std::nth_element(values->begin(), k, values->end());
+  return *k;
+}
+}  // namespace
+
+cv::Mat BehindOwnEnvelope(const cv::Mat& depth_m, double min_gap_m) {
+  RequireOption(min_gap_m > 0, "BehindOwnEnvelope", "min_gap_m", min_gap_m, "must be > 0");
+  if (depth_m.type() != CV_32F) throw MismatchError("own-envelope test", "depth map is not CV_32F");
+  const int b = kEnvelopeBlock_px;
+  const int bw = (depth_m.cols + b - 1) / b, bh = (depth_m.rows + b - 1) / b;
+  std::vector<float> values;
+  cv::Mat blocks(bh, bw, CV_32F);  // median depth of each block with a quarter of it valid
+  for (int by = 0; by < bh; ++by) {
+    for (int bx = 0; bx < bw; ++bx) {
+      values.clear();
+      for (int y = by * b; y < std::min(depth_m.rows, (by + 1) * b); ++y) {
+        for (int x = bx * b; x < std::min(depth_m.cols, (bx + 1) * b); ++x) {
+          const float z = depth_m.at<float>(y, x);
+          if (std::isfinite(z)) values.push_back(z);
+        }
+      }
+      blocks.at<float>(by, bx) = QuantileOrNaN(&values, (b * b + 3) / 4, 0.5);
+    }
+  }
+  const int r = kEnvelopeRadius_blocks;
+  cv::Mat envelope(bh, bw, CV_32F);
+  for (int by = 0; by < bh; ++by) {
+    for (int bx = 0; bx < bw; ++bx) {
+      values.clear();
+      for (int y = std::max(0, by - r); y <= std::min(bh - 1, by + r); ++y) {
+        for (int x = std::max(0, bx - r); x <= std::min(bw - 1, bx + r); ++x) {
+          const float z = blocks.at<float>(y, x);
+          if (std::isfinite(z)) values.push_back(z);
+        }
+      }
+      envelope.at<float>(by, bx) = QuantileOrNaN(&values, kEnvelopeMinBlocks, kEnvelopeQuantile);
+    }
+  }
+  cv::Mat behind(depth_m.size(), CV_8U, cv::Scalar(0));
+  for (int y = 0; y < depth_m.rows; ++y) {
+    for (int x = 0; x < depth_m.cols; ++x) {
+      const float z = depth_m.at<float>(y, x), near = envelope.at<float>(y / b, x / b);
+      // NaN on either side compares false.
+      if (z > near + min_gap_m) behind.at<uint8_t>(y, x) = 255;
+    }
+  }
+  return behind;
 }
 
 int WidenOccludedPrediction(const OcclusionOptions& options, const Camera& camera,

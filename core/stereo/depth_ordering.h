@@ -88,6 +88,13 @@ cv::Mat CountOccludingViews(const OcclusionOptions& options, const Camera& camer
 OcclusionSummary CheckOcclusion(const OcclusionOptions& options,
                                 const std::vector<const DepthMap*>& others, DepthMap* depth);
 
+// Per pixel of `depth_m` (CV_32F, NaN = none), whether it lies more than min_gap_m
+// (metres, > 0) behind its own map's near envelope: the 30th percentile of the block
+// medians (4×4 pixels) within ±5 blocks (about ±20 pixels). Such a pixel sees a deeper
+// layer of hair through a gap in the layer its neighbours see (CV_8U, 255 = behind; 0 where
+// depth_m has no depth or too few neighbours). Throws OptionsError for min_gap_m <= 0.
+cv::Mat BehindOwnEnvelope(const cv::Mat& depth_m, double min_gap_m);
+
 // Label propagation's use of the same test: the pixels of `prediction` (of `camera`)
 // whose predicted depth at least options.min_views of `others` occlude get their interval
 // widened to the nearest occluding point (near_m lowered to its depth; depth and far_m

@@ -55,9 +55,15 @@ constexpr double kMinPointsFScore2mm = 0.125;
 constexpr double kMaxDirectionErrorMedian_deg = 21.0;
 // Tracked sequence, after 7 frames (true motion median 7.3 mm): displacement
 // error median 1.59 mm (1.68, 2.03; 2x for its limit, as it moves by 1.3x
-// between seeds); tracked mesh accuracy median 1.75 mm (1.71, 1.84; 1.5x).
+// between seeds); tracked mesh accuracy median 1.75 mm (1.71, 1.84; 1.5x). With the
+// own-envelope test of the outer layer (2026-12-25): 1.43 mm (1.64, 1.79) and 1.80 mm
+// (1.73, 1.91).
 constexpr double kMaxDisplacementErrorMedian_mm = 3.2;
 constexpr double kMaxMeshAccuracyMedian_mm = 2.6;
+// Its coverage (share of cam0's true hair within 5 mm of a tracked vertex) 36.2 % (36.2,
+// 36.1), limit at 2/3: meshing only the pixels no other view hides by 1 mm keeps 18.8 % and
+// passes the accuracy and displacement limits (2.11 mm, 1.65 mm).
+constexpr double kMinMeshCoverage5mm = 0.24;
 
 // Strands (issue 19), traced with a 4 mm support radius (the default 2 mm is for 640×480;
 // at 320×240 the points are half as dense): precision 45.1 %, recall 4.1 % of the visible
@@ -119,6 +125,7 @@ TEST(Figures, DefaultPipelineOnASmallCaptureStaysWithinTheLimits) {
   EXPECT_EQ(Figure(sequence, "first_segment_frames"), kFrames);
   EXPECT_LT(Figure(sequence, "displacement_error_median_mm"), kMaxDisplacementErrorMedian_mm);
   EXPECT_LT(Figure(sequence, "mesh_accuracy_median_mm"), kMaxMeshAccuracyMedian_mm);
+  EXPECT_GT(Figure(sequence, "mesh_coverage_5mm"), kMinMeshCoverage5mm);
   ASSERT_TRUE(eval.contains("strands") && eval["strands"].contains("summary")) << eval.dump();
   const nlohmann::json& strands = eval["strands"]["summary"];
   EXPECT_GT(Figure(strands, "precision_2mm_20deg"), kMinStrandPrecision);

@@ -164,10 +164,17 @@ TEST_F(Pipeline, ReconstructTrackAndEvalProduceTheDocumentedOutputs) {
   EXPECT_TRUE(sequence["topology_constant"].is_boolean());
   EXPECT_GE(sequence["jitter_truth_mm"].get<double>(), 0.0);
   EXPECT_TRUE(sequence["displacement_error_median_mm"].is_number());
+  // The tracked mesh's coverage of what cam0 sees, beside the independent meshes'.
+  for (const char* key : {"mesh_coverage_5mm", "independent_mesh_coverage_5mm"}) {
+    ASSERT_TRUE(sequence[key].is_number()) << key;
+    EXPECT_GT(sequence[key].get<double>(), 0.0) << key;
+    EXPECT_LE(sequence[key].get<double>(), 1.0) << key;
+  }
   // Each vertex's displacement error, on the last frame's mesh: the figure is their median.
   const PolyData last = ReadPolyData(out / "sequence" / pvd.back().file);
   const PolyData error_mesh = ReadPolyData(out / "eval" / "displacement_error.vtp");
   ASSERT_EQ(error_mesh.points.size(), last.points.size());
+  EXPECT_EQ(sequence["vertices"].get<size_t>(), last.points.size());
   EXPECT_EQ(error_mesh.triangles, last.triangles);
   const PointArray* error_mm = error_mesh.FindArray("displacement_error_mm");
   const PointArray* error_vector = error_mesh.FindArray("displacement_error");

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/io/exr_map.h"
+#include "core/stereo/depth_ordering.h"
 #include "core/util/error.h"
 #include "pipeline/output_folder.h"
 #include "tests/pipeline/small_capture.h"
@@ -143,6 +144,17 @@ TEST_F(FramePipelineTest, TheMeshIsTheOuterLayerAndTheDepthMapKeepsWhatItHides) 
   const DepthMap outer_layer = OuterLayer(read[0]);
   EXPECT_EQ(Valid(outer_layer.depth_m), Valid(depth.depth_m) - hidden);
   EXPECT_TRUE(outer_layer.hidden.empty());
+  // The marks are the pixels the other views hide that also lie behind the map's own near
+  // envelope; without that test the other views alone mark more.
+  const double own_gap_m = options.reconstruct.surface_occlusion_own_gap_m;
+  ASSERT_GT(own_gap_m, 0);
+  EXPECT_EQ(cv::countNonZero(depth.hidden & ~BehindOwnEnvelope(depth.depth_m, own_gap_m)), 0);
+  options.reconstruct.surface_occlusion_check = true;
+  options.reconstruct.surface_occlusion_own_gap_m = 0;
+  FramePipeline other_views_alone(capture_.rig(), options.ReconstructWithThreads());
+  const cv::Mat alone = other_views_alone.Process(capture_.Read(0), FrameState()).depth[0].hidden;
+  EXPECT_EQ(cv::countNonZero(depth.hidden & ~alone), 0);
+  EXPECT_GT(cv::countNonZero(alone), hidden);
 }
 
 TEST_F(FramePipelineTest, WithoutDepthOrderingThereAreNoSupportOrUncheckedMaps) {

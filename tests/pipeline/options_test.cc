@@ -98,21 +98,23 @@ TEST(OptionTable, OutOfRangeFieldsAreRefusedByValidateNamingTheFlag) {
   struct Case {
     std::string name, value, flag;
   };
-  for (const Case& c : {Case{"ncc_window_radius_px", "0", "--ncc-window-radius-px"},
-                        Case{"support_level", "4", "--support-level"},
-                        Case{"support_interval", "0", "--support-interval"},
-                        Case{"free_space_min_gap_m", "0", "--free-space-min-gap-m"},
-                        Case{"surface_occlusion_min_gap_m", "0", "--surface-occlusion-min-gap-m"},
-                        Case{"surface_occlusion_min_views", "0", "--surface-occlusion-min-views"},
-                        Case{"node_spacing_m", "-1", "--node-spacing-m"},
-                        Case{"anchor_refresh", "2", "--anchor-refresh"},
-                        Case{"tps_regularisation_m", "-1", "--tps-regularisation-m"},
-                        Case{"tps_radius_m", "0", "--tps-radius-m"},
-                        Case{"tps_max_control_points", "3", "--tps-max-control-points"},
-                        Case{"threads", "0", "--threads"},
-                        Case{"orientation_output_smoothing_sigma_px", "0.2",
-                             "--orientation-output-smoothing-sigma-px"},
-                        Case{"depth_range_m", "2:1", "--depth-range-m"}}) {
+  for (const Case& c :
+       {Case{"ncc_window_radius_px", "0", "--ncc-window-radius-px"},
+        Case{"support_level", "4", "--support-level"},
+        Case{"support_interval", "0", "--support-interval"},
+        Case{"free_space_min_gap_m", "0", "--free-space-min-gap-m"},
+        Case{"surface_occlusion_min_gap_m", "0", "--surface-occlusion-min-gap-m"},
+        Case{"surface_occlusion_own_gap_m", "-0.01", "--surface-occlusion-own-gap-m"},
+        Case{"surface_occlusion_min_views", "0", "--surface-occlusion-min-views"},
+        Case{"node_spacing_m", "-1", "--node-spacing-m"},
+        Case{"anchor_refresh", "2", "--anchor-refresh"},
+        Case{"tps_regularisation_m", "-1", "--tps-regularisation-m"},
+        Case{"tps_radius_m", "0", "--tps-radius-m"},
+        Case{"tps_max_control_points", "3", "--tps-max-control-points"},
+        Case{"threads", "0", "--threads"},
+        Case{"orientation_output_smoothing_sigma_px", "0.2",
+             "--orientation-output-smoothing-sigma-px"},
+        Case{"depth_range_m", "2:1", "--depth-range-m"}}) {
     PipelineOptions options;
     OptionTable table = MakeOptionTable(&options, PipelineKnobs::kRun);
     Find(table, c.name).set(c.value);

@@ -172,6 +172,40 @@ TEST(FreeSpaceOptions, ValidateNamesFieldValueAndRule) {
   }
 }
 
+// A pixel deeper than its own neighbourhood's near envelope sees hair through a gap; a pixel
+// on its own view's surface, flat or tilted, is not behind it.
+TEST(OwnEnvelope, MarksAPatchSeenThroughAGapAndNotAPlaneFlatOrTilted) {
+  cv::Mat depth(kHeight, kWidth, CV_32F, cv::Scalar(kDepth_m));
+  const cv::Rect deep(80, 60, 12, 12), shallow(140, 60, 12, 12);
+  depth(deep).setTo(kDepth_m + 0.03);
+  depth(shallow).setTo(kDepth_m + 0.005);
+  const cv::Rect none(20, 20, 10, 10);
+  depth(none).setTo(std::numeric_limits<float>::quiet_NaN());
+  const cv::Mat behind = BehindOwnEnvelope(depth, 0.01);
+  ASSERT_EQ(behind.type(), CV_8U);
+  EXPECT_EQ(cv::countNonZero(behind(deep)), deep.area());
+  EXPECT_EQ(cv::countNonZero(behind), deep.area());  // not the 5 mm patch, the plane or NaN
+  EXPECT_EQ(cv::countNonZero(BehindOwnEnvelope(depth, 0.04)), 0);
+
+  // A tilted plane, 0.8 mm deeper a pixel: its envelope (the 30th percentile of ±20 px) is
+  // about 10 px nearer, 8 mm, less than the gap. Within 20 px of the deep edge the window
+  // is one-sided and the envelope nearer still: there the ramp is marked.
+  cv::Mat tilted(kHeight, kWidth, CV_32F);
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) tilted.at<float>(y, x) = kDepth_m + 0.0008f * x;
+  }
+  const cv::Mat ramp = BehindOwnEnvelope(tilted, 0.01);
+  EXPECT_EQ(cv::countNonZero(ramp(cv::Rect(0, 0, kWidth - 20, kHeight))), 0);
+  EXPECT_GT(cv::countNonZero(ramp), 0);
+
+  // Too few neighbours to know the envelope: an isolated pixel is never marked.
+  cv::Mat lone(kHeight, kWidth, CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
+  lone.at<float>(50, 50) = kDepth_m;
+  EXPECT_EQ(cv::countNonZero(BehindOwnEnvelope(lone, 0.01)), 0);
+  EXPECT_THROW(BehindOwnEnvelope(depth, 0), OptionsError);
+  EXPECT_THROW(BehindOwnEnvelope(cv::Mat(10, 10, CV_64F), 0.01), MismatchError);
+}
+
 TEST(OcclusionOptions, ValidateNamesFieldValueAndRule) {
   const auto expect_error = [](const OcclusionOptions& o, const std::string& field,
                                const std::string& value) {

@@ -304,16 +304,15 @@ json ScoreSequence(const OutputFolder& out, const fs::path& truth_dir, const Rig
       independent_paths.push_back(path);
       if (static_cast<int>(i) % accuracy_every == 0 || i + 1 == segment_end) {
         const StrandDistance index_t(truth.points, truth.lines, kStrandSpacing_m);
-        std::vector<double> d = index_t.Distance(vertices);
-        tracked_accuracy.push_back(MedianOf(d) * 1e3);
-        d = index_t.Distance(ToFloat(independent.points));
-        independent_accuracy.push_back(MedianOf(d) * 1e3);
-        // Coverage of what the reference view sees: the mesh accuracy alone would reward a
-        // mesh that keeps only its best vertices.
+        // Accuracy, and coverage of what the reference view sees: the accuracy alone would
+        // reward a mesh that keeps only its best vertices.
         const std::vector<Eigen::Vector3f> seen = TrueHairPointsOf(truth_dir, rig.cameras[0], f);
-        tracked_coverage.push_back(ScorePointCloud(vertices, {}, seen, index_t).completeness_5mm);
-        independent_coverage.push_back(
-            ScorePointCloud(ToFloat(independent.points), {}, seen, index_t).completeness_5mm);
+        const CloudScores tracked = ScorePointCloud(vertices, {}, seen, index_t);
+        const CloudScores alone = ScorePointCloud(ToFloat(independent.points), {}, seen, index_t);
+        tracked_accuracy.push_back(tracked.accuracy_median_mm);
+        independent_accuracy.push_back(alone.accuracy_median_mm);
+        tracked_coverage.push_back(tracked.completeness_5mm);
+        independent_coverage.push_back(alone.completeness_5mm);
       }
     }
     const fs::path depth_path = out.DepthPath(0, f);

@@ -1,5 +1,6 @@
 #include "pipeline/head_pass.h"
 
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
@@ -202,10 +203,15 @@ HeadPassReport RunHeadPass(const fs::path& out, const std::string& frames,
     poses.Put(record);
     WriteStateAfter(out, f, tracker->SaveState());
     WritePoses(out, poses);
-    return json{{"pose", step.pose.has_value()},   {"ess", step.ess_share},
-                {"confidence", step.confidence},   {"views_used", step.views_used},
-                {"views_empty", step.views_empty}, {"anchored", step.anchored},
-                {"seconds", {{"head", seconds}}}};
+    json figures{{"pose", step.pose.has_value()},   {"ess", step.ess_share},
+                 {"confidence", step.confidence},   {"views_used", step.views_used},
+                 {"views_empty", step.views_empty}, {"anchored", step.anchored},
+                 {"seconds", {{"head", seconds}}}};
+    if (std::isfinite(step.fill_share)) {
+      figures["fill_share"] = step.fill_share;
+      figures["sphere_centre"] = step.sphere_centre;
+    }
+    return figures;
   };
   report.loop = RunFrameLoop(range, loop, &journal, callbacks);
   const int written = report.with_pose + report.without_pose;

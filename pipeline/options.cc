@@ -481,8 +481,11 @@ void AddHeadOptions(PipelineOptions* options, OptionTable* t) {
   t->Double("head_reanchor_share", &h.reanchor_share, "HeadTrackerOptions.reanchor_share",
             "Re-anchor when fewer of the samples face a camera that saw them, [0, 1]");
   t->Choice("head_centre", &h.centre,
-            {{"centroid", HeadCentre::kCentroid}, {"sphere", HeadCentre::kSphere}},
-            "Head frame's origin: centroid of the first frame's hair points, or their best sphere");
+            {{"auto", HeadCentre::kAuto},
+             {"centroid", HeadCentre::kCentroid},
+             {"sphere", HeadCentre::kSphere}},
+            "Head frame's origin: the best sphere through the first frame's hair points where the "
+            "hair fills its outline in the views, else their centroid (auto); or either always");
   t->Flag("head_mode_estimate", &h.mode_estimate,
           "Head pose of the heaviest particle instead of the weighted mean");
   t->Int("head_seed", &h.seed, "HeadTrackerOptions.seed",

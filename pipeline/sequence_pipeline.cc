@@ -204,6 +204,10 @@ SequencePipeline::Step SequencePipeline::Process(int frame, const std::vector<De
                             {"views_used", step.head->views_used},
                             {"views_empty", step.head->views_empty},
                             {"seconds", head_timer.ElapsedSeconds()}};
+    if (std::isfinite(step.head->fill_share)) {
+      step.figures["head"]["fill_share"] = step.head->fill_share;
+      step.figures["head"]["sphere_centre"] = step.head->sphere_centre;
+    }
   } else if (head_poses_) {
     now = head_poses_(frame);
     if (last_frame_) before = head_poses_(*last_frame_);

@@ -115,6 +115,18 @@ Eigen::Quaterniond RotationOf(const Eigen::Vector3d& rotation_vector) {
 
 }  // namespace
 
+double HairFillShare(const cv::Mat& hair) {
+  if (hair.empty()) return 0.0;
+  std::vector<cv::Point> pixels, hull;
+  cv::findNonZero(hair, pixels);
+  if (pixels.size() < 3) return 0.0;
+  cv::convexHull(pixels, hull);
+  // Pixel centres span one pixel less than the pixels: the hull is grown by half a pixel's
+  // perimeter (area + perimeter / 2 + 1 is the pixel count of a filled convex region).
+  const double area = cv::contourArea(hull) + cv::arcLength(hull, true) / 2.0 + 1.0;
+  return std::min(1.0, static_cast<double>(pixels.size()) / area);
+}
+
 Eigen::Isometry3d HeadPose(const Eigen::Quaterniond& rotation, const Eigen::Vector3d& centre) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = rotation.normalized().toRotationMatrix();
@@ -342,7 +354,30 @@ HeadStep HeadTracker::Track(const HeadFrame& frame) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const auto& p : points) mean += p;
     mean /= static_cast<double>(points.size());
-    if (options_.centre == HeadCentre::kSphere) {
+    // Auto: the mean fill share of the views' hair masks (without masks, of the depth maps'
+    // valid pixels, closed over gaps of a few pixels).
+    double fill_sum = 0.0;
+    int fill_views = 0;
+    for (const cv::Mat& mask : frame.masks) {
+      if (cv::countNonZero(mask) == 0) continue;
+      fill_sum += HairFillShare(mask);
+      ++fill_views;
+    }
+    if (frame.masks.empty() && frame.depths != nullptr) {
+      for (const DepthMap& depth : *frame.depths) {
+        cv::Mat valid = depth.depth_m == depth.depth_m;  // false on NaN
+        cv::morphologyEx(valid, valid, cv::MORPH_CLOSE,
+                         cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+        if (cv::countNonZero(valid) == 0) continue;
+        fill_sum += HairFillShare(valid);
+        ++fill_views;
+      }
+    }
+    step.fill_share = fill_views > 0 ? fill_sum / fill_views : std::nan("");
+    step.sphere_centre = options_.centre == HeadCentre::kSphere ||
+                         (options_.centre == HeadCentre::kAuto && fill_views > 0 &&
+                          step.fill_share >= kSphereFillShare);
+    if (step.sphere_centre) {
       Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
       Eigen::Vector4d rhs = Eigen::Vector4d::Zero();
       for (const auto& p : points) {

@@ -42,6 +42,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <random>
@@ -54,12 +55,24 @@
 namespace hair4d {
 
 // Where the head frame's origin, the centre the particles rotate about, is put at the
-// first frame: the centroid of the surface points, or the centre of the least-squares sphere
-// through them (the centre of the hair's curvature). Measured (docs/notes/2026-12-20-head-pose.md):
-// the sphere is right for a rigid textured ellipsoid, where the centroid lies on the
-// visible cap and rotation and position are hardly told apart; on the front rig's hair,
-// which frames the face, the sphere's centre lands 10 cm behind the head.
-enum class HeadCentre { kCentroid, kSphere };
+// first frame: the centroid of the surface points, the centre of the least-squares sphere
+// through them (the centre of the hair's curvature), or (auto) the sphere where the views'
+// hair fills its outline (HairFillShare ≥ kSphereFillShare: a cap of hair, the back or top of
+// a head) and the centroid where it frames a hole (a face). Measured
+// (docs/notes/2026-12-25-head-centre.md): on a cap the centroid lies on the visible hair,
+// where a rotation and a shift are hardly told apart (back rig: 1.6–4.7° of rotation error);
+// the sphere puts the centre behind it (0.6–1.7°). On the front rig's hair, which frames the
+// face, the sphere's centre lands 10 cm behind the head (3.2°) and the centroid is inside it
+// (0.85°).
+enum class HeadCentre { kAuto, kCentroid, kSphere };
+
+// The share of the convex hull of the non-zero pixels of `hair` (CV_8U) that they cover; 0
+// for fewer than three pixels. Near 1 for a blob, about 0.6 for hair around a face.
+double HairFillShare(const cv::Mat& hair);
+
+// The fill share from which HeadCentre::kAuto takes the sphere (front rig 0.54–0.66 per view,
+// back rig 0.83–0.97).
+constexpr double kSphereFillShare = 0.75;
 
 struct HeadTrackerOptions {
   int particles = 400;                // number of particles; [16, 20000]
@@ -72,10 +85,10 @@ struct HeadTrackerOptions {
   double silhouette_weight = 1.0;     // weight of the mask term beside the NCC; [0, 10]
   double upper_share = 0.25;          // samples from this upper share of the hair only; (0, 1]
   double reanchor_share = 0.5;        // re-anchor when fewer samples face a camera; [0, 1]
-  HeadCentre centre = HeadCentre::kCentroid;  // the head frame's origin (see HeadCentre)
-  bool mode_estimate = false;                 // the heaviest particle, not the weighted mean
-  int seed = 1;         // random seed of the motion noise and resampling; >= 0
-  int num_threads = 1;  // worker threads; [1, 64]
+  HeadCentre centre = HeadCentre::kAuto;  // the head frame's origin (see HeadCentre)
+  bool mode_estimate = false;             // the heaviest particle, not the weighted mean
+  int seed = 1;                           // random seed of the motion noise and resampling; >= 0
+  int num_threads = 1;                    // worker threads; [1, 64]
 
   // Throws OptionsError naming the field, the value and the rule.
   void Validate() const;
@@ -116,6 +129,10 @@ struct HeadStep {
   bool resampled = false;
   bool anchored = false;  // the appearance samples were (re)taken at this frame
   int samples = 0;        // appearance samples of the anchor
+  // At the first frame: the views' mean HairFillShare (NaN where no view had hair) and
+  // whether the head frame's origin is the sphere's centre (else the centroid).
+  double fill_share = std::numeric_limits<double>::quiet_NaN();
+  bool sphere_centre = false;
 };
 
 class HeadTracker {

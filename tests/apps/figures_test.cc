@@ -76,6 +76,21 @@ constexpr double kMinStrandRecall = 0.027;
 constexpr double kMinStrandLengthMedian_mm = 7.9;
 constexpr double kMaxStrandDisplacement_mm = 4.7;
 
+// Head pose (issue 20) over the same 8 frames (the run's head stage): rotation error median
+// 1.05° (1.00, 1.56), position 1.66 mm (0.85, 2.17), limits 1.5x the worst seed. They catch
+// a lost head (27° on the fast preset), not the sphere as the origin here (1.61°, 2.63 mm),
+// which seed 3's spread would hide; the back rig has its own capture (the second test).
+constexpr double kMaxHeadRotationMedian_deg = 2.4;
+constexpr double kMaxHeadPositionMedian_mm = 3.3;
+// Back rig: 16 frames of the curly hairstyle at 320×240, `hair4d reconstruct`, `hair4d head`:
+// rotation error median 0.57° (seed 2: 0.87°), position 0.86 mm (1.01 mm). With the centroid
+// as the head frame's origin, which the auto rule replaces by the sphere there, 2.47° and
+// 4.64 mm (8.67°, 16.7 mm): docs/notes/2026-12-25-head-centre.md. Limits 1.7x and 2.5x the
+// worse seed.
+constexpr int kBackHeadFrames = 16;
+constexpr double kMaxBackHeadRotationMedian_deg = 1.5;
+constexpr double kMaxBackHeadPositionMedian_mm = 2.5;
+
 using testing::Hair4d;
 
 // `object[key]` as a number; a missing or null figure (eval writes null for
@@ -134,7 +149,40 @@ TEST(Figures, DefaultPipelineOnASmallCaptureStaysWithinTheLimits) {
   EXPECT_LT(Figure(strands, "displacement_error_last_median_mm"), kMaxStrandDisplacement_mm);
   ASSERT_TRUE(strands["ids_constant"].is_boolean());
   EXPECT_TRUE(strands["ids_constant"].get<bool>());
+  ASSERT_TRUE(eval.contains("head_pose") && eval["head_pose"].contains("summary")) << eval.dump();
+  const nlohmann::json& head = eval["head_pose"]["summary"];
+  EXPECT_LT(Figure(head, "rotation_error_median_deg"), kMaxHeadRotationMedian_deg);
+  EXPECT_LT(Figure(head, "position_error_median_mm"), kMaxHeadPositionMedian_mm);
   // eval's table, so that a failure shows every figure at once.
+  if (HasFailure()) std::printf("hair4d eval:\n%s", r.output.c_str());
+}
+
+TEST(Figures, TheHeadPoseOnTheBackRigStaysWithinTheLimits) {
+  const testing::TempDir dir;
+  const fs::path capture = dir.path() / "capture";
+  const fs::path out = dir.path() / "recon";
+  CommandResult r = RunCommand(Hair4d("synth --out " + capture.string() + " --frames " +
+                                      std::to_string(kBackHeadFrames) +
+                                      " --preset curly --rig back --width 320 --height 240 "
+                                      "--strands 3000 --seed 1 --quiet"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = RunCommand(
+      Hair4d("reconstruct --quiet --capture " + capture.string() + " --out " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = RunCommand(Hair4d("head --quiet --out " + out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The head pose alone: a folder with only head/ (no depth maps to score).
+  const fs::path poses = dir.path() / "poses";
+  fs::create_directories(poses / "head");
+  fs::copy_file(out / "head" / "head_pose.json", poses / "head" / "head_pose.json");
+  r = RunCommand(Hair4d("eval --quiet --capture " + capture.string() + " --out " + poses.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json eval = nlohmann::json::parse(ReadFile(poses / "eval.json"));
+  ASSERT_TRUE(eval.contains("head_pose") && eval["head_pose"].contains("summary")) << eval.dump();
+  const nlohmann::json& head = eval["head_pose"]["summary"];
+  EXPECT_EQ(Figure(head, "frames_with_pose"), kBackHeadFrames);
+  EXPECT_LT(Figure(head, "rotation_error_median_deg"), kMaxBackHeadRotationMedian_deg);
+  EXPECT_LT(Figure(head, "position_error_median_mm"), kMaxBackHeadPositionMedian_mm);
   if (HasFailure()) std::printf("hair4d eval:\n%s", r.output.c_str());
 }
 

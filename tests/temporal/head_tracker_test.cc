@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <functional>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "core/util/error.h"
@@ -209,6 +210,61 @@ TEST(HeadTracker, SurfacePointsInsteadOfDepthStartATrackThatFollows) {
   bare.masks = frames.masks;
   EXPECT_FALSE(tracker.Track(bare).pose);
   EXPECT_FALSE(tracker.started());
+}
+
+TEST(HairFillShare, IsNearOneForABlobAndLowForHairAroundAHole) {
+  cv::Mat blob(120, 160, CV_8U, cv::Scalar(0));
+  cv::ellipse(blob, {80, 60}, {50, 40}, 0, 0, 360, cv::Scalar(255), cv::FILLED);
+  EXPECT_GT(HairFillShare(blob), 0.97);
+  // Hair framing a face: the ellipse with an inner ellipse, open at the bottom, left out.
+  cv::Mat framed = blob.clone();
+  cv::ellipse(framed, {80, 70}, {32, 32}, 0, 0, 360, cv::Scalar(0), cv::FILLED);
+  framed.rowRange(80, 120).colRange(48, 112).setTo(0);
+  EXPECT_LT(HairFillShare(framed), 0.7);
+  EXPECT_GT(HairFillShare(framed), 0.3);
+  EXPECT_EQ(HairFillShare(cv::Mat(120, 160, CV_8U, cv::Scalar(0))), 0.0);
+  EXPECT_EQ(HairFillShare(cv::Mat()), 0.0);
+}
+
+// Auto: the ellipsoid fills its outline in every view, so the head frame's origin is the
+// sphere's centre; with a face cut out of the masks it is the centroid.
+TEST(HeadTracker, AutoCentreTakesTheSphereOnAFilledOutlineAndTheCentroidAroundAHole) {
+  Scene scene;
+  scene.pose = [](int) { return Eigen::Isometry3d::Identity(); };
+  auto first_step = [&](HeadCentre centre, bool face) {
+    HeadTrackerOptions options = TestOptions();
+    options.centre = centre;
+    Frames frames = FrameOf(scene, 0);
+    if (face) {
+      for (cv::Mat& mask : frames.masks) {
+        cv::ellipse(mask, {kWidth / 2, kHeight / 2 + 10}, {18, 22}, 0, 0, 360, cv::Scalar(0),
+                    cv::FILLED);
+      }
+    }
+    HeadFrame frame;
+    frame.grey = frames.grey;
+    frame.masks = frames.masks;
+    frame.depths = &frames.depths;
+    HeadTracker tracker(options, scene.cameras);
+    return tracker.Track(frame);
+  };
+  const HeadStep filled = first_step(HeadCentre::kAuto, false);
+  ASSERT_TRUE(filled.pose);
+  EXPECT_GT(filled.fill_share, kSphereFillShare) << filled.fill_share;
+  EXPECT_TRUE(filled.sphere_centre);
+  const HeadStep sphere = first_step(HeadCentre::kSphere, false);
+  EXPECT_LT((filled.pose->translation() - sphere.pose->translation()).norm(), 1e-12);
+  // The sphere's centre is the ellipsoid's (within a few mm); the centroid of the seen cap
+  // lies toward the cameras.
+  EXPECT_LT(filled.pose->translation().norm(), 0.015);
+  const HeadStep centroid = first_step(HeadCentre::kCentroid, false);
+  EXPECT_FALSE(centroid.sphere_centre);
+  EXPECT_GT(centroid.pose->translation().norm(), 0.03);
+
+  const HeadStep around_face = first_step(HeadCentre::kAuto, true);
+  ASSERT_TRUE(around_face.pose);
+  EXPECT_LT(around_face.fill_share, kSphereFillShare) << around_face.fill_share;
+  EXPECT_FALSE(around_face.sphere_centre);
 }
 
 TEST(HeadTracker, StaysPutOnAStaticScene) {

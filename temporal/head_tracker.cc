@@ -127,6 +127,32 @@ double HairFillShare(const cv::Mat& hair) {
   return std::min(1.0, static_cast<double>(pixels.size()) / area);
 }
 
+namespace {
+
+// The views' mean HairFillShare: of their hair masks, or without masks of the depth maps'
+// valid pixels, closed over gaps of a few pixels; NaN where no view has any.
+double MeanFillShare(const HeadFrame& frame) {
+  double sum = 0.0;
+  int views = 0;
+  auto add = [&](const cv::Mat& hair) {
+    if (cv::countNonZero(hair) == 0) return;
+    sum += HairFillShare(hair);
+    ++views;
+  };
+  for (const cv::Mat& mask : frame.masks) add(mask);
+  if (frame.masks.empty() && frame.depths != nullptr) {
+    const cv::Mat close = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7));
+    for (const DepthMap& depth : *frame.depths) {
+      cv::Mat valid = depth.depth_m == depth.depth_m;  // false on NaN
+      cv::morphologyEx(valid, valid, cv::MORPH_CLOSE, close);
+      add(valid);
+    }
+  }
+  return views > 0 ? sum / views : std::nan("");
+}
+
+}  // namespace
+
 Eigen::Isometry3d HeadPose(const Eigen::Quaterniond& rotation, const Eigen::Vector3d& centre) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = rotation.normalized().toRotationMatrix();
@@ -354,29 +380,10 @@ HeadStep HeadTracker::Track(const HeadFrame& frame) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const auto& p : points) mean += p;
     mean /= static_cast<double>(points.size());
-    // Auto: the mean fill share of the views' hair masks (without masks, of the depth maps'
-    // valid pixels, closed over gaps of a few pixels).
-    double fill_sum = 0.0;
-    int fill_views = 0;
-    for (const cv::Mat& mask : frame.masks) {
-      if (cv::countNonZero(mask) == 0) continue;
-      fill_sum += HairFillShare(mask);
-      ++fill_views;
-    }
-    if (frame.masks.empty() && frame.depths != nullptr) {
-      for (const DepthMap& depth : *frame.depths) {
-        cv::Mat valid = depth.depth_m == depth.depth_m;  // false on NaN
-        cv::morphologyEx(valid, valid, cv::MORPH_CLOSE,
-                         cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
-        if (cv::countNonZero(valid) == 0) continue;
-        fill_sum += HairFillShare(valid);
-        ++fill_views;
-      }
-    }
-    step.fill_share = fill_views > 0 ? fill_sum / fill_views : std::nan("");
+    step.fill_share = MeanFillShare(frame);
     step.sphere_centre = options_.centre == HeadCentre::kSphere ||
-                         (options_.centre == HeadCentre::kAuto && fill_views > 0 &&
-                          step.fill_share >= kSphereFillShare);
+                         (options_.centre == HeadCentre::kAuto &&
+                          step.fill_share >= kSphereFillShare);  // false on NaN
     if (step.sphere_centre) {
       Eigen::Matrix4d normal = Eigen::Matrix4d::Zero();
       Eigen::Vector4d rhs = Eigen::Vector4d::Zero();

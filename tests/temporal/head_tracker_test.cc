@@ -265,6 +265,19 @@ TEST(HeadTracker, AutoCentreTakesTheSphereOnAFilledOutlineAndTheCentroidAroundAH
   ASSERT_TRUE(around_face.pose);
   EXPECT_LT(around_face.fill_share, kSphereFillShare) << around_face.fill_share;
   EXPECT_FALSE(around_face.sphere_centre);
+
+  // Without masks the depth maps' valid pixels give the outline.
+  Frames frames = FrameOf(scene, 0);
+  HeadFrame no_masks;
+  no_masks.grey = frames.grey;
+  no_masks.depths = &frames.depths;
+  HeadTrackerOptions options = TestOptions();
+  options.centre = HeadCentre::kAuto;
+  HeadTracker tracker(options, scene.cameras);
+  const HeadStep from_depth = tracker.Track(no_masks);
+  ASSERT_TRUE(from_depth.pose);
+  EXPECT_GT(from_depth.fill_share, kSphereFillShare) << from_depth.fill_share;
+  EXPECT_TRUE(from_depth.sphere_centre);
 }
 
 TEST(HeadTracker, StaysPutOnAStaticScene) {
